@@ -1,0 +1,80 @@
+"""Atomic file output: write to a temporary name in the same folder, then rename.
+
+A killed job never leaves a half-written file under the final name.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[str]:
+    """Yield a temporary path beside ``path``; rename it onto ``path`` on success."""
+    path = os.fspath(path)
+    folder = os.path.dirname(path) or "."
+    os.makedirs(folder, exist_ok=True)
+    suffix = os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=suffix)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def save_npz(path: str | os.PathLike, meta: dict[str, Any], **arrays: np.ndarray) -> None:
+    """Save arrays plus a JSON metadata string (key ``meta``) atomically, no pickles."""
+    with atomic_path(path) as tmp:
+        np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
+
+
+def load_npz(path: str | os.PathLike, kind: str, required: tuple[str, ...]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Load a fracmesh ``.npz`` of ``kind`` (as stored in ``meta['kind']``) without unpickling.
+
+    Raises ValueError naming the file when it is not a fracmesh file of that kind.
+    """
+    path = os.fspath(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # zipfile, pickle refusal, truncated file ...
+        raise ValueError(f"{path}: not a fracmesh {kind} file ({exc.__class__.__name__}: {exc})") from None
+    if "meta" not in arrays:
+        raise ValueError(f"{path}: not a fracmesh {kind} file (no 'meta' entry)")
+    try:
+        meta = json.loads(str(arrays.pop("meta")))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not a fracmesh {kind} file (bad metadata: {exc})") from None
+    if meta.get("kind") != kind:
+        raise ValueError(f"{path}: not a fracmesh {kind} file (it is a {meta.get('kind')!r} file)")
+    missing = [k for k in required if k not in arrays]
+    if missing:
+        raise ValueError(f"{path}: fracmesh {kind} file lacks {', '.join(missing)}")
+    return meta, arrays
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> None:
+    """Write JSON atomically (indented, NaN/inf as strings is not JSON: use None)."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as f:
+            json.dump(obj, f, indent=2, sort_keys=True, default=float)
+            f.write("\n")
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write a text file atomically."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as f:
+            f.write(text)

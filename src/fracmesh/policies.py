@@ -1,0 +1,102 @@
+"""Policies: maps from a (n, 11) observation batch to a (n, 3) action batch.
+
+``act(obs, rows)``: ``rows`` (n,) int picks each simulation's parameter set (a
+batch of perturbed policies, as ARS needs); a shared policy ignores it. ``mu``
+and ``sigma`` (11,) are the state statistics used both to normalise the policy
+input and to key mesh boxes.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from fracmesh import atomic, hopper
+
+
+class Policy(Protocol):
+    mu: np.ndarray
+    sigma: np.ndarray
+
+    def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """(n, 11) observations, (n,) parameter rows -> (n, 3) actions before clipping.
+
+        The rollouts add any action noise and then clip to [-1, 1].
+        """
+        ...
+
+
+def _check_vector(name: str, v: np.ndarray, n: int) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    if v.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} has non-finite entries")
+    return v
+
+
+@dataclass
+class LinearPolicy:
+    """``a = clip(W (o - mu) / sigma + b, -1, 1)``; W (3, 11) or a batch (P, 3, 11).
+
+    ``act`` returns the output before the clip (the rollouts clip, after any action noise).
+
+    ``bias`` (3,) or (P, 3) is the original code's optional bias term (zeros by default).
+    """
+
+    W: np.ndarray
+    mu: np.ndarray
+    sigma: np.ndarray
+    bias: np.ndarray | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.W = np.asarray(self.W, dtype=np.float64)
+        if self.W.shape[-2:] != (hopper.ACT_DIM, hopper.OBS_DIM) or self.W.ndim not in (2, 3):
+            raise ValueError(f"W must have shape (3, 11) or (P, 3, 11), got {self.W.shape}")
+        if not np.all(np.isfinite(self.W)):
+            raise ValueError("W has non-finite entries")
+        self.mu = _check_vector("mu", self.mu, hopper.OBS_DIM)
+        self.sigma = _check_vector("sigma", self.sigma, hopper.OBS_DIM)
+        if np.any(self.sigma <= 0):
+            raise ValueError("sigma must be positive")
+        if self.bias is not None:
+            self.bias = np.asarray(self.bias, dtype=np.float64)
+            if self.bias.shape != self.W.shape[:-1]:
+                raise ValueError(f"bias must have shape {self.W.shape[:-1]}, got {self.bias.shape}")
+
+    @property
+    def batched(self) -> bool:
+        return self.W.ndim == 3
+
+    def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        z = (obs - self.mu) / self.sigma
+        if self.batched:
+            a = np.einsum("nij,nj->ni", self.W[rows], z)
+            if self.bias is not None:
+                a += self.bias[rows]
+        else:
+            a = z @ self.W.T
+            if self.bias is not None:
+                a += self.bias
+        return a
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write an ``.npz`` (W, mu, sigma, optional bias, JSON metadata), atomically."""
+        arrays = {"W": self.W, "mu": self.mu, "sigma": self.sigma}
+        if self.bias is not None:
+            arrays["bias"] = self.bias
+        atomic.save_npz(path, {**self.meta, "kind": "linear_policy"}, **arrays)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "LinearPolicy":
+        """Load a policy file without unpickling; ValueError naming the file if it is not one."""
+        meta, arrays = atomic.load_npz(path, "linear_policy", ("W", "mu", "sigma"))
+        meta.pop("kind")
+        try:
+            return cls(arrays["W"], arrays["mu"], arrays["sigma"], arrays.get("bias"), meta)
+        except ValueError as exc:
+            raise ValueError(f"{os.fspath(path)}: {exc}") from None

@@ -1,0 +1,317 @@
+"""What is done with the batched Hopper and a policy: episodes, the apex step map,
+seed states and steps-to-failure runs.
+
+Shapes: B simulations; observations (B, 11); mesh states (B, 12) =
+``[qpos with x = 0, qvel]``; pushes (B, 2) = (Fx, Fz) in newtons on the torso.
+Time: one policy step = 4 physics steps = 0.008 s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fracmesh import hopper
+from fracmesh.policies import Policy
+from fracmesh.simulator import HopperBatch
+
+FAILURE_RULES = ("height", "unhealthy")
+
+
+def _rows(rows: np.ndarray | None, n: int) -> np.ndarray:
+    return np.zeros(n, dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
+
+
+def _check_batch(sim: HopperBatch, n: int) -> None:
+    if n > sim.nsim:
+        raise ValueError(f"{n} simulations requested but the batch holds {sim.nsim}")
+
+
+def _check_policy(policy: Policy, sim: HopperBatch) -> None:
+    probe = policy.act(np.zeros((1, hopper.OBS_DIM)), np.zeros(1, dtype=np.int64))
+    if probe.shape != (1, hopper.ACT_DIM):
+        raise ValueError(f"policy returns actions of shape {probe.shape[1:]} for one observation, expected (3,)")
+
+
+@dataclass
+class Episodes:
+    """Per simulation: ``returns`` (B,) true Hopper-v5 return minus ``alive_shift`` x length,
+    ``lengths`` (B,) policy steps, ``observations`` (B, T, 11) or None (rows past a
+    simulation's length are zero)."""
+
+    returns: np.ndarray
+    lengths: np.ndarray
+    observations: np.ndarray | None
+
+    @property
+    def steps(self) -> int:
+        return int(self.lengths.sum())
+
+
+def run_episodes(
+    sim: HopperBatch,
+    policy: Policy,
+    qpos0: np.ndarray,
+    qvel0: np.ndarray,
+    rows: np.ndarray | None = None,
+    *,
+    max_steps: int = hopper.MAX_EPISODE_STEPS,
+    action_noise: float = 0.0,
+    obs_noise: float = 0.0,
+    rng: np.random.Generator | None = None,
+    alive_shift: float = 0.0,
+    record: bool = False,
+) -> Episodes:
+    """Closed-loop Hopper-v5 episodes from (qpos0, qvel0), each (B, 6), B <= sim.nsim.
+
+    Each step: o (+ N(0, obs_noise)) -> policy -> + N(0, action_noise) -> clip to
+    [-1, 1] -> 4 physics steps; terminates when unhealthy, truncates at max_steps.
+    ``record`` keeps the (noisy) observations the policy saw.
+    """
+    n = len(qpos0)
+    _check_batch(sim, n)
+    _check_policy(policy, sim)
+    if (action_noise or obs_noise) and rng is None:
+        raise ValueError("action or observation noise needs an rng")
+    rows = _rows(rows, n)
+    ids = np.arange(n, dtype=np.int32)
+    sim.restore(ids, np.asarray(qpos0, dtype=np.float64), np.asarray(qvel0, dtype=np.float64))
+    returns = np.zeros(n)
+    lengths = np.zeros(n, dtype=np.int64)
+    obs_buf = np.zeros((n, max_steps, hopper.OBS_DIM)) if record else None
+    active = ids
+    for t in range(max_steps):
+        if len(active) == 0:
+            break
+        obs = sim.observe(active)
+        if obs_noise:
+            obs = obs + rng.normal(0.0, obs_noise, obs.shape)
+        if record:
+            obs_buf[active, t] = obs
+        action = policy.act(obs, rows[active])
+        if action_noise:
+            action = action + rng.normal(0.0, action_noise, action.shape)
+        action = np.clip(action, -1.0, 1.0)
+        x_before = sim.qpos[active, 0].copy()
+        errored = sim.step(active, action)
+        qpos, qvel = sim.qpos[active], sim.qvel[active]
+        healthy = hopper.is_healthy(qpos, qvel) & ~errored
+        returns[active] += hopper.reward(x_before, qpos[:, 0], action, healthy, sim.dt) - alive_shift
+        lengths[active] += 1
+        active = active[healthy]
+    return Episodes(returns, lengths, obs_buf)
+
+
+@dataclass(frozen=True)
+class ApexConfig:
+    """The apex-to-apex step map's options.
+
+    push_duration: seconds the push is held from the start (a multiple of the 0.002 s timestep).
+    min_steps: an apex counts only this many policy steps after the start or later.
+    max_steps: no apex within this many policy steps is a failure (the original code: 100).
+    failure: "height" (torso z < 0.7, the paper) or "unhealthy" (Hopper-v5's full test).
+    require_flight: the apex must be in flight (no contact), the paper's "ballistic phase".
+    """
+
+    push_duration: float = 0.01
+    min_steps: int = 10
+    max_steps: int = 250
+    failure: str = "height"
+    require_flight: bool = False
+
+    def __post_init__(self) -> None:
+        if self.failure not in FAILURE_RULES:
+            raise ValueError(f"failure must be one of {FAILURE_RULES}, got {self.failure!r}")
+        if self.push_duration < 0:
+            raise ValueError(f"push_duration must be >= 0, got {self.push_duration}")
+        if not 1 <= self.min_steps < self.max_steps:
+            raise ValueError(f"need 1 <= min_steps < max_steps, got {self.min_steps}, {self.max_steps}")
+
+    def push_substeps(self, timestep: float) -> int:
+        k = round(self.push_duration / timestep)
+        if abs(k * timestep - self.push_duration) > 1e-9:
+            raise ValueError(f"push_duration {self.push_duration} s is not a multiple of the timestep {timestep} s")
+        return k
+
+
+@dataclass
+class Transitions:
+    """Apex step map output: ``states`` (B, 12) next apex states, ``obs`` (B, 11) the
+    observation there, ``failed`` (B,) bool, ``steps`` (B,) policy steps simulated."""
+
+    states: np.ndarray
+    obs: np.ndarray
+    failed: np.ndarray
+    steps: np.ndarray
+
+
+def _failing(qpos: np.ndarray, qvel: np.ndarray, rule: str) -> np.ndarray:
+    finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
+    if rule == "height":
+        ok = qpos[:, 1] >= hopper.HEALTHY_Z_RANGE[0]
+    else:
+        ok = hopper.is_healthy(qpos, qvel)
+    return ~(finite & ok)
+
+
+def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions:
+    n = len(states)
+    ids = np.arange(n, dtype=np.int32)
+    sim.restore_states(ids, states)
+    out_states = np.zeros((n, hopper.STATE_DIM))
+    out_obs = np.zeros((n, hopper.OBS_DIM))
+    failed = np.zeros(n, dtype=bool)
+    steps = np.zeros(n, dtype=np.int64)
+    prev_state = states.copy()
+    prev_z = states[:, 1].copy()
+    prev2_z = np.full(n, np.inf)  # the start is an apex: no rise into it
+    prev_flight = np.zeros(n, dtype=bool)
+    active = ids
+    sub = hopper.FRAME_SKIP
+    for t in range(cfg.max_steps):
+        if len(active) == 0:
+            break
+        action = np.clip(policy.act(sim.observe(active), rows[active]), -1.0, 1.0)
+        first = sub * t
+        if first < push_sub:
+            k = min(sub, push_sub - first)
+            sim.set_push(active, pushes[active])
+            errored = sim.step(active, action, nstep=k, contacts=cfg.require_flight and k == sub)
+            sim.set_push(active, None)
+            errored |= sim.step(active, None, nstep=sub - k, contacts=cfg.require_flight)
+        else:
+            errored = sim.step(active, action, contacts=cfg.require_flight)
+        qpos, qvel = sim.qpos[active], sim.qvel[active]
+        z = qpos[:, 1]
+        steps[active] = t + 1
+        apex = (t >= cfg.min_steps) & (prev_z[active] > prev2_z[active]) & (prev_z[active] >= z) & ~errored
+        if cfg.require_flight:
+            apex &= prev_flight[active]
+        fail = ~apex & (errored | _failing(qpos, qvel, cfg.failure) | (t + 1 == cfg.max_steps))
+        done_apex = active[apex]
+        out_states[done_apex] = prev_state[done_apex]
+        failed[active[fail]] = True
+        cur = hopper.pack_state(qpos, qvel)
+        prev2_z[active] = prev_z[active]
+        prev_z[active] = z
+        prev_state[active] = cur
+        if cfg.require_flight:
+            prev_flight[active] = sim.ncon[active] == 0
+        active = active[~(apex | fail)]
+    out_obs = hopper.observation(out_states[:, : hopper.NQ], out_states[:, hopper.NQ :])
+    out_states[failed] = np.nan
+    out_obs[failed] = np.nan
+    return Transitions(out_states, out_obs, failed, steps)
+
+
+def apex_step(
+    sim: HopperBatch,
+    policy: Policy,
+    states: np.ndarray,
+    pushes: np.ndarray,
+    rows: np.ndarray | None = None,
+    cfg: ApexConfig = ApexConfig(),
+) -> Transitions:
+    """The apex-to-apex map: from apex states (B, 12), push (B, 2) newtons, run to the next apex.
+
+    The push is a world-frame force on the torso for ``cfg.push_duration`` seconds
+    (exact at physics-step resolution). The next apex is the policy step at which
+    the torso height is a local maximum, at least ``cfg.min_steps`` steps in.
+    Failed transitions have NaN states. B may exceed ``sim.nsim``: it is chunked.
+    """
+    states = np.asarray(states, dtype=np.float64)
+    pushes = np.asarray(pushes, dtype=np.float64)
+    if states.ndim != 2 or states.shape[1] != hopper.STATE_DIM:
+        raise ValueError(f"states must have shape (B, {hopper.STATE_DIM}), got {states.shape}")
+    if pushes.shape != (len(states), 2):
+        raise ValueError(f"pushes must have shape ({len(states)}, 2), got {pushes.shape}")
+    if not np.all(np.isfinite(states)):
+        raise ValueError("states has non-finite values")
+    if not np.all(np.isfinite(pushes)):
+        raise ValueError("pushes has non-finite values")
+    _check_policy(policy, sim)
+    push_sub = cfg.push_substeps(sim.timestep)
+    rows = _rows(rows, len(states))
+    parts = []
+    for lo in range(0, len(states), sim.nsim):
+        hi = min(lo + sim.nsim, len(states))
+        parts.append(_apex_chunk(sim, policy, states[lo:hi], pushes[lo:hi], rows[lo:hi], cfg, push_sub))
+    if len(parts) == 1:
+        return parts[0]
+    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("states", "obs", "failed", "steps")))
+
+
+def seed_states(
+    sim: HopperBatch,
+    policy: Policy,
+    n_initial: int = 10,
+    seed: int = 0,
+    drop: int = 5,
+    keep: int = 3,
+    cfg: ApexConfig = ApexConfig(),
+) -> np.ndarray:
+    """Mesh seeds: from ``n_initial`` seeded Hopper-v5 reset states run the undisturbed
+    policy apex to apex, drop the first ``drop`` apexes, keep the next ``keep``.
+
+    Returns (m, 12) states (m <= n_initial x keep, trajectories that fell are left out);
+    ValueError if no trajectory reaches a steady hop.
+    """
+    seeds = np.random.SeedSequence(seed).generate_state(n_initial)
+    qpos, qvel = hopper.reset_states(sim.model, seeds)
+    states = hopper.pack_state(qpos, qvel)
+    alive = np.ones(n_initial, dtype=bool)
+    kept = []
+    zero = np.zeros((n_initial, 2))
+    for i in range(drop + keep):
+        idx = np.flatnonzero(alive)
+        if len(idx) == 0:
+            break
+        tr = apex_step(sim, policy, states[idx], zero[idx], cfg=cfg)
+        alive[idx[tr.failed]] = False
+        ok = idx[~tr.failed]
+        states[ok] = tr.states[~tr.failed]
+        if i >= drop:
+            kept.append(states[ok].copy())
+    if not kept or sum(len(k) for k in kept) == 0:
+        raise ValueError(
+            f"the policy never reaches a steady hop: all {n_initial} trajectories failed within {drop + keep} apexes"
+        )
+    return np.concatenate(kept)
+
+
+PushSampler = Callable[[np.random.Generator, int], np.ndarray]
+
+
+def steps_to_failure(
+    sim: HopperBatch,
+    policy: Policy,
+    starts: np.ndarray,
+    sampler: PushSampler,
+    rng: np.random.Generator,
+    cap: int,
+    cfg: ApexConfig = ApexConfig(),
+    progress: Callable[[int], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rollouts from ``starts`` (R, 12): at every apex a fresh push ``sampler(rng, n)`` (n, 2).
+
+    Returns (steps (R,) int: apex transitions up to and including the failing one,
+    censored (R,) bool: reached ``cap`` transitions without failing).
+    """
+    starts = np.asarray(starts, dtype=np.float64)
+    r = len(starts)
+    states = starts.copy()
+    steps = np.zeros(r, dtype=np.int64)
+    alive = np.ones(r, dtype=bool)
+    for _ in range(cap):
+        idx = np.flatnonzero(alive)
+        if len(idx) == 0:
+            break
+        tr = apex_step(sim, policy, states[idx], sampler(rng, len(idx)), cfg=cfg)
+        steps[idx] += 1
+        alive[idx[tr.failed]] = False
+        states[idx[~tr.failed]] = tr.states[~tr.failed]
+        if progress is not None:
+            progress(len(idx))
+    return steps, alive
