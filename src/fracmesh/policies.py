@@ -73,15 +73,13 @@ class LinearPolicy:
         return self.W.ndim == 3
 
     def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        # an explicit row-wise sum, not a BLAS product: each row's bits must not
+        # depend on the batch size (a gemm's summation order does)
         z = (obs - self.mu) / self.sigma
-        if self.batched:
-            a = np.einsum("nij,nj->ni", self.W[rows], z)
-            if self.bias is not None:
-                a += self.bias[rows]
-        else:
-            a = z @ self.W.T
-            if self.bias is not None:
-                a += self.bias
+        W = self.W[rows] if self.batched else self.W[None]
+        a = np.sum(W * z[:, None, :], axis=2)
+        if self.bias is not None:
+            a += self.bias[rows] if self.batched else self.bias
         return a
 
     def save(self, path: str | os.PathLike) -> None:

@@ -8,7 +8,6 @@ Time: one policy step = 4 physics steps = 0.008 s.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -281,37 +280,16 @@ def seed_states(
     return np.concatenate(kept)
 
 
-PushSampler = Callable[[np.random.Generator, int], np.ndarray]
+def apex_map(sim: HopperBatch, policy: Policy, cfg: ApexConfig = ApexConfig()):
+    """The Hopper's step function in the mesh contract: (states (B, 12), pushes (B, 2))
+    -> (next states (B, 12), apex observations (B, 11), failed (B,))."""
 
+    def step(states: np.ndarray, pushes: np.ndarray):
+        tr = apex_step(sim, policy, states, pushes, cfg=cfg)
+        step.policy_steps += int(tr.steps.sum())
+        step.transitions += len(tr.steps)
+        return tr.states, tr.obs, tr.failed
 
-def steps_to_failure(
-    sim: HopperBatch,
-    policy: Policy,
-    starts: np.ndarray,
-    sampler: PushSampler,
-    rng: np.random.Generator,
-    cap: int,
-    cfg: ApexConfig = ApexConfig(),
-    progress: Callable[[int], None] | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Rollouts from ``starts`` (R, 12): at every apex a fresh push ``sampler(rng, n)`` (n, 2).
-
-    Returns (steps (R,) int: apex transitions up to and including the failing one,
-    censored (R,) bool: reached ``cap`` transitions without failing).
-    """
-    starts = np.asarray(starts, dtype=np.float64)
-    r = len(starts)
-    states = starts.copy()
-    steps = np.zeros(r, dtype=np.int64)
-    alive = np.ones(r, dtype=bool)
-    for _ in range(cap):
-        idx = np.flatnonzero(alive)
-        if len(idx) == 0:
-            break
-        tr = apex_step(sim, policy, states[idx], sampler(rng, len(idx)), cfg=cfg)
-        steps[idx] += 1
-        alive[idx[tr.failed]] = False
-        states[idx[~tr.failed]] = tr.states[~tr.failed]
-        if progress is not None:
-            progress(len(idx))
-    return steps, alive
+    step.policy_steps = 0
+    step.transitions = 0
+    return step

@@ -1,0 +1,270 @@
+"""Reachable-state meshes: Algorithm 1 of Gillen & Byl over any batched step function.
+
+``step(states (B, n), disturbances (B, k)) -> (next_states (B, n), key_points (B, m), failed (B,))``.
+A point p's box key is ``round(((p - center) / scale) / box_size)`` (int32). The
+failure state is id 0 (absorbing); mesh states get ids 1, 2, ... in the order the
+FIFO exploration discovers them (seeds first, then each expanded state's
+disturbances in order) -- the same ids whatever ``batch_states`` is, because the
+queue is the id order and a batch's new keys are numbered in first-seen order.
+A box's representative is the first state that reached it; exploration restarts
+from it. Knows nothing of the Hopper.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fracmesh import atomic
+
+StepFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+UNEXPANDED = -1
+_KEY_LIMIT = np.iinfo(np.int32).max
+
+
+@dataclass
+class Mesh:
+    """A reachable mesh. State id i >= 1 is row i - 1 of the arrays.
+
+    representatives (S, n) float64, keys (S, m) int32, transitions (S, K) int32
+    (next id per disturbance, 0 = failure, -1 = not expanded), seeds (s, n),
+    disturbances (K, k), box_size, center (m,), scale (m,). ``complete`` is False
+    when the build stopped at a size or time limit (then ``expanded`` < S).
+    """
+
+    representatives: np.ndarray
+    keys: np.ndarray
+    transitions: np.ndarray
+    seeds: np.ndarray
+    disturbances: np.ndarray
+    box_size: float
+    center: np.ndarray
+    scale: np.ndarray
+    expanded: int
+    complete: bool
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_states(self) -> int:
+        """Mesh size as the paper reports it (failure state excluded)."""
+        return len(self.representatives)
+
+    @property
+    def failure_fraction(self) -> float:
+        """Fraction of expanded transitions that end in failure."""
+        t = self.transitions[: self.expanded]
+        return float((t == 0).mean()) if t.size else float("nan")
+
+    def save(self, path: str | os.PathLike) -> None:
+        meta = {**self.meta, "kind": "mesh", "box_size": self.box_size, "expanded": self.expanded,
+                "complete": self.complete}
+        atomic.save_npz(path, meta, representatives=self.representatives, keys=self.keys,
+                        transitions=self.transitions, seeds=self.seeds, disturbances=self.disturbances,
+                        center=self.center, scale=self.scale)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Mesh":
+        """Load a mesh file (no pickles); ValueError naming the file if it is not one."""
+        meta, a = atomic.load_npz(path, "mesh", ("representatives", "keys", "transitions", "seeds",
+                                                 "disturbances", "center", "scale"))
+        meta.pop("kind")
+        box, expanded, complete = float(meta.pop("box_size")), int(meta.pop("expanded")), bool(meta.pop("complete"))
+        return cls(a["representatives"], a["keys"], a["transitions"], a["seeds"], a["disturbances"],
+                   box, a["center"], a["scale"], expanded, complete, meta)
+
+
+def box_keys(points: np.ndarray, center: np.ndarray, scale: np.ndarray, box_size: float) -> np.ndarray:
+    """(B, m) points -> (B, m) int32 keys ``round(((p - center) / scale) / box_size)``."""
+    k = np.round(((points - center) / scale) / box_size)
+    if np.any(np.abs(k) > _KEY_LIMIT):
+        raise ValueError(f"box keys exceed int32 at box size {box_size}: scale or box size is too small")
+    return k.astype(np.int32)
+
+
+def _rows_as_bytes(keys: np.ndarray) -> np.ndarray:
+    keys = np.ascontiguousarray(keys)
+    return keys.view(np.dtype((np.void, keys.dtype.itemsize * keys.shape[1]))).ravel()
+
+
+class _Growable:
+    """A (capacity, *shape) array that doubles when full."""
+
+    def __init__(self, shape: tuple[int, ...], dtype, fill=0):
+        self.fill = fill
+        self.data = np.full((64, *shape), fill, dtype=dtype)
+        self.n = 0
+
+    def extend(self, rows: np.ndarray) -> None:
+        need = self.n + len(rows)
+        if need > len(self.data):
+            cap = max(need, 2 * len(self.data))
+            grown = np.full((cap, *self.data.shape[1:]), self.fill, dtype=self.data.dtype)
+            grown[: self.n] = self.data[: self.n]
+            self.data = grown
+        self.data[self.n : need] = rows
+        self.n = need
+
+    def view(self) -> np.ndarray:
+        return self.data[: self.n]
+
+
+class _Builder:
+    def __init__(self, disturbances, box_size, center, scale, seeds, n_dim, m_dim, meta):
+        self.disturbances, self.box_size, self.center, self.scale = disturbances, box_size, center, scale
+        self.seeds, self.meta = seeds, meta
+        k = len(disturbances)
+        self.reps = _Growable((n_dim,), np.float64)
+        self.keys = _Growable((m_dim,), np.int32)
+        self.trans = _Growable((k,), np.int32, fill=UNEXPANDED)
+        self.index: dict[bytes, int] = {}
+        self.expanded = 0
+
+    def add(self, states: np.ndarray, points: np.ndarray, failed: np.ndarray) -> np.ndarray:
+        """Ids (B,) of the boxes of ``points``; new boxes numbered in first-seen order."""
+        ids = np.zeros(len(points), dtype=np.int32)
+        ok = np.flatnonzero(~failed)
+        if len(ok) == 0:
+            return ids
+        keys = box_keys(points[ok], self.center, self.scale, self.box_size)
+        raw = _rows_as_bytes(keys)
+        uniq, first, inverse = np.unique(raw, return_index=True, return_inverse=True)
+        uid = np.empty(len(uniq), dtype=np.int32)
+        new = []
+        for j in np.argsort(first, kind="stable"):
+            b = uniq[j].tobytes()
+            got = self.index.get(b)
+            if got is None:
+                got = len(self.index) + 1
+                self.index[b] = got
+                new.append(j)
+            uid[j] = got
+        if new:
+            rows = first[np.array(new)]
+            self.reps.extend(states[ok][rows])
+            self.keys.extend(keys[rows])
+            self.trans.extend(np.full((len(new), len(self.disturbances)), UNEXPANDED, dtype=np.int32))
+        ids[ok] = uid[inverse.ravel()]
+        return ids
+
+    def mesh(self, complete: bool) -> Mesh:
+        return Mesh(self.reps.view().copy(), self.keys.view().copy(), self.trans.view().copy(), self.seeds,
+                    self.disturbances, self.box_size, self.center, self.scale, self.expanded, complete,
+                    dict(self.meta))
+
+    @classmethod
+    def resume(cls, mesh: Mesh) -> "_Builder":
+        b = cls(mesh.disturbances, mesh.box_size, mesh.center, mesh.scale, mesh.seeds,
+                mesh.representatives.shape[1], mesh.keys.shape[1], mesh.meta)
+        b.reps.extend(mesh.representatives)
+        b.keys.extend(mesh.keys)
+        b.trans.extend(mesh.transitions)
+        b.index = {r.tobytes(): i + 1 for i, r in enumerate(_rows_as_bytes(mesh.keys))}
+        b.expanded = mesh.expanded
+        return b
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and np.array_equal(a, b)
+
+
+def build_mesh(
+    step: StepFn,
+    initial_states: np.ndarray,
+    disturbances: np.ndarray,
+    box_size: float,
+    *,
+    center: np.ndarray,
+    scale: np.ndarray,
+    key_of: Callable[[np.ndarray], np.ndarray] | None = None,
+    batch_states: int = 64,
+    max_states: int | None = None,
+    max_seconds: float | None = None,
+    checkpoint: str | None = None,
+    checkpoint_seconds: float = 60.0,
+    progress: bool = False,
+    meta: dict[str, Any] | None = None,
+) -> Mesh:
+    """Algorithm 1: the reachable mesh of ``step`` from ``initial_states`` (s, n) under
+    ``disturbances`` (K, k), with boxes of side ``box_size`` in normalised key space.
+
+    ``key_of`` maps seed states (s, n) to their key points (s, m); default: the
+    states themselves. ``batch_states`` queued states are expanded per ``step``
+    call (B = batch_states x K). ``max_states``/``max_seconds`` stop early
+    (``complete=False``). With ``checkpoint``, progress is saved every
+    ``checkpoint_seconds`` and a restarted build resumes from it.
+    """
+    initial_states = np.asarray(initial_states, dtype=np.float64)
+    disturbances = np.asarray(disturbances, dtype=np.float64)
+    if initial_states.ndim != 2 or len(initial_states) == 0:
+        raise ValueError(f"initial_states must be a non-empty (s, n) array, got shape {initial_states.shape}")
+    if disturbances.ndim != 2 or len(disturbances) == 0:
+        raise ValueError(f"disturbances must be a non-empty (K, k) array, got shape {disturbances.shape}")
+    if not box_size > 0:
+        raise ValueError(f"box_size must be positive, got {box_size}")
+    if batch_states < 1:
+        raise ValueError(f"batch_states must be >= 1, got {batch_states}")
+    center = np.asarray(center, dtype=np.float64)
+    scale = np.asarray(scale, dtype=np.float64)
+    if np.any(scale <= 0):
+        raise ValueError("scale must be positive")
+    points0 = initial_states if key_of is None else np.asarray(key_of(initial_states), dtype=np.float64)
+    if points0.shape != (len(initial_states),) + center.shape or scale.shape != center.shape:
+        raise ValueError(f"key points {points0.shape}, center {center.shape} and scale {scale.shape} do not match")
+    meta = dict(meta or {})
+    builder = None
+    if checkpoint and os.path.exists(checkpoint):
+        saved = Mesh.load(checkpoint)
+        if not (saved.box_size == box_size and _same(saved.disturbances, disturbances) and _same(saved.seeds, initial_states)
+                and _same(saved.center, center) and _same(saved.scale, scale)):
+            raise ValueError(f"{checkpoint}: checkpoint is of a different mesh build; remove it to start afresh")
+        builder = _Builder.resume(saved)
+    if builder is None:
+        builder = _Builder(disturbances, float(box_size), center, scale, initial_states,
+                           initial_states.shape[1], len(center), meta)
+        builder.add(initial_states, points0, np.zeros(len(initial_states), dtype=bool))
+    from tqdm import tqdm
+
+    k = len(disturbances)
+    t_start = last_save = time.monotonic()
+    bar = tqdm(total=builder.reps.n, initial=builder.expanded, disable=not progress, unit="state", mininterval=2.0)
+    transitions_done = 0
+    stopped = False
+    while builder.expanded < builder.reps.n:
+        if max_states is not None and builder.reps.n >= max_states:
+            stopped = True
+            break
+        if max_seconds is not None and time.monotonic() - t_start > max_seconds:
+            stopped = True
+            break
+        lo = builder.expanded
+        hi = min(lo + batch_states, builder.reps.n)
+        reps = builder.reps.data[lo:hi]
+        states = np.repeat(reps, k, axis=0)
+        dist = np.tile(disturbances, (hi - lo, 1))
+        nxt, points, failed = step(states, dist)
+        failed = np.asarray(failed, dtype=bool)
+        bad = ~failed & ~np.all(np.isfinite(points), axis=1)
+        if bad.any():
+            raise ValueError(f"step returned non-finite key points for {int(bad.sum())} transitions not marked failed")
+        ids = builder.add(np.asarray(nxt, dtype=np.float64), np.asarray(points, dtype=np.float64), failed)
+        builder.trans.data[lo:hi] = ids.reshape(hi - lo, k)
+        builder.expanded = hi
+        transitions_done += len(ids)
+        bar.total = builder.reps.n
+        bar.update(hi - lo)
+        elapsed = time.monotonic() - t_start
+        bar.set_postfix(mesh=builder.reps.n, queued=builder.reps.n - builder.expanded,
+                        trans_per_s=f"{transitions_done / max(elapsed, 1e-9):.0f}")
+        if checkpoint and time.monotonic() - last_save > checkpoint_seconds:
+            builder.mesh(False).save(checkpoint)
+            last_save = time.monotonic()
+    bar.close()
+    mesh = builder.mesh(complete=not stopped)
+    if checkpoint and not stopped and os.path.exists(checkpoint):
+        os.remove(checkpoint)
+    return mesh

@@ -1,0 +1,90 @@
+"""Monte Carlo steps to failure, over any batched step function (the mesh's contract).
+
+At every step each live rollout draws a fresh disturbance; a rollout ends when
+``step`` reports failure, or is censored at ``cap`` steps. Censored rollouts are
+not failures: with any censored, the mean is reported as a lower bound.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fracmesh.mesh import StepFn
+
+Sampler = Callable[[np.random.Generator, int], np.ndarray]
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    """steps (R,): transitions up to and including the failing one (or cap);
+    censored (R,) bool. Summary statistics are over all rollouts."""
+
+    steps: np.ndarray
+    censored: np.ndarray
+    cap: int
+
+    @property
+    def n(self) -> int:
+        return len(self.steps)
+
+    @property
+    def n_censored(self) -> int:
+        return int(self.censored.sum())
+
+    @property
+    def mean(self) -> float:
+        return float(self.steps.mean())
+
+    @property
+    def std(self) -> float:
+        return float(self.steps.std(ddof=1)) if self.n > 1 else 0.0
+
+    @property
+    def stderr(self) -> float:
+        return self.std / np.sqrt(self.n) if self.n > 1 else float("inf")
+
+    @property
+    def lower_bound(self) -> bool:
+        """True when some rollouts were censored: the true mean is larger than ``mean``."""
+        return self.n_censored > 0
+
+    def summary(self) -> dict:
+        return {"n": self.n, "mean": self.mean, "std": self.std, "stderr": self.stderr, "cap": self.cap,
+                "censored": self.n_censored, "lower_bound": self.lower_bound}
+
+
+def steps_to_failure(
+    step: StepFn,
+    starts: np.ndarray,
+    sampler: Sampler,
+    rng: np.random.Generator,
+    cap: int,
+    progress: bool = False,
+) -> MonteCarlo:
+    """Run rollouts from ``starts`` (R, n) with a fresh ``sampler(rng, live)`` (live, k) each step."""
+    from tqdm import tqdm
+
+    if cap < 1:
+        raise ValueError(f"cap must be >= 1, got {cap}")
+    states = np.array(starts, dtype=np.float64)
+    if states.ndim != 2 or len(states) == 0:
+        raise ValueError(f"starts must be a non-empty (R, n) array, got shape {states.shape}")
+    r = len(states)
+    steps = np.zeros(r, dtype=np.int64)
+    alive = np.ones(r, dtype=bool)
+    with tqdm(total=cap, disable=not progress, desc="Monte Carlo", mininterval=2.0) as bar:
+        for _ in range(cap):
+            idx = np.flatnonzero(alive)
+            if len(idx) == 0:
+                break
+            nxt, _, failed = step(states[idx], sampler(rng, len(idx)))
+            failed = np.asarray(failed, dtype=bool)
+            steps[idx] += 1
+            alive[idx[failed]] = False
+            states[idx[~failed]] = np.asarray(nxt)[~failed]
+            bar.update(1)
+            bar.set_postfix(alive=int(alive.sum()))
+    return MonteCarlo(steps, alive.copy(), cap)

@@ -1,0 +1,113 @@
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from fracmesh import markov
+from fracmesh.mesh import build_mesh
+from fracmesh.montecarlo import steps_to_failure
+from toy_systems import always_fails, halving, walk
+
+
+def chain(rows):
+    return sp.csr_matrix(np.array(rows, dtype=float))
+
+
+def test_geometric_failure_has_closed_form():
+    # one state that fails w.p. p each step: lambda2 = 1 - p, m = 1/p exactly
+    p = 0.2
+    T = chain([[1, 0], [p, 1 - p]])
+    r = markov.analyse(T)
+    assert r.lambda2 == pytest.approx(1 - p)
+    assert r.eigen == pytest.approx(1 / p)
+    np.testing.assert_allclose(r.exact, [1 / p])
+
+
+def test_deterministic_countdown():
+    # state i -> i-1 -> ... -> failure: m_i = i, Q nilpotent so lambda2 = 0
+    n = 6
+    T = np.zeros((n + 1, n + 1))
+    T[0, 0] = 1
+    for i in range(1, n + 1):
+        T[i, i - 1] = 1
+    r = markov.analyse(chain(T))
+    np.testing.assert_allclose(r.exact, np.arange(1, n + 1))
+    assert r.lambda2 == pytest.approx(0.0, abs=1e-6)
+
+
+def test_gamblers_ruin_with_reflection():
+    # walk on 1..L, +-1 w.p. 1/2, failure at 0, reflecting at L: m_i = i (2L + 1 - i)
+    L = 10
+    m = build_mesh(walk(L), np.array([[5.0]]), np.array([[-1.0], [1.0]]), 1.0, center=np.zeros(1), scale=np.ones(1))
+    T = markov.transition_matrix(m)
+    assert T.shape == (L + 1, L + 1)
+    np.testing.assert_allclose(np.asarray(T.sum(1)).ravel(), 1.0)
+    i = m.representatives[:, 0]
+    np.testing.assert_allclose(markov.mfpt_exact(T), i * (2 * L + 1 - i), rtol=1e-10)
+
+
+def test_never_failing_class_is_infinite_not_huge():
+    # 1 -> {failure, 2}; 2 <-> 3 closed; 4 -> failure
+    T = chain([[1, 0, 0, 0, 0], [0.5, 0, 0.5, 0, 0], [0, 0, 0, 1, 0], [0, 0, 1, 0, 0], [1, 0, 0, 0, 0]])
+    r = markov.analyse(T)
+    assert r.lambda2 == 1.0 and r.eigen == np.inf
+    np.testing.assert_array_equal(r.never_fail, [2, 3])
+    assert np.isinf(r.exact[:3]).all() and r.exact[3] == 1.0
+    m = build_mesh(halving, np.zeros((1, 1)), np.arange(-2, 3.0)[:, None], 1.0, center=np.zeros(1), scale=np.ones(1))
+    assert markov.mfpt_eigen(markov.transition_matrix(m)) == np.inf
+
+
+def test_always_failing_mesh():
+    m = build_mesh(always_fails, np.zeros((2, 1)) + [[0], [5]], np.zeros((3, 1)), 1.0, center=np.zeros(1), scale=np.ones(1))
+    r = markov.analyse(markov.transition_matrix(m))
+    np.testing.assert_array_equal(r.exact, [1.0, 1.0])
+    assert r.lambda2 == 0.0
+
+
+def test_arpack_matches_dense(monkeypatch):
+    rng = np.random.default_rng(0)
+    n = 60
+    P = rng.uniform(size=(n, n)) * (rng.uniform(size=(n, n)) < 0.2)
+    P = np.concatenate([np.full((n, 1), 0.3), P], axis=1)
+    P /= P.sum(1, keepdims=True)
+    T = np.vstack([np.eye(1, n + 1), P])
+    dense = markov.lambda2(chain(T))
+    monkeypatch.setattr(markov, "DENSE_LIMIT", 10)
+    assert markov.lambda2(chain(T)) == pytest.approx(dense, rel=1e-8)
+
+
+def test_incomplete_mesh_is_refused():
+    from toy_systems import rotation_2d
+
+    m = build_mesh(rotation_2d, np.array([[0.5, 0.0]]), np.array([[0.3, 0.0], [0.0, 0.3]]), 0.05, max_states=20,
+                   center=np.zeros(2), scale=np.ones(2))
+    with pytest.raises(ValueError, match="incomplete"):
+        markov.transition_matrix(m)
+
+
+def test_mass_concentration():
+    T = chain([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 1, 0], [0.5, 0, 0.5, 0]])
+    frac, mass = markov.mass_concentration(T)
+    np.testing.assert_allclose(frac, [1 / 3, 2 / 3, 1])
+    np.testing.assert_allclose(mass, [1, 1, 1])  # state 2 takes all the mass
+    with pytest.raises(ValueError, match="row-stochastic"):
+        markov.mass_concentration(chain([[1, 0], [0.5, 0.2]]))
+
+
+def test_monte_carlo_agrees_with_exact_mfpt():
+    L = 6
+    step = walk(L)
+    m = build_mesh(step, np.array([[3.0]]), np.array([[-1.0], [1.0]]), 1.0, center=np.zeros(1), scale=np.ones(1))
+    exact = markov.mfpt_exact(markov.transition_matrix(m))[0]
+    assert exact == pytest.approx(3 * (2 * L + 1 - 3))
+    sampler = lambda rng, n: rng.choice([-1.0, 1.0], size=(n, 1))
+    mc = steps_to_failure(step, np.full((4000, 1), 3.0), sampler, np.random.default_rng(1), cap=10_000)
+    assert mc.n_censored == 0 and not mc.lower_bound
+    assert abs(mc.mean - exact) < 4 * mc.stderr
+
+
+def test_monte_carlo_censoring_is_a_lower_bound():
+    sampler = lambda rng, n: rng.choice([-1.0, 1.0], size=(n, 1))
+    mc = steps_to_failure(walk(50), np.full((200, 1), 25.0), sampler, np.random.default_rng(0), cap=20)
+    assert mc.n_censored > 0 and mc.lower_bound
+    assert mc.summary()["censored"] == mc.n_censored
+    assert (mc.steps[mc.censored] == 20).all()

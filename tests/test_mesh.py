@@ -1,0 +1,99 @@
+import numpy as np
+import pytest
+
+from fracmesh.mesh import Mesh, build_mesh
+from toy_systems import always_fails, halving, rotation_2d, walk
+
+ONE = dict(center=np.zeros(1), scale=np.ones(1))
+TWO = dict(center=np.zeros(2), scale=np.ones(2))
+PUSH_2D = np.array([[0.3, 0.0], [0.0, 0.3], [-0.3, 0.1], [0.45, 0.2]])
+
+
+def test_contraction_map_reaches_its_known_set():
+    m = build_mesh(halving, np.zeros((1, 1)), np.arange(-2, 3.0)[:, None], 1.0, **ONE)
+    assert m.complete and m.n_states == 9
+    assert sorted(m.representatives[:, 0].tolist()) == list(range(-4, 5))
+    # ids are assigned in FIFO discovery order: 0 (the seed), then -2, -1, 1, 2 from it
+    np.testing.assert_array_equal(m.representatives[:5, 0], [0, -2, -1, 1, 2])
+    np.testing.assert_array_equal(m.transitions[0], [2, 3, 1, 4, 5])
+    assert m.failure_fraction == 0.0
+
+
+def test_always_failing_system():
+    m = build_mesh(always_fails, np.zeros((3, 2)) + [[0, 0], [1, 0], [0, 1]], PUSH_2D, 0.5, **TWO)
+    assert m.n_states == 3 and (m.transitions == 0).all()
+
+
+def test_box_key_uses_center_and_scale():
+    # scale 2, box 1: 0 and 0.9 share a box (keys round(0.45) = 0), 0 and 1.1 do not
+    m = build_mesh(halving, np.array([[0.0], [0.9], [1.1]]), np.zeros((1, 1)), 1.0, center=np.zeros(1), scale=np.full(1, 2.0))
+    assert m.keys[:2, 0].tolist() == [0, 1] and m.n_states == 2
+
+
+def test_ids_invariant_to_batch_size():
+    seeds = np.array([[0.5, 0.0], [0.0, -0.5]])
+    ref = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=1, **TWO)
+    assert ref.n_states > 100 and 0 < ref.failure_fraction < 1
+    for b in (7, 1000):
+        m = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=b, **TWO)
+        np.testing.assert_array_equal(m.representatives, ref.representatives)
+        np.testing.assert_array_equal(m.keys, ref.keys)
+        np.testing.assert_array_equal(m.transitions, ref.transitions)
+
+
+def test_resume_after_kill_is_identical(tmp_path):
+    seeds = np.array([[0.5, 0.0]])
+    ref = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=4, **TWO)
+    calls = {"n": 0}
+
+    def dying(s, d):
+        calls["n"] += 1
+        if calls["n"] > 10:
+            raise KeyboardInterrupt
+        return rotation_2d(s, d)
+
+    ck = str(tmp_path / "ck.npz")
+    with pytest.raises(KeyboardInterrupt):
+        build_mesh(dying, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck, checkpoint_seconds=0.0, **TWO)
+    partial = Mesh.load(ck)
+    assert not partial.complete and 0 < partial.expanded < ref.n_states
+    m = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck, **TWO)
+    np.testing.assert_array_equal(m.transitions, ref.transitions)
+    np.testing.assert_array_equal(m.representatives, ref.representatives)
+    assert m.complete
+    with pytest.raises(ValueError, match="different mesh build"):
+        Mesh(partial.representatives, partial.keys, partial.transitions, partial.seeds, partial.disturbances,
+             0.1, partial.center, partial.scale, partial.expanded, False).save(ck)
+        build_mesh(rotation_2d, seeds, PUSH_2D, 0.2, checkpoint=ck, **TWO)
+
+
+def test_limits_mark_the_mesh_incomplete():
+    m = build_mesh(rotation_2d, np.array([[0.5, 0.0]]), PUSH_2D, 0.05, max_states=50, **TWO)
+    assert not m.complete and m.expanded < m.n_states
+    assert (m.transitions[m.expanded :] == -1).all()
+
+
+def test_save_load_roundtrip_and_bad_files(tmp_path):
+    m = build_mesh(walk(6), np.array([[3.0]]), np.array([[-1.0], [1.0]]), 1.0, **ONE, meta={"agent": "toy"})
+    p = tmp_path / "m.npz"
+    m.save(p)
+    back = Mesh.load(p)
+    np.testing.assert_array_equal(back.transitions, m.transitions)
+    assert back.transitions.dtype == np.int32 and back.keys.dtype == np.int32
+    assert back.meta == {"agent": "toy"} and back.complete and back.box_size == 1.0
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a fracmesh mesh file"):
+        Mesh.load(junk)
+    np.savez(tmp_path / "obj.npz", meta=np.array([object()], dtype=object))
+    with pytest.raises(ValueError, match="not a fracmesh mesh file"):
+        Mesh.load(tmp_path / "obj.npz")
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="box_size must be positive"):
+        build_mesh(halving, np.zeros((1, 1)), np.zeros((1, 1)), 0.0, **ONE)
+    with pytest.raises(ValueError, match="do not match"):
+        build_mesh(halving, np.zeros((1, 1)), np.zeros((1, 1)), 1.0, center=np.zeros(2), scale=np.ones(2))
+    with pytest.raises(ValueError, match="non-finite key points"):
+        build_mesh(lambda s, d: (s, s * np.nan, np.zeros(len(s), bool)), np.zeros((1, 1)), np.ones((1, 1)), 1.0, **ONE)
