@@ -1,0 +1,195 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: fracmesh workflow configuration (see config/README.md)
+type: object
+additionalProperties: false
+definitions:
+  box: {type: number, exclusiveMinimum: 0, maximum: 10}
+  strength: {type: number, exclusiveMinimum: 0}
+  boxes: {type: array, items: {$ref: "#/definitions/box"}, minItems: 1, uniqueItems: true}
+  agent: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*(_[A-Za-z0-9-]+)*$"}
+  profile_name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*$"}
+properties:
+  threads: {type: integer, minimum: 1, default: 2}
+  ars:
+    type: object
+    additionalProperties: false
+    required: [regimes, seeds, epochs, fractal_epochs]
+    properties:
+      regimes:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [standard, standard_noise, fractal, fractal_noise]}
+      seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
+      epochs: {type: integer, minimum: 1}
+      fractal_epochs: {type: integer, minimum: 1}
+      hyper:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha: {type: number, exclusiveMinimum: 0, default: 0.02}
+          nu: {type: number, exclusiveMinimum: 0, default: 0.025}
+          n_directions: {type: integer, minimum: 1, default: 50}
+          top_b: {type: integer, minimum: 1, default: 20}
+          step_divisor: {enum: [b, N], default: b}
+          bias: {type: boolean, default: false}
+          alive_shift: {type: number, minimum: 0, default: 1.0}
+          restart_stats: {type: boolean, default: false}
+          eval_episodes: {type: integer, minimum: 0, default: 3}
+          fractal_transient: {type: integer, minimum: 0, default: 200}
+          mesh_init_box: {type: number, exclusiveMinimum: 0, default: 0.01}
+          mesh_factor: {type: number, exclusiveMinimum: 1, default: 1.5}
+      noise:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          action: {type: number, minimum: 0, default: 0.01}
+          obs: {type: number, minimum: 0, default: 0.001}
+  sb3:
+    type: object
+    additionalProperties: false
+    properties:
+      algos: {type: array, items: {enum: [ppo, sac]}, uniqueItems: true, default: [ppo, sac]}
+      seeds: {type: array, items: {type: integer, minimum: 0}, uniqueItems: true, default: [0]}
+      timesteps:
+        type: object
+        additionalProperties: false
+        properties:
+          ppo: {type: integer, minimum: 1}
+          sac: {type: integer, minimum: 1}
+      hyperparams:
+        type: object
+        additionalProperties: false
+        properties:
+          ppo: {type: object}
+          sac: {type: object}
+  external_agents:
+    type: object
+    default: {}
+    propertyNames: {$ref: "#/definitions/agent"}
+    additionalProperties: {type: string, pattern: "\\.(npz|zip)$"}
+  apex:
+    type: object
+    additionalProperties: false
+    properties:
+      push_duration: {type: number, minimum: 0, default: 0.01}
+      min_steps: {type: integer, minimum: 1, default: 10}
+      max_steps: {type: integer, minimum: 2, default: 250}
+      failure: {enum: [height, unhealthy], default: height}
+      require_flight: {type: boolean, default: false}
+  seed_states:
+    type: object
+    additionalProperties: false
+    properties:
+      n_initial: {type: integer, minimum: 1, default: 10}
+      drop: {type: integer, minimum: 0, default: 5}
+      keep: {type: integer, minimum: 1, default: 3}
+      seed: {type: integer, minimum: 0, default: 0}
+  profiles:
+    type: object
+    minProperties: 1
+    propertyNames: {$ref: "#/definitions/profile_name"}
+    additionalProperties:
+      oneOf:
+        - type: object
+          additionalProperties: false
+          required: [kind, n, low, high]
+          properties:
+            kind: {const: linear}
+            n: {type: integer, minimum: 1}
+            low: {type: number}
+            high: {type: number}
+            axis: {enum: [x, z]}
+        - type: object
+          additionalProperties: false
+          required: [kind, n, low, high]
+          properties:
+            kind: {const: random_xz}
+            n: {type: integer, minimum: 1}
+            low: {type: number, minimum: 0}
+            high: {type: number, minimum: 0}
+            seed: {type: integer, minimum: 0}
+  mesh:
+    type: object
+    additionalProperties: false
+    properties:
+      batch_states: {type: integer, minimum: 1, default: 64}
+      max_states: {type: [integer, "null"], minimum: 1, default: 3000000}
+      max_seconds: {type: [number, "null"], exclusiveMinimum: 0, default: null}
+      checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 300}
+  table_mesh_sizes:
+    type: object
+    additionalProperties: false
+    required: [profile, boxes]
+    properties:
+      profile: {$ref: "#/definitions/profile_name"}
+      strength: {$ref: "#/definitions/strength", default: 1}
+      boxes: {$ref: "#/definitions/boxes"}
+  best:
+    type: object
+    additionalProperties: false
+    required: [box]
+    properties:
+      box: {$ref: "#/definitions/box"}
+  larger_meshes:
+    type: object
+    additionalProperties: false
+    required: [profile, agents]
+    properties:
+      profile: {$ref: "#/definitions/profile_name"}
+      strength: {$ref: "#/definitions/strength", default: 1}
+      agents:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [agent, boxes]
+          properties:
+            agent: {$ref: "#/definitions/agent"}
+            boxes: {$ref: "#/definitions/boxes"}
+  trajectory:
+    type: object
+    additionalProperties: false
+    properties:
+      steps: {type: integer, minimum: 201, default: 10000}
+      transient: {type: integer, minimum: 0, default: 200}
+      seed: {type: integer, minimum: 0, default: 0}
+  high_res:
+    type: object
+    additionalProperties: false
+    required: [agent, profile, box]
+    properties:
+      agent: {$ref: "#/definitions/agent"}
+      profile: {$ref: "#/definitions/profile_name"}
+      strength: {$ref: "#/definitions/strength", default: 1}
+      box: {$ref: "#/definitions/box"}
+  mfpt:
+    type: object
+    additionalProperties: false
+    required: [agent, profile, strengths, boxes]
+    properties:
+      agent: {$ref: "#/definitions/agent"}
+      profile: {$ref: "#/definitions/profile_name"}
+      strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
+      boxes: {$ref: "#/definitions/boxes"}
+  montecarlo:
+    type: object
+    additionalProperties: false
+    properties:
+      rollouts: {type: integer, minimum: 2, default: 2500}
+      cap: {type: integer, minimum: 1, default: 2000}
+      seed: {type: integer, minimum: 0, default: 0}
+  robustness:
+    type: object
+    additionalProperties: false
+    required: [agents, profile, box, strengths]
+    properties:
+      agents: {type: array, items: {$ref: "#/definitions/agent"}, minItems: 1}
+      profile: {$ref: "#/definitions/profile_name"}
+      box: {$ref: "#/definitions/box"}
+      strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
+      rollouts: {type: integer, minimum: 2, default: 200}
+      cap: {type: integer, minimum: 1, default: 1000}
+required: [ars, sb3, apex, seed_states, profiles, mesh, table_mesh_sizes, best, larger_meshes, trajectory, high_res, mfpt, montecarlo, robustness]

@@ -1,0 +1,39 @@
+# A reduced grid that runs the whole DAG end to end in minutes on 2 cores (CI runs it).
+# Overlaid on config.yaml: only the keys named here change.
+ars:
+  seeds: [0]
+  epochs: 25
+  fractal_epochs: 2
+sb3:
+  seeds: [0]
+  timesteps: {ppo: 1024, sac: 600}
+  hyperparams:
+    ppo: {n_steps: 512, batch_size: 64, n_epochs: 1}
+    sac: {learning_starts: 100, batch_size: 64}
+external_agents:
+  fixture: tests/data/hopper_ars_seed0.npz
+seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}
+table_mesh_sizes:
+  boxes: [0.4, 0.3]
+best:
+  box: 0.3
+larger_meshes:
+  agents:
+    - {agent: best_fractal_noise, boxes: [0.6, 0.5, 0.4]}
+    - {agent: fixture, boxes: [0.6, 0.5, 0.4]}
+trajectory: {steps: 2000}
+high_res:
+  agent: fixture
+  strength: 40
+  box: 0.4
+mfpt:
+  agent: fixture
+  strengths: [1, 40]
+  boxes: [0.6, 0.5]
+montecarlo: {rollouts: 60, cap: 60}
+robustness:
+  agents: [best_standard, fixture, sb3]
+  box: 0.6
+  strengths: [1, 40]
+  rollouts: 40
+  cap: 40

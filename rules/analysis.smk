@@ -1,0 +1,49 @@
+# The Markov chain of each mesh (lambda_2, MFPT eigen and exact) and Monte Carlo validation.
+
+
+rule analyse_mesh:
+    input:
+        mesh="results/mesh/{agent}/{profile}/x{strength}/box{box}.npz",
+        code=CODE["markov"],
+    output:
+        "results/analysis/{agent}/{profile}/x{strength}/box{box}.json",
+    log:
+        "logs/analyse_mesh/{agent}/{profile}_x{strength}_box{box}.log",
+    benchmark:
+        "benchmarks/rules/analyse_mesh/{agent}/{profile}_x{strength}_box{box}.tsv"
+    shell:
+        "fracmesh analyse --mesh {input.mesh} --out {output} 2> {log}"
+
+
+def mc_settings(w):
+    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's."""
+    r = config["robustness"]
+    if w.agent in ROBUST_AGENTS and w.profile == r["profile"] and float(w.strength) in map(float, r["strengths"]) \
+            and w.agent != config["mfpt"]["agent"]:
+        return {"rollouts": r["rollouts"], "cap": r["cap"]}
+    return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
+
+
+rule montecarlo:
+    input:
+        policy=lambda w: policy_path(w.agent),
+        seeds="results/seeds/{agent}.npz",
+        code=CODE["montecarlo"],
+    output:
+        summary="results/montecarlo/{agent}/{profile}/x{strength}.json",
+        dist="results/montecarlo/{agent}/{profile}/x{strength}.npz",
+    params:
+        profile=lambda w: as_json(config["profiles"][w.profile]),
+        apex=as_json(config["apex"]),
+        mc=mc_settings,
+        seed=config["montecarlo"]["seed"],
+    threads: config["threads"]
+    log:
+        "logs/montecarlo/{agent}/{profile}_x{strength}.log",
+    benchmark:
+        "benchmarks/rules/montecarlo/{agent}/{profile}_x{strength}.tsv"
+    shell:
+        "fracmesh montecarlo --agent {input.policy} --seeds {input.seeds} --profile '{params.profile}' "
+        "--strength {wildcards.strength} --apex '{params.apex}' --rollouts {params.mc[rollouts]} "
+        "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary} --out-dist {output.dist} "
+        "--threads {threads} 2> {log}"

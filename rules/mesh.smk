@@ -1,0 +1,27 @@
+# Reachable meshes: agent x disturbance profile x push strength x box size (resumable).
+
+
+rule mesh:
+    input:
+        policy=lambda w: policy_path(w.agent),
+        seeds="results/seeds/{agent}.npz",
+        code=CODE["mesh"],
+    output:
+        "results/mesh/{agent}/{profile}/x{strength}/box{box}.npz",
+    params:
+        profile=lambda w: as_json(config["profiles"][w.profile]),
+        apex=as_json(config["apex"]),
+        m=config["mesh"],
+        limits=lambda w: " ".join(
+            f"--{k.replace('_', '-')} {config['mesh'][k]}" for k in ("max_states", "max_seconds") if config["mesh"][k] is not None
+        ),
+    threads: config["threads"]
+    log:
+        "logs/mesh/{agent}/{profile}_x{strength}_box{box}.log",
+    benchmark:
+        "benchmarks/rules/mesh/{agent}/{profile}_x{strength}_box{box}.tsv"
+    shell:
+        "fracmesh mesh --agent {input.policy} --seeds {input.seeds} --profile '{params.profile}' "
+        "--strength {wildcards.strength} --box {wildcards.box} --apex '{params.apex}' "
+        "--batch-states {params.m[batch_states]} {params.limits} --checkpoint-seconds {params.m[checkpoint_seconds]} "
+        "--out {output} --threads {threads} 2> {log}"

@@ -1,0 +1,38 @@
+# Seed states of every agent (the apexes of 10 settled trajectories) and its evaluation return.
+
+
+rule seed_states:
+    input:
+        policy=lambda w: policy_path(w.agent),
+        code=CODE["sim"],
+    output:
+        "results/seeds/{agent}.npz",
+    params:
+        apex=as_json(config["apex"]),
+        s=config["seed_states"],
+    threads: config["threads"]
+    log:
+        "logs/seed_states/{agent}.log",
+    benchmark:
+        "benchmarks/rules/seed_states/{agent}.tsv"
+    shell:
+        "fracmesh seeds --agent {input.policy} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
+        "--drop {params.s[drop]} --keep {params.s[keep]} --seed {params.s[seed]} --out {output} "
+        "--threads {threads} 2> {log}"
+
+
+rule trajectory_dim:
+    input:
+        policy=lambda w: policy_path(w.agent),
+        code=CODE["sim"] + [SRC + "dimension.py"],
+    output:
+        "results/dims/{agent}.json",
+    params:
+        t=config["trajectory"],
+    log:
+        "logs/trajectory_dim/{agent}.log",
+    benchmark:
+        "benchmarks/rules/trajectory_dim/{agent}.tsv"
+    shell:
+        "fracmesh trajectory-dim --agent {input.policy} --steps {params.t[steps]} --transient {params.t[transient]} "
+        "--seed {params.t[seed]} --out {output} --threads 1 2> {log}"

@@ -1,0 +1,80 @@
+# Training: ARS regimes x seeds, the best seed per regime, and the SB3 baselines.
+
+
+def ars_hyper(regime):
+    h = dict(config["ars"]["hyper"])
+    if regime.endswith("noise"):
+        h.update(action_noise=config["ars"]["noise"]["action"], obs_noise=config["ars"]["noise"]["obs"])
+    return h
+
+
+def ars_inputs(w):
+    base = BASE_REGIME.get(w.regime)
+    return {"init": f"results/train/ars/{base}/seed{w.seed}/policy.npz"} if base else {}
+
+
+def ars_epochs(w):
+    """Total epochs of the run (a fine-tuning run counts on from its base agent's)."""
+    if w.regime in BASE_REGIME:
+        return config["ars"]["epochs"] + config["ars"]["fractal_epochs"]
+    return config["ars"]["epochs"]
+
+
+rule train_ars:
+    input:
+        unpack(ars_inputs),
+        code=CODE["train"],
+    output:
+        policy="results/train/ars/{regime}/seed{seed}/policy.npz",
+        metrics="results/train/ars/{regime}/seed{seed}/metrics.csv",
+    params:
+        hyper=lambda w: as_json(ars_hyper(w.regime)),
+        epochs=ars_epochs,
+        init=lambda w, input: f"--init {input.init}" if "init" in input.keys() else "",
+        work="results/work/train/ars/{regime}/seed{seed}",
+    threads: config["threads"]
+    log:
+        "logs/train_ars/{regime}_seed{seed}.log",
+    benchmark:
+        "benchmarks/rules/train_ars/{regime}_seed{seed}.tsv"
+    shell:
+        "mkdir -p {params.work} && fracmesh train-ars --regime {wildcards.regime} --seed {wildcards.seed} "
+        "--epochs {params.epochs} {params.init} --hyper '{params.hyper}' --out {output.policy} "
+        "--metrics {params.work}/metrics.csv --checkpoint {params.work}/checkpoint.npz --threads {threads} "
+        "2> {log} && cp {params.work}/metrics.csv {output.metrics}"
+
+
+rule select_best:
+    input:
+        analyses=lambda w: [analysis_path(f"{w.regime}_s{s}", TM["profile"], TM["strength"], config["best"]["box"]) for s in SEEDS],
+        policies=lambda w: [policy_path(f"{w.regime}_s{s}") for s in SEEDS],
+        code=[SRC + "cli.py"],
+    output:
+        choice="results/select/best_{regime}.json",
+        policy="results/train/best/{regime}/policy.npz",
+    params:
+        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
+    log:
+        "logs/select_best/{regime}.log",
+    shell:
+        "fracmesh select-best --agents {params.agents} --analyses {input.analyses} --policies {input.policies} "
+        "--out {output.choice} --out-policy {output.policy} 2> {log}"
+
+
+rule train_sb3:
+    input:
+        code=CODE["train"],
+    output:
+        model="results/train/sb3/{algo}/seed{seed}/model.zip",
+        summary="results/train/sb3/{algo}/seed{seed}/summary.json",
+    params:
+        timesteps=lambda w: config["sb3"]["timesteps"][w.algo],
+        hyper=lambda w: as_json(config["sb3"]["hyperparams"].get(w.algo, {})),
+    threads: 1
+    log:
+        "logs/train_sb3/{algo}_seed{seed}.log",
+    benchmark:
+        "benchmarks/rules/train_sb3/{algo}_seed{seed}.tsv"
+    shell:
+        "fracmesh train-sb3 --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
+        "--hyperparams '{params.hyper}' --out {output.model} --summary {output.summary} 2> {log}"

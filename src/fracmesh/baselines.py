@@ -1,0 +1,162 @@
+"""Stable-Baselines3 baseline policies (PPO, SAC) on Hopper-v5, and their batched wrapper.
+
+Defaults are rl-baselines3-zoo's tuned ``Hopper-v4`` hyperparameters (config,
+not code: ``ZOO_DEFAULTS`` is only the fallback). A trained model is saved as
+SB3's ``.zip`` plus, for VecNormalize, its observation statistics as a
+fracmesh ``.npz`` (no pickle).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fracmesh import atomic, hopper
+
+ALGOS = ("ppo", "sac")
+
+ZOO_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ppo": {
+        "normalize": True, "n_timesteps": 1_000_000, "batch_size": 32, "n_steps": 512, "gamma": 0.999,
+        "learning_rate": 9.80828e-05, "ent_coef": 0.00229519, "clip_range": 0.2, "n_epochs": 5,
+        "gae_lambda": 0.99, "max_grad_norm": 0.7, "vf_coef": 0.835671,
+        "policy_kwargs": {"log_std_init": -2, "ortho_init": False, "activation_fn": "relu",
+                          "net_arch": {"pi": [256, 256], "vf": [256, 256]}},
+    },
+    "sac": {"normalize": False, "n_timesteps": 1_000_000, "learning_starts": 10_000},
+}
+
+
+def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
+    import torch.nn as nn
+
+    out = dict(kwargs)
+    if "activation_fn" in out:
+        out["activation_fn"] = {"relu": nn.ReLU, "tanh": nn.Tanh}[out["activation_fn"]]
+    return out
+
+
+def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | None = None,
+              n_timesteps: int | None = None, progress: bool = False) -> dict[str, Any]:
+    """Train ``algo`` on Hopper-v5 from ``seed``; write ``out_zip`` (+ ``<stem>_norm.npz`` if normalised).
+
+    Returns a summary: hyperparameters, timesteps and the final mean evaluation return.
+    """
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    hp = {**ZOO_DEFAULTS[algo], **(hyperparams or {})}
+    normalize = bool(hp.pop("normalize"))
+    steps = int(n_timesteps if n_timesteps is not None else hp.pop("n_timesteps"))
+    hp.pop("n_timesteps", None)
+    if "policy_kwargs" in hp:
+        hp["policy_kwargs"] = _policy_kwargs(hp["policy_kwargs"])
+    torch.set_num_threads(1)
+    env = make_vec_env("Hopper-v5", n_envs=1, seed=seed)
+    if normalize:
+        env = VecNormalize(env, norm_obs=True, norm_reward=True)
+    cls = {"ppo": PPO, "sac": SAC}[algo]
+    model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hp)
+    model.learn(total_timesteps=steps, progress_bar=progress)
+    with atomic.atomic_path(out_zip) as tmp:
+        model.save(tmp)
+    norm = norm_path(out_zip)
+    if normalize:
+        rms = env.obs_rms
+        atomic.save_npz(norm, {"kind": "obs_norm", "clip_obs": env.clip_obs, "epsilon": env.epsilon},
+                        mean=rms.mean, var=rms.var)
+    elif os.path.exists(norm):
+        os.remove(norm)
+    return {"algo": algo, "seed": seed, "timesteps": steps, "normalize": normalize}
+
+
+def norm_path(model_zip: str) -> str:
+    """Where a model's observation-normalisation statistics live."""
+    return os.path.splitext(model_zip)[0] + "_norm.npz"
+
+
+@dataclass
+class SB3Policy:
+    """A trained SB3 model as a batched deterministic fracmesh policy.
+
+    ``act`` runs one batched forward for all simulations (``rows`` is ignored).
+    ``obs_mean``/``obs_var`` are VecNormalize's statistics (None if not
+    normalised); ``mu``/``sigma`` key the mesh boxes.
+    """
+
+    model: Any
+    obs_mean: np.ndarray | None
+    obs_var: np.ndarray | None
+    clip_obs: float
+    epsilon: float
+    mu: np.ndarray
+    sigma: np.ndarray
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if self.obs_mean is None:
+            return obs
+        return np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon), -self.clip_obs, self.clip_obs)
+
+    def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        actions, _ = self.model.policy.predict(self.normalize(obs).astype(np.float32), deterministic=True)
+        return np.asarray(actions, dtype=np.float64).reshape(len(obs), hopper.ACT_DIM)
+
+    @classmethod
+    def load(cls, model_zip: str, mu: np.ndarray | None = None, sigma: np.ndarray | None = None) -> "SB3Policy":
+        """Load ``model_zip`` (PPO or SAC) and its normalisation statistics, if any.
+
+        Without VecNormalize statistics and without given ``mu``/``sigma`` the
+        mesh statistics are measured from the policy's own rollouts.
+        """
+        import torch
+        from stable_baselines3 import PPO, SAC
+
+        if not os.path.exists(model_zip):
+            raise FileNotFoundError(model_zip)
+        torch.set_num_threads(1)
+        model = None
+        for cls_ in (PPO, SAC):
+            try:
+                model = cls_.load(model_zip, device="cpu")
+                break
+            except Exception:  # the other algorithm's file, or not an SB3 file
+                continue
+        if model is None:
+            raise ValueError(f"{model_zip}: not a Stable-Baselines3 PPO or SAC model file")
+        if model.observation_space.shape != (hopper.OBS_DIM,) or model.action_space.shape != (hopper.ACT_DIM,):
+            raise ValueError(f"{model_zip}: model is for observations {model.observation_space.shape} and actions "
+                             f"{model.action_space.shape}, not Hopper's (11,) and (3,)")
+        norm = norm_path(model_zip)
+        mean = var = None
+        clip_obs, eps = 10.0, 1e-8
+        if os.path.exists(norm):
+            meta, arrays = atomic.load_npz(norm, "obs_norm", ("mean", "var"))
+            mean, var, clip_obs, eps = arrays["mean"], arrays["var"], float(meta["clip_obs"]), float(meta["epsilon"])
+        pol = cls(model, mean, var, clip_obs, eps, np.zeros(hopper.OBS_DIM), np.ones(hopper.OBS_DIM))
+        if mu is not None and sigma is not None:
+            pol.mu, pol.sigma = np.asarray(mu, float), np.asarray(sigma, float)
+        elif mean is not None:
+            pol.mu, pol.sigma = mean.copy(), np.sqrt(var + eps)
+        else:
+            pol.mu, pol.sigma = rollout_statistics(pol)
+        return pol
+
+
+def rollout_statistics(policy, episodes: int = 10, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (11,) of the observations of ``episodes`` seeded noiseless episodes."""
+    from fracmesh.rollouts import run_episodes
+    from fracmesh.simulator import HopperBatch
+
+    sim = HopperBatch(episodes)
+    qpos, qvel = hopper.reset_states(sim.model, np.random.SeedSequence(seed).generate_state(episodes))
+    ep = run_episodes(sim, policy, qpos, qvel, record=True)
+    obs = np.concatenate([ep.observations[i, : ep.lengths[i]] for i in range(episodes)])
+    std = obs.std(axis=0)
+    return obs.mean(axis=0), np.where(std < 1e-8, 1.0, std)

@@ -1,0 +1,213 @@
+"""Command-line entry points the Snakemake rules call: ``fracmesh <command> ...``.
+
+Each command reads its inputs, calls the library and writes its outputs
+atomically. Structured options (configs, profiles) are JSON strings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from typing import Any
+
+import numpy as np
+
+from fracmesh import atomic
+
+
+def _json(s: str) -> Any:
+    try:
+        return json.loads(s)
+    except json.JSONDecodeError as exc:
+        raise SystemExit(f"fracmesh: bad JSON option {s!r}: {exc}") from None
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import mujoco
+
+    import fracmesh
+
+    return {"fracmesh": fracmesh.__version__, "mujoco": mujoco.__version__, "gymnasium": gymnasium.__version__,
+            "numpy": np.__version__}
+
+
+def _save_seeds(path: str, s) -> None:
+    atomic.save_npz(path, {"kind": "seeds", "eval_return": s.eval_return, "status": s.status},
+                    states=s.states, mu=s.mu, sigma=s.sigma)
+
+
+def _load_seeds(path: str):
+    from fracmesh.experiments import Seeds
+
+    meta, a = atomic.load_npz(path, "seeds", ("states", "mu", "sigma"))
+    return Seeds(a["states"], a["mu"], a["sigma"], float(meta["eval_return"]), meta["status"])
+
+
+def cmd_train_ars(a) -> None:
+    from dataclasses import asdict
+
+    from fracmesh import ars
+    from fracmesh.policies import LinearPolicy
+
+    cfg = ars.ARSConfig.for_regime(a.regime, **_json(a.hyper))
+    init = LinearPolicy.load(a.init) if a.init else None
+    meta = {"regime": a.regime, "seed": a.seed, "versions": _versions(),
+            "init": os.path.basename(os.path.dirname(a.init)) if a.init else None}
+    pol = ars.train(cfg, a.seed, a.epochs, init=init, checkpoint=a.checkpoint, metrics=a.metrics,
+                    nthread=a.threads, meta=meta)
+    pol.meta.update(meta, config=asdict(cfg))
+    pol.save(a.out)
+    if a.checkpoint and os.path.exists(a.checkpoint):
+        os.remove(a.checkpoint)
+
+
+def cmd_train_sb3(a) -> None:
+    from fracmesh.baselines import train_sb3
+
+    info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps)
+    atomic.write_json(a.summary, {**info, "versions": _versions()})
+
+
+def cmd_seeds(a) -> None:
+    from fracmesh.agents import load_agent
+    from fracmesh.experiments import apex_config, make_seeds
+
+    s = make_seeds(load_agent(a.agent), apex_config(_json(a.apex)), a.n_initial, a.drop, a.keep, a.seed,
+                   nthread=a.threads)
+    print(f"seeds: {len(s.states)} states, eval return {s.eval_return:.1f}, status {s.status}", file=sys.stderr)
+    _save_seeds(a.out, s)
+
+
+def cmd_mesh(a) -> None:
+    from fracmesh.agents import load_agent
+    from fracmesh.experiments import apex_config, make_mesh, profile_forces
+
+    profile = _json(a.profile)
+    forces = profile_forces(profile, a.strength)
+    mesh = make_mesh(load_agent(a.agent), _load_seeds(a.seeds), forces, a.box, apex_config(_json(a.apex)),
+                     batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
+                     checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
+                     meta={"profile": profile, "strength": a.strength, "agent": a.agent})
+    print(f"mesh: {mesh.n_states} states, complete {mesh.complete}, failing transitions "
+          f"{mesh.failure_fraction:.4f}", file=sys.stderr)
+    mesh.save(a.out)
+
+
+def cmd_analyse(a) -> None:
+    from fracmesh.experiments import analyse_mesh
+    from fracmesh.mesh import Mesh
+
+    out = analyse_mesh(Mesh.load(a.mesh))
+    atomic.write_json(a.out, out)
+
+
+def cmd_montecarlo(a) -> None:
+    from fracmesh.agents import load_agent
+    from fracmesh.experiments import apex_config, run_montecarlo
+
+    mc = run_montecarlo(load_agent(a.agent), _load_seeds(a.seeds), _json(a.profile), a.strength,
+                        apex_config(_json(a.apex)), a.rollouts, a.cap, a.seed, nthread=a.threads)
+    if mc is None:
+        atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
+        atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
+        return
+    atomic.write_json(a.out, {**mc.summary(), "status": "ok", "strength": a.strength})
+    atomic.save_npz(a.out_dist, {"kind": "montecarlo", "cap": a.cap}, steps=mc.steps, censored=mc.censored)
+
+
+def cmd_trajectory_dim(a) -> None:
+    from fracmesh.agents import load_agent
+    from fracmesh.experiments import trajectory_dimension
+
+    atomic.write_json(a.out, trajectory_dimension(load_agent(a.agent), a.steps, a.transient, a.seed, a.threads))
+
+
+def cmd_select_best(a) -> None:
+    """The agent with the smallest mesh (complete meshes first, then fewest states)."""
+    import shutil
+
+    rows = []
+    for name, path, pol in zip(a.agents, a.analyses, a.policies, strict=True):
+        with open(path) as f:
+            r = json.load(f)
+        ok = r["status"] == "ok" and r["n_states"] > 0
+        rows.append(((not ok, not r["complete"], r["n_states"]), name, pol, r["n_states"]))
+    rows.sort(key=lambda t: t[0])
+    best = rows[0]
+    if best[0][0]:
+        print("select-best: no agent of this regime hops; taking the first", file=sys.stderr)
+    with atomic.atomic_path(a.out_policy) as tmp:
+        shutil.copyfile(best[2], tmp)
+    atomic.write_json(a.out, {"best": best[1], "policy": best[2], "n_states": best[3],
+                              "candidates": {r[1]: r[3] for r in rows}})
+
+
+def cmd_tables(a) -> None:
+    from fracmesh import tables
+
+    tables.main(a.which, _json(a.spec), a.out_csv, a.out_md)
+
+
+def cmd_figure(a) -> None:
+    from fracmesh import figures
+
+    figures.main(a.which, _json(a.spec), a.out_png, a.out_pdf)
+
+
+def cmd_summary(a) -> None:
+    from fracmesh import summary
+
+    summary.main(_json(a.spec), a.out)
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="fracmesh", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def cmd(name, fn, **kw):
+        s = sub.add_parser(name, help=fn.__doc__ and fn.__doc__.splitlines()[0])
+        s.set_defaults(fn=fn)
+        for flag, opts in kw.items():
+            s.add_argument("--" + flag.replace("_", "-"), dest=flag, **opts)
+        return s
+
+    req = lambda t=str: {"type": t, "required": True}
+    opt = lambda t, d: {"type": t, "default": d}
+    threads = opt(int, 0)
+    cmd("train-ars", cmd_train_ars, regime=req(), seed=req(int), epochs=req(int), init=opt(str, None),
+        hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads)
+    cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(int), timesteps=req(int), hyperparams=opt(str, "{}"),
+        out=req(), summary=req())
+    cmd("seeds", cmd_seeds, agent=req(), apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
+        keep=opt(int, 3), seed=opt(int, 0), out=req(), threads=threads)
+    cmd("mesh", cmd_mesh, agent=req(), seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
+        apex=opt(str, "{}"), batch_states=opt(int, 64), max_states=opt(int, None), max_seconds=opt(float, None),
+        checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
+    cmd("analyse", cmd_analyse, mesh=req(), out=req())
+    cmd("montecarlo", cmd_montecarlo, agent=req(), seeds=req(), profile=req(), strength=opt(float, 1.0),
+        apex=opt(str, "{}"), rollouts=req(int), cap=req(int), seed=opt(int, 0), out=req(), out_dist=req(),
+        threads=threads)
+    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), steps=opt(int, 10000), transient=opt(int, 200),
+        seed=opt(int, 0), out=req(), threads=threads)
+    cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},
+        analyses={"nargs": "+", "required": True}, policies={"nargs": "+", "required": True}, out=req(),
+        out_policy=req())
+    cmd("table", cmd_tables, which=req(), spec=req(), out_csv=req(), out_md=req())
+    cmd("figure", cmd_figure, which=req(), spec=req(), out_png=req(), out_pdf=req())
+    cmd("summary", cmd_summary, spec=req(), out=req())
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    a = parser().parse_args(argv)
+    try:
+        a.fn(a)
+    except (ValueError, FileNotFoundError) as exc:
+        raise SystemExit(f"fracmesh {a.command}: {exc}") from None
+
+
+if __name__ == "__main__":
+    main()

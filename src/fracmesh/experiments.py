@@ -1,0 +1,148 @@
+"""Per-agent experiments the workflow runs: seed states, meshes, their analysis,
+Monte Carlo and trajectory dimensions. Pure orchestration of the library; the
+CLI does the file I/O."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fracmesh import disturbances, hopper, markov
+from fracmesh.dimension import mesh_dimension
+from fracmesh.mesh import Mesh, build_mesh
+from fracmesh.montecarlo import MonteCarlo, steps_to_failure
+from fracmesh.policies import Policy
+from fracmesh.rollouts import ApexConfig, apex_map, run_episodes, seed_states
+from fracmesh.simulator import HopperBatch
+
+
+def apex_config(cfg: dict[str, Any]) -> ApexConfig:
+    return ApexConfig(**cfg)
+
+
+def profile_forces(profile: dict[str, Any], strength: float) -> np.ndarray:
+    """(K, 2) pushes of a profile (config ``profiles.<name>``) scaled by ``strength``."""
+    p = dict(profile)
+    kind = p.pop("kind")
+    p.pop("strength", None)
+    if kind == "linear":
+        return disturbances.linear(strength=strength, **p)
+    if kind == "random_xz":
+        return disturbances.random_xz(strength=strength, **p)
+    raise ValueError(f"unknown profile kind {kind!r}")
+
+
+def profile_sampler(profile: dict[str, Any], strength: float):
+    """The Monte Carlo sampler of a profile: a fresh draw of the same distribution each apex
+    (for the linear profile: uniform over its pushes)."""
+    if profile["kind"] == "random_xz":
+        return disturbances.xz_sampler(profile["low"], profile["high"], strength)
+    return disturbances.set_sampler(profile_forces(profile, strength))
+
+
+def key_points(states: np.ndarray) -> np.ndarray:
+    """Apex observation (n, 11) of mesh states (n, 12): what the Hopper's boxes are keyed on."""
+    return hopper.observation(states[:, : hopper.NQ], states[:, hopper.NQ :])
+
+
+@dataclass
+class Seeds:
+    """Seed states (m, 12) (empty if the agent does not hop), the key statistics and
+    the agent's evaluation return."""
+
+    states: np.ndarray
+    mu: np.ndarray
+    sigma: np.ndarray
+    eval_return: float
+    status: str
+
+
+def make_seeds(policy: Policy, apex: ApexConfig, n_initial: int, drop: int, keep: int, seed: int,
+               eval_episodes: int = 10, nthread: int = 0) -> Seeds:
+    sim = HopperBatch(max(n_initial, eval_episodes), nthread)
+    qpos, qvel = hopper.reset_states(sim.model, np.random.SeedSequence(seed + 7).generate_state(eval_episodes))
+    ret = float(run_episodes(sim, policy, qpos, qvel).returns.mean())
+    try:
+        states = seed_states(sim, policy, n_initial, seed, drop, keep, apex)
+        status = "ok"
+    except ValueError as exc:
+        states, status = np.zeros((0, hopper.STATE_DIM)), f"no_hop: {exc}"
+    return Seeds(states, np.asarray(policy.mu, float), np.asarray(policy.sigma, float), ret, status)
+
+
+def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex: ApexConfig, *,
+              batch_states: int, max_states: int | None, max_seconds: float | None,
+              checkpoint: str | None, checkpoint_seconds: float, nthread: int = 0, progress: bool = True,
+              meta: dict | None = None) -> Mesh:
+    """Algorithm 1 for the Hopper; an empty mesh (status no_hop) for an agent without seeds."""
+    meta = {**(meta or {}), "status": seeds.status}
+    if len(seeds.states) == 0:
+        z = np.zeros
+        return Mesh(z((0, hopper.STATE_DIM)), z((0, hopper.OBS_DIM), np.int32), z((0, len(forces)), np.int32),
+                    seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
+    sim = HopperBatch(min(batch_states * len(forces), 4096), nthread)
+    step = apex_map(sim, policy, apex)
+    t0 = time.perf_counter()
+    mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma, key_of=key_points,
+                      batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
+                      checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, progress=progress, meta=meta)
+    wall = time.perf_counter() - t0
+    mesh.meta.update(wall_s=wall, policy_steps=step.policy_steps, transitions=step.transitions,
+                     steps_per_transition=step.policy_steps / max(step.transitions, 1))
+    return mesh
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def analyse_mesh(mesh: Mesh) -> dict[str, Any]:
+    """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seeds), mass curve summary.
+
+    Infinite MFPTs are reported as None with ``never_fail`` > 0; an incomplete or
+    empty mesh reports its size and status only.
+    """
+    out: dict[str, Any] = {"n_states": mesh.n_states, "complete": mesh.complete, "box_size": mesh.box_size,
+                           "status": mesh.meta.get("status", "ok"), "n_disturbances": len(mesh.disturbances),
+                           "wall_s": mesh.meta.get("wall_s"),
+                           "steps_per_transition": mesh.meta.get("steps_per_transition")}
+    if mesh.n_states == 0 or not mesh.complete:
+        return out
+    T = markov.transition_matrix(mesh)
+    r = markov.analyse(T)
+    seed_ids = np.arange(1, min(len(mesh.seeds), mesh.n_states) + 1)
+    at_seeds = r.exact[seed_ids - 1]
+    frac, mass = markov.mass_concentration(T)
+    out.update(
+        failure_fraction=mesh.failure_fraction, lambda2=r.lambda2, mfpt_eigen=_finite(r.eigen),
+        mfpt_exact_seeds=_finite(float(np.mean(at_seeds))), mfpt_exact_min=_finite(float(np.min(r.exact))),
+        never_fail=int(len(r.never_fail)),
+        states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
+    )
+    return out
+
+
+def run_montecarlo(policy: Policy, seeds: Seeds, profile: dict, strength: float, apex: ApexConfig, rollouts: int,
+                   cap: int, seed: int, nthread: int = 0, progress: bool = True) -> MonteCarlo | None:
+    """Steps to failure from the seed states (round robin), a fresh push at every apex."""
+    if len(seeds.states) == 0:
+        return None
+    sim = HopperBatch(min(rollouts, 4096), nthread)
+    starts = seeds.states[np.arange(rollouts) % len(seeds.states)]
+    step = apex_map(sim, policy, apex)
+    return steps_to_failure(step, starts, profile_sampler(profile, strength), np.random.default_rng(seed), cap,
+                            progress=progress)
+
+
+def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, nthread: int = 0) -> dict[str, Any]:
+    """D_m of the raw observations of one long undisturbed rollout (Table II, left column)."""
+    sim = HopperBatch(1, nthread)
+    qpos, qvel = hopper.reset_states(sim.model, [seed])
+    ep = run_episodes(sim, policy, qpos, qvel, max_steps=steps, record=True)
+    n = int(ep.lengths[0])
+    obs = ep.observations[0, transient:n]
+    return {"length": n, "fell": n < steps, "points": len(obs),
+            "trajectory_dim": mesh_dimension(obs) if len(obs) > 1 else None}

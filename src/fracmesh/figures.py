@@ -1,0 +1,167 @@
+"""The paper's figures (and the robustness figure), from cached artefacts: PNG + PDF."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from fracmesh import atomic, markov  # noqa: E402
+from fracmesh.experiments import key_points  # noqa: E402
+from fracmesh.mesh import Mesh  # noqa: E402
+
+
+def _load(path: str) -> dict[str, Any]:
+    with open(path) as f:
+        return json.load(f)
+
+
+def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
+    pts = [(float(b), _load(p)) for b, p in analyses.items()]
+    pts = [(b, r["n_states"]) for b, r in pts if r["status"] == "ok" and r["n_states"] > 0]
+    pts.sort()
+    return np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
+
+
+def mesh_sizes(spec: dict, ax) -> None:
+    """Mesh size against box size for the best agents (the paper's mesh comparison figure)."""
+    for label, analyses in spec["agents"].items():
+        b, n = _sizes(analyses)
+        if len(b):
+            ax.loglog(b, n, "o-", label=label)
+    ax.set_xlabel("box size $d_{thr}$")
+    ax.set_ylabel("mesh size (states)")
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def mfpt(spec: dict, fig) -> None:
+    """MFPT (eigen and exact at the seeds) against mesh size, Monte Carlo mean +- std band; one panel per strength."""
+    panels = spec["strengths"]
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    for ax, (strength, p) in zip(axes, panels.items()):
+        rows = sorted((_load(a) for a in p["analyses"].values()), key=lambda r: r["n_states"])
+        rows = [r for r in rows if r["status"] == "ok" and r.get("lambda2") is not None]
+        n = [r["n_states"] for r in rows]
+        eig = [r["mfpt_eigen"] if r["mfpt_eigen"] is not None else np.nan for r in rows]
+        exa = [r["mfpt_exact_seeds"] if r["mfpt_exact_seeds"] is not None else np.nan for r in rows]
+        ax.plot(n, eig, "o-", label=r"$1/(1-\lambda_2)$")
+        ax.plot(n, exa, "s--", label="exact $m$ at seeds")
+        mc = _load(p["montecarlo"])
+        title = f"push strength x{float(strength):g}"
+        if mc.get("status") == "ok":
+            mean, std = mc["mean"], mc["std"]
+            ax.axhline(mean, color="tab:blue", ls=":", label="Monte Carlo mean" + (" (lower bound)" if mc["lower_bound"] else ""))
+            ax.axhspan(max(mean - std, 0), mean + std, color="tab:blue", alpha=0.15)
+        never = [r for r in rows if r.get("never_fail")]
+        if never:
+            title += f"\n{len(never)} of {len(rows)} meshes never fail (MFPT = inf)"
+        ax.set_xscale("log")
+        ax.set_xlabel("mesh size (states)")
+        ax.set_ylabel("MFPT (apexes)")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=8)
+
+
+def transition_matrix(spec: dict, ax) -> None:
+    """Sparsity pattern of T (all non-zeros alike)."""
+    m = Mesh.load(spec["mesh"])
+    if m.n_states == 0:
+        ax.text(0.5, 0.5, "agent does not hop: no mesh", ha="center")
+        return
+    T = markov.transition_matrix(m)
+    ax.spy(T, markersize=max(0.05, 200 / max(T.shape[0], 1)), color="k")
+    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}", fontsize=9)
+
+
+def mass(spec: dict, ax) -> None:
+    """Cumulative column mass of T, failure excluded."""
+    m = Mesh.load(spec["mesh"])
+    if m.n_states == 0:
+        ax.text(0.5, 0.5, "agent does not hop: no mesh", ha="center")
+        return
+    frac, cum = markov.mass_concentration(markov.transition_matrix(m))
+    ax.plot(100 * frac, 100 * cum)
+    if len(cum):
+        k = np.searchsorted(cum, 0.9)
+        ax.axhline(90, color="grey", ls=":")
+        ax.set_title(f"{100 * frac[k]:.1f}% of states carry 90% of the mass", fontsize=9)
+    ax.set_xlabel("% of states")
+    ax.set_ylabel("% of transitions (probability mass)")
+
+
+def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
+    """(S,) bool: the fewest states whose failing transitions make up ``share`` of all failures."""
+    fails = (m.transitions == 0).sum(axis=1)
+    mask = np.zeros(m.n_states, dtype=bool)
+    if fails.sum() == 0:
+        return mask
+    order = np.argsort(-fails, kind="stable")
+    cum = np.cumsum(fails[order]) / fails.sum()
+    mask[order[: np.searchsorted(cum, share) + 1]] = True
+    return mask
+
+
+def pca(spec: dict, fig) -> None:
+    """Mesh states on the top 3 principal components; red: states carrying 99% of failures."""
+    m = Mesh.load(spec["mesh"])
+    ax = fig.add_subplot(projection="3d")
+    if m.n_states < 3:
+        ax.set_title("too few states for PCA")
+        return
+    z = (key_points(m.representatives) - m.center) / m.scale
+    z = z - z.mean(axis=0)
+    u, s, vt = np.linalg.svd(z, full_matrices=False)
+    pc = z @ vt[:3].T
+    var = (s[:3] ** 2).sum() / (s**2).sum()
+    red = failure_states(m)
+    ax.scatter(*pc[~red].T, s=2, c="tab:blue", alpha=0.4)
+    ax.scatter(*pc[red].T, s=6, c="red")
+    ax.set_title(f"top 3 PCs: {100 * var:.1f}% of variance; red: {red.sum()} states with 99% of failures"
+                 + ("" if red.any() else " (no failures)"), fontsize=8)
+
+
+def robustness(spec: dict, ax) -> None:
+    """MFPT (exact at seeds, eigen) and Monte Carlo mean against push strength, per agent."""
+    for i, (agent, per) in enumerate(spec["agents"].items()):
+        s_vals = sorted(per, key=float)
+        x = np.array([float(s) for s in s_vals])
+        an = [_load(per[s]["analysis"]) for s in s_vals]
+        mc = [_load(per[s]["montecarlo"]) for s in s_vals]
+        ex = [r.get("mfpt_exact_seeds") or np.nan for r in an]
+        mcm = [r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc]
+        color = f"C{i}"
+        ax.plot(x, ex, "o-", color=color, label=f"{agent}: exact m")
+        ax.plot(x, [r.get("mfpt_eigen") or np.nan for r in an], "x:", color=color)
+        ax.plot(x, mcm, "s--", color=color, alpha=0.6)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("push strength (multiple of the paper's newtons)")
+    ax.set_ylabel("apexes to failure (o exact, x eigen, s Monte Carlo)")
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+
+
+AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass, "robustness": robustness}
+FIGS = {"mfpt": mfpt, "pca": pca}
+
+
+def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
+    if which not in AXES and which not in FIGS:
+        raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
+    wide = which == "mfpt" and len(spec.get("strengths", {})) > 1
+    fig = plt.figure(figsize=(10 if wide else 6, 4.5))
+    if which in AXES:
+        AXES[which](spec, fig.add_subplot())
+    else:
+        FIGS[which](spec, fig)
+    fig.tight_layout()
+    for out in (out_png, out_pdf):
+        with atomic.atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=130, format=out.rsplit(".", 1)[1])
+    plt.close(fig)

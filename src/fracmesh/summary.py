@@ -1,0 +1,61 @@
+"""The run summary (results/summary.md): per agent the return, mesh sizes, dims, MFPTs, wall times."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+
+from fracmesh import atomic
+
+
+def _json(path: str | None) -> dict:
+    if not path or not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
+def _wall(paths: list[str]) -> float:
+    """Total seconds from Snakemake benchmark files (tab-separated, column ``s``)."""
+    total = 0.0
+    for p in paths:
+        if os.path.exists(p):
+            with open(p) as f:
+                rows = list(csv.DictReader(f, delimiter="\t"))
+            total += sum(float(r["s"]) for r in rows)
+    return total
+
+
+def _num(x, digits=1) -> str:
+    return "n/a" if x is None else (f"{x:.{digits}f}" if isinstance(x, float) else str(x))
+
+
+def main(spec: dict, out: str) -> None:
+    lines = ["# fracmesh run summary", "", f"Config: `{spec.get('config', '')}`", ""]
+    for agent, a in spec["agents"].items():
+        meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
+        lines += [f"## {agent}", "", f"- evaluation return (10 episodes): {meta['eval_return']:.1f}",
+                  f"- seed states: {meta['status']}"]
+        traj = _json(a.get("trajectory"))
+        if traj:
+            lines.append(f"- trajectory mesh dimension: {_num(traj.get('trajectory_dim'), 3)}")
+        for label, path in a["analyses"].items():
+            r = _json(path)
+            if not r:
+                continue
+            size = r["n_states"] if r["complete"] else f">= {r['n_states']} (incomplete)"
+            lines.append(f"- mesh {label}: {size} states, failing transitions {_num(r.get('failure_fraction'), 4)}, "
+                         f"lambda2 {_num(r.get('lambda2'), 4)}, MFPT eigen {_num(r.get('mfpt_eigen'))}, "
+                         f"exact at seeds {_num(r.get('mfpt_exact_seeds'))}"
+                         + (f", {r['never_fail']} states never fail" if r.get("never_fail") else ""))
+        for label, path in a.get("montecarlo", {}).items():
+            r = _json(path)
+            if r.get("status") == "ok":
+                lb = " (lower bound: censored)" if r["lower_bound"] else ""
+                lines.append(f"- Monte Carlo {label}: {r['mean']:.1f} ± {r['std']:.1f} (SE {r['stderr']:.2f}), "
+                             f"{r['censored']}/{r['n']} censored at {r['cap']}{lb}")
+        lines.append(f"- wall time of this agent's jobs: {_wall(a.get('benchmarks', [])):.0f} s")
+        lines.append("")
+    lines.append(f"Total wall time of all jobs: {_wall(spec.get('benchmarks', [])):.0f} s")
+    atomic.write_text(out, "\n".join(lines) + "\n")

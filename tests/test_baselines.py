@@ -1,0 +1,38 @@
+import numpy as np
+import pytest
+
+from fracmesh import hopper
+from fracmesh.baselines import SB3Policy, train_sb3
+from fracmesh.rollouts import run_episodes
+from fracmesh.simulator import HopperBatch
+
+TINY = {
+    "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1},
+    "sac": {"learning_starts": 50, "batch_size": 32, "buffer_size": 1000},
+}
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_wrapped_sb3_policy_matches_predict(tmp_path, algo):
+    out = str(tmp_path / f"{algo}.zip")
+    info = train_sb3(algo, 0, out, TINY[algo], n_timesteps=128)
+    assert info["normalize"] == (algo == "ppo")
+    pol = SB3Policy.load(out)
+    obs = np.random.default_rng(0).normal(size=(37, 11))
+    expected, _ = pol.model.predict(pol.normalize(obs).astype(np.float32), deterministic=True)
+    np.testing.assert_allclose(pol.act(obs, np.zeros(37, int)), expected, rtol=0, atol=0)
+    if algo == "ppo":  # mesh statistics from VecNormalize
+        np.testing.assert_allclose(pol.mu, pol.obs_mean)
+    else:  # from its own rollouts
+        assert pol.obs_mean is None and pol.sigma.shape == (11,) and np.all(pol.sigma > 0)
+    sim = HopperBatch(3, 1)
+    q, v = hopper.reset_states(sim.model, [0, 1, 2])
+    ep = run_episodes(sim, pol, q, v, max_steps=20)
+    assert ep.lengths.min() >= 1
+
+
+def test_bad_model_file(tmp_path):
+    p = tmp_path / "x.zip"
+    p.write_bytes(b"nope")
+    with pytest.raises(ValueError, match="not a Stable-Baselines3"):
+        SB3Policy.load(str(p))
