@@ -13,7 +13,7 @@ $(BIN)/.installed: pyproject.toml
 
 .PHONY: smoke paper test
 smoke: $(BIN)/.installed
-	$(BIN)/snakemake --cores $(CORES) --configfile config/smoke.yaml all
+	$(BIN)/snakemake all --cores $(CORES) --configfile config/smoke.yaml
 	$(BIN)/snakemake --cores $(CORES) --configfile config/smoke.yaml --report results/report.html
 
 paper: $(BIN)/.installed

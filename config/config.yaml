@@ -76,7 +76,7 @@ high_res:
 mfpt:
   agent: best_fractal_noise
   profile: random100
-  strengths: [1, 40]
+  strengths: [1, 15]     # the paper's newtons, and x15 where a 3250-return ARS agent falls after ~100 hops
   boxes: [0.02154, 0.02783, 0.03594, 0.04642, 0.05995, 0.07743, 0.1]
 
 montecarlo: {rollouts: 2500, cap: 2000, seed: 0}
@@ -85,6 +85,6 @@ robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3]
   profile: random100
   box: 0.2
-  strengths: [1, 10, 20, 40, 80]
+  strengths: [1, 5, 10, 15, 20, 30, 40]
   rollouts: 200
   cap: 1000

@@ -13,10 +13,12 @@ sb3:
 external_agents:
   fixture: tests/data/hopper_ars_seed0.npz
 seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}
+mesh:
+  max_states: 400      # marginal smoke-trained gaits can have thousands of states: flagged incomplete
 table_mesh_sizes:
-  boxes: [0.4, 0.3]
+  boxes: [0.5, 0.4]
 best:
-  box: 0.3
+  box: 0.4
 larger_meshes:
   agents:
     - {agent: best_fractal_noise, boxes: [0.6, 0.5, 0.4]}
@@ -24,16 +26,16 @@ larger_meshes:
 trajectory: {steps: 2000}
 high_res:
   agent: fixture
-  strength: 40
-  box: 0.4
+  strength: 15
+  box: 1.0
 mfpt:
   agent: fixture
-  strengths: [1, 40]
-  boxes: [0.6, 0.5]
-montecarlo: {rollouts: 60, cap: 60}
+  strengths: [1, 15]
+  boxes: [1.0, 0.8]
+montecarlo: {rollouts: 40, cap: 100}
 robustness:
   agents: [best_standard, fixture, sb3]
-  box: 0.6
-  strengths: [1, 40]
+  box: 1.0
+  strengths: [1, 15]
   rollouts: 40
-  cap: 40
+  cap: 100

@@ -7,6 +7,8 @@ rule analyse_mesh:
         code=CODE["markov"],
     output:
         "results/analysis/{agent}/{profile}/x{strength}/box{box}.json",
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/analyse_mesh/{agent}/{profile}_x{strength}_box{box}.log",
     benchmark:
@@ -15,13 +17,7 @@ rule analyse_mesh:
         "fracmesh analyse --mesh {input.mesh} --out {output} 2> {log}"
 
 
-def mc_settings(w):
-    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's."""
-    r = config["robustness"]
-    if w.agent in ROBUST_AGENTS and w.profile == r["profile"] and float(w.strength) in map(float, r["strengths"]) \
-            and w.agent != config["mfpt"]["agent"]:
-        return {"rollouts": r["rollouts"], "cap": r["cap"]}
-    return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
+
 
 
 rule montecarlo:
@@ -38,6 +34,8 @@ rule montecarlo:
         mc=mc_settings,
         seed=config["montecarlo"]["seed"],
     threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/montecarlo/{agent}/{profile}_x{strength}.log",
     benchmark:

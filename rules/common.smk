@@ -83,16 +83,18 @@ ALL_AGENTS = list(dict.fromkeys(BEST_AGENTS + SB3_AGENTS + list(EXTERNAL)))
 
 # library modules each stage depends on: a change to them reruns the stage
 SRC = "src/fracmesh/"
-_SIM = [SRC + m for m in ("hopper.py", "simulator.py", "policies.py", "rollouts.py", "agents.py", "baselines.py")]
+_SIM = [f"{SRC}{m}" for m in ("hopper.py", "simulator.py", "policies.py", "rollouts.py", "agents.py", "baselines.py")]
 CODE = {
-    "train": _SIM + [SRC + m for m in ("ars.py", "dimension.py", "cli.py")],
-    "sim": _SIM + [SRC + m for m in ("experiments.py", "cli.py", "disturbances.py")],
-    "mesh": _SIM + [SRC + m for m in ("experiments.py", "cli.py", "disturbances.py", "mesh.py")],
-    "markov": [SRC + m for m in ("markov.py", "mesh.py", "experiments.py", "cli.py")],
-    "montecarlo": _SIM + [SRC + m for m in ("experiments.py", "cli.py", "disturbances.py", "montecarlo.py")],
-    "tables": [SRC + m for m in ("tables.py", "dimension.py", "cli.py")],
-    "figures": [SRC + m for m in ("figures.py", "markov.py", "cli.py")],
-    "summary": [SRC + m for m in ("summary.py", "cli.py")],
+    "train": _SIM + [f"{SRC}{x}" for x in ("ars.py", "dimension.py", "cli.py")],
+    "sim": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py")],
+    "mesh": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "mesh.py")],
+    "markov": [f"{SRC}{x}" for x in ("markov.py", "mesh.py", "experiments.py", "cli.py")],
+    "montecarlo": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "montecarlo.py")],
+    "tables": [f"{SRC}{x}" for x in ("tables.py", "dimension.py", "cli.py")],
+    "figures": [f"{SRC}{x}" for x in ("figures.py", "markov.py", "cli.py")],
+    "summary": [f"{SRC}{x}" for x in ("summary.py", "cli.py")],
+    "dims": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "dimension.py")],
+    "select": [f"{SRC}cli.py"],
 }
 
 
@@ -122,8 +124,143 @@ wildcard_constraints:
     box=r"[0-9.e\-]+",
 
 
+# ---- the grid of each target, and the specs tables and figures are built from ----
 TM = config["table_mesh_sizes"]
+LM = config["larger_meshes"]
+RB = config["robustness"]
+HR = config["high_res"]
+MF = config["mfpt"]
+
 TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in ("mesh_sizes", "mesh_dims", "robustness", "baselines") for ext in ("csv", "md")]
 FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness")
 FIGURE_TARGETS = [f"results/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
 ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md"]
+
+
+def ars_hyper(regime):
+    h = dict(config["ars"]["hyper"])
+    if regime.endswith("noise"):
+        h.update(action_noise=config["ars"]["noise"]["action"], obs_noise=config["ars"]["noise"]["obs"])
+    return h
+
+
+def ars_inputs(w):
+    base = BASE_REGIME.get(w.regime)
+    return {"init": f"results/train/ars/{base}/seed{w.seed}/policy.npz"} if base else {}
+
+
+def ars_epochs(w):
+    """Total epochs of the run (a fine-tuning run counts on from its base agent's)."""
+    if w.regime in BASE_REGIME:
+        return config["ars"]["epochs"] + config["ars"]["fractal_epochs"]
+    return config["ars"]["epochs"]
+
+
+def mc_settings(w):
+    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's."""
+    r = config["robustness"]
+    if w.agent in ROBUST_AGENTS and w.profile == r["profile"] and float(w.strength) in map(float, r["strengths"]) \
+            and w.agent != config["mfpt"]["agent"]:
+        return {"rollouts": r["rollouts"], "cap": r["cap"]}
+    return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
+
+
+def paths_in(obj):
+    """Every results/ or external agent path inside a spec (the rule's inputs)."""
+    if isinstance(obj, dict):
+        return [p for v in obj.values() for p in paths_in(v)]
+    if isinstance(obj, list):
+        return [p for v in obj for p in paths_in(v)]
+    return [obj] if isinstance(obj, str) and obj.startswith("results/") else []
+
+
+def spec_mesh_sizes():
+    return {
+        "boxes": TM["boxes"],
+        "regimes": {
+            r: {s: {str(b): analysis_path(f"{r}_s{s}", TM["profile"], TM["strength"], b) for b in TM["boxes"]} for s in SEEDS}
+            for r in REGIMES
+        },
+    }
+
+
+def spec_larger():
+    """The larger meshes (random pushes, many box sizes) of the best agents."""
+    return {
+        "agents": {
+            a["agent"]: {
+                "regime": a["agent"][5:] if a["agent"].startswith("best_") else "",
+                "trajectory": f"results/dims/{a['agent']}.json",
+                "analyses": {fmt(b): analysis_path(a["agent"], LM["profile"], LM["strength"], b) for b in a["boxes"]},
+            }
+            for a in LM["agents"]
+        }
+    }
+
+
+def spec_robustness():
+    return {
+        "agents": {
+            a: {
+                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s)}
+                for s in RB["strengths"]
+            }
+            for a in ROBUST_AGENTS
+        }
+    }
+
+
+def spec_baselines():
+    return {
+        "agents": {
+            a: {
+                "seeds": f"results/seeds/{a}.npz",
+                "trajectory": f"results/dims/{a}.json",
+                "analyses": {fmt(b): analysis_path(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]},
+            }
+            for a in ALL_AGENTS
+        }
+    }
+
+
+def spec_summary():
+    agents = {}
+    for a in ALL_AGENTS + ARS_AGENTS:
+        analyses = {f"{TM['profile']} x{fmt(TM['strength'])} box {fmt(b)}": analysis_path(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]}
+        mc = {}
+        if a in ROBUST_AGENTS:
+            for s in RB["strengths"]:
+                analyses[f"{RB['profile']} x{fmt(s)} box {fmt(RB['box'])}"] = analysis_path(a, RB["profile"], s, RB["box"])
+                mc[f"{RB['profile']} x{fmt(s)}"] = mc_path(a, RB["profile"], s)
+        agents[a] = {"seeds": f"results/seeds/{a}.npz", "analyses": analyses, "montecarlo": mc,
+                     "trajectory": f"results/dims/{a}.json" if a in ALL_AGENTS else None,
+                     "benchmarks": [f"benchmarks/rules/seed_states/{a}.tsv"]
+                     + [f"benchmarks/rules/mesh/{a}/{TM['profile']}_x{fmt(TM['strength'])}_box{fmt(b)}.tsv" for b in TM["boxes"]]}
+    return {"agents": agents, "config": ", ".join(map(str, workflow.overwrite_configfiles or ["config/config.yaml"]))}
+
+
+def spec_mfpt():
+    return {
+        "strengths": {
+            fmt(s): {
+                "analyses": {fmt(b): analysis_path(MF["agent"], MF["profile"], s, b) for b in MF["boxes"]},
+                "montecarlo": mc_path(MF["agent"], MF["profile"], s),
+            }
+            for s in MF["strengths"]
+        }
+    }
+
+
+def spec_high_res():
+    return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
+
+
+TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness, "baselines": spec_baselines}
+FIGURE_SPECS = {
+    "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
+    "mfpt": spec_mfpt,
+    "transition_matrix": spec_high_res,
+    "mass": spec_high_res,
+    "pca": spec_high_res,
+    "robustness": spec_robustness,
+}

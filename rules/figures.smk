@@ -1,34 +1,5 @@
 # Figures (PNG + PDF), each in the HTML report (`snakemake --report results/report.html`).
 
-HR = config["high_res"]
-MF = config["mfpt"]
-
-
-def spec_mfpt():
-    return {
-        "strengths": {
-            fmt(s): {
-                "analyses": {fmt(b): analysis_path(MF["agent"], MF["profile"], s, b) for b in MF["boxes"]},
-                "montecarlo": mc_path(MF["agent"], MF["profile"], s),
-            }
-            for s in MF["strengths"]
-        }
-    }
-
-
-def spec_high_res():
-    return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
-
-
-FIGURE_SPECS = {
-    "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
-    "mfpt": spec_mfpt,
-    "transition_matrix": spec_high_res,
-    "mass": spec_high_res,
-    "pca": spec_high_res,
-    "robustness": spec_robustness,
-}
-
 
 rule figure:
     input:
@@ -41,6 +12,8 @@ rule figure:
         figure="|".join(FIGURE_SPECS),
     params:
         spec=lambda w: as_json(FIGURE_SPECS[w.figure]()),
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/figure/{figure}.log",
     shell:

@@ -16,6 +16,8 @@ rule mesh:
             f"--{k.replace('_', '-')} {config['mesh'][k]}" for k in ("max_states", "max_seconds") if config["mesh"][k] is not None
         ),
     threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/mesh/{agent}/{profile}_x{strength}_box{box}.log",
     benchmark:

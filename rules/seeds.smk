@@ -11,6 +11,8 @@ rule seed_states:
         apex=as_json(config["apex"]),
         s=config["seed_states"],
     threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/seed_states/{agent}.log",
     benchmark:
@@ -24,11 +26,13 @@ rule seed_states:
 rule trajectory_dim:
     input:
         policy=lambda w: policy_path(w.agent),
-        code=CODE["sim"] + [SRC + "dimension.py"],
+        code=CODE["dims"],
     output:
         "results/dims/{agent}.json",
     params:
         t=config["trajectory"],
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/trajectory_dim/{agent}.log",
     benchmark:

@@ -1,23 +1,13 @@
 # Training: ARS regimes x seeds, the best seed per regime, and the SB3 baselines.
 
 
-def ars_hyper(regime):
-    h = dict(config["ars"]["hyper"])
-    if regime.endswith("noise"):
-        h.update(action_noise=config["ars"]["noise"]["action"], obs_noise=config["ars"]["noise"]["obs"])
-    return h
 
 
-def ars_inputs(w):
-    base = BASE_REGIME.get(w.regime)
-    return {"init": f"results/train/ars/{base}/seed{w.seed}/policy.npz"} if base else {}
 
 
-def ars_epochs(w):
-    """Total epochs of the run (a fine-tuning run counts on from its base agent's)."""
-    if w.regime in BASE_REGIME:
-        return config["ars"]["epochs"] + config["ars"]["fractal_epochs"]
-    return config["ars"]["epochs"]
+
+
+
 
 
 rule train_ars:
@@ -33,6 +23,8 @@ rule train_ars:
         init=lambda w, input: f"--init {input.init}" if "init" in input.keys() else "",
         work="results/work/train/ars/{regime}/seed{seed}",
     threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/train_ars/{regime}_seed{seed}.log",
     benchmark:
@@ -48,12 +40,14 @@ rule select_best:
     input:
         analyses=lambda w: [analysis_path(f"{w.regime}_s{s}", TM["profile"], TM["strength"], config["best"]["box"]) for s in SEEDS],
         policies=lambda w: [policy_path(f"{w.regime}_s{s}") for s in SEEDS],
-        code=[SRC + "cli.py"],
+        code=CODE["select"],
     output:
         choice="results/select/best_{regime}.json",
         policy="results/train/best/{regime}/policy.npz",
     params:
         agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/select_best/{regime}.log",
     shell:
@@ -71,6 +65,8 @@ rule train_sb3:
         timesteps=lambda w: config["sb3"]["timesteps"][w.algo],
         hyper=lambda w: as_json(config["sb3"]["hyperparams"].get(w.algo, {})),
     threads: 1
+    conda:
+        "../envs/fracmesh.yaml"
     log:
         "logs/train_sb3/{algo}_seed{seed}.log",
     benchmark:

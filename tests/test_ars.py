@@ -67,6 +67,8 @@ def test_fine_tuning_starts_from_the_given_agent(hopping_policy):
     np.testing.assert_array_equal(st.theta, hopping_policy.W)
     np.testing.assert_array_equal(st.rms.mean, hopping_policy.mu)
     assert st.rms.count == hopping_policy.meta["obs_count"]
+    assert st.epoch == hopping_policy.meta["epochs"] == 66  # fine-tuning counts on from the base agent
+    assert st.steps == hopping_policy.meta["steps"]
     fresh = ars.initial_state(ars.ARSConfig(restart_stats=True), 0, hopping_policy)
     np.testing.assert_array_equal(fresh.rms.mean, np.zeros(11))
 

@@ -131,7 +131,8 @@ class ARSState:
 
 
 def initial_state(cfg: ARSConfig, seed: int, init: LinearPolicy | None = None) -> ARSState:
-    """Zero weights and fresh statistics, or a copy of ``init`` (weights and statistics)."""
+    """Zero weights and fresh statistics, or a copy of ``init`` (weights and statistics,
+    and its epoch and step counts: a fine-tuning run counts on from its base agent)."""
     rng = np.random.default_rng(seed)
     rms = RunningMeanStd(shape=(hopper.OBS_DIM,))
     ncol = hopper.OBS_DIM + int(cfg.bias)
@@ -144,7 +145,9 @@ def initial_state(cfg: ARSConfig, seed: int, init: LinearPolicy | None = None) -
             rms.mean = init.mu.copy()
             rms.var = init.sigma.copy() ** 2
             rms.count = float(init.meta.get("obs_count", 1e-4))
-    return ARSState(theta, rms, rng, meta={"seed": int(seed)})
+    epoch = int(init.meta.get("epochs", 0)) if init is not None else 0
+    steps = int(init.meta.get("steps", 0)) if init is not None else 0
+    return ARSState(theta, rms, rng, epoch, steps, meta={"seed": int(seed)})
 
 
 def _policies(theta: np.ndarray, cfg: ARSConfig, mu: np.ndarray, sigma: np.ndarray) -> LinearPolicy:

@@ -75,8 +75,8 @@ def cmd_seeds(a) -> None:
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, make_seeds
 
-    s = make_seeds(load_agent(a.agent), apex_config(_json(a.apex)), a.n_initial, a.drop, a.keep, a.seed,
-                   nthread=a.threads)
+    apex = apex_config(_json(a.apex))
+    s = make_seeds(load_agent(a.agent), apex, a.n_initial, a.drop, a.keep, a.seed, nthread=a.threads)
     print(f"seeds: {len(s.states)} states, eval return {s.eval_return:.1f}, status {s.status}", file=sys.stderr)
     _save_seeds(a.out, s)
 
@@ -87,7 +87,8 @@ def cmd_mesh(a) -> None:
 
     profile = _json(a.profile)
     forces = profile_forces(profile, a.strength)
-    mesh = make_mesh(load_agent(a.agent), _load_seeds(a.seeds), forces, a.box, apex_config(_json(a.apex)),
+    apex = apex_config(_json(a.apex))
+    mesh = make_mesh(load_agent(a.agent), _load_seeds(a.seeds), forces, a.box, apex,
                      batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
                      checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
                      meta={"profile": profile, "strength": a.strength, "agent": a.agent})
@@ -108,8 +109,9 @@ def cmd_montecarlo(a) -> None:
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, run_montecarlo
 
-    mc = run_montecarlo(load_agent(a.agent), _load_seeds(a.seeds), _json(a.profile), a.strength,
-                        apex_config(_json(a.apex)), a.rollouts, a.cap, a.seed, nthread=a.threads)
+    profile, apex = _json(a.profile), apex_config(_json(a.apex))
+    mc = run_montecarlo(load_agent(a.agent), _load_seeds(a.seeds), profile, a.strength, apex, a.rollouts, a.cap,
+                        a.seed, nthread=a.threads)
     if mc is None:
         atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
         atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))

@@ -20,7 +20,11 @@ from fracmesh.simulator import HopperBatch
 
 
 def apex_config(cfg: dict[str, Any]) -> ApexConfig:
-    return ApexConfig(**cfg)
+    """An ApexConfig from the config's ``apex`` mapping; ValueError naming an unknown key."""
+    try:
+        return ApexConfig(**cfg)
+    except TypeError as exc:
+        raise ValueError(f"apex options: {exc}") from None
 
 
 def profile_forces(profile: dict[str, Any], strength: float) -> np.ndarray:

@@ -60,8 +60,12 @@ def mfpt(spec: dict, fig) -> None:
             ax.axhspan(max(mean - std, 0), mean + std, color="tab:blue", alpha=0.15)
         never = [r for r in rows if r.get("never_fail")]
         if never:
-            title += f"\n{len(never)} of {len(rows)} meshes never fail (MFPT = inf)"
-        ax.set_xscale("log")
+            title += f"\n{len(never)} of {len(rows)} meshes have states that never fail (MFPT = inf)"
+        if np.isfinite(eig + exa).any():
+            ax.set_yscale("log")
+        if n:
+            ax.set_xscale("log")
+            ax.set_xlim(min(n) / 1.5, max(n) * 1.5)
         ax.set_xlabel("mesh size (states)")
         ax.set_ylabel("MFPT (apexes)")
         ax.set_title(title, fontsize=9)

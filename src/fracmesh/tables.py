@@ -42,8 +42,12 @@ def _fmt(x: Any, digits: int = 1) -> str:
 def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     cols = list(df.columns)
     lines = [f"# {title}", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    integral = {c for c in cols if df[c].dropna().map(lambda v: isinstance(v, (bool, int, np.integer))
+                                                     or (isinstance(v, float) and v.is_integer())).all()}
     for _, row in df.iterrows():
-        lines.append("| " + " | ".join(_fmt(v) if not isinstance(v, str) else v for v in row) + " |")
+        cells = [v if isinstance(v, str) else _fmt(int(v) if c in integral and pd.notna(v) else v)
+                 for c, v in zip(cols, row)]
+        lines.append("| " + " | ".join(cells) + " |")
     if note:
         lines += ["", note]
     return "\n".join(lines) + "\n"

@@ -1,0 +1,49 @@
+import json
+import os
+
+import numpy as np
+import pytest
+
+from fracmesh import atomic
+from fracmesh.cli import main
+
+
+def test_bad_agent_file_is_one_clear_line(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_text("not a policy")
+    with pytest.raises(SystemExit) as e:
+        main(["seeds", "--agent", str(junk), "--out", str(tmp_path / "s.npz")])
+    msg = str(e.value)
+    assert msg.startswith("fracmesh seeds:") and "not a fracmesh linear_policy file" in msg and "\n" not in msg
+    assert not os.path.exists(tmp_path / "s.npz")
+    with pytest.raises(SystemExit, match="bad JSON option"):
+        main(["seeds", "--agent", str(junk), "--apex", "{oops", "--out", str(tmp_path / "s.npz")])
+    with pytest.raises(SystemExit, match="does not exist"):
+        main(["seeds", "--agent", str(tmp_path / "missing.npz"), "--out", str(tmp_path / "s.npz")])
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.npz"
+    atomic.save_npz(target, {"kind": "x"}, a=np.zeros(3))
+    before = target.read_bytes()
+    with pytest.raises(RuntimeError):
+        with atomic.atomic_path(target) as tmp:
+            with open(tmp, "wb") as f:
+                f.write(b"half")
+            raise RuntimeError("killed")
+    assert target.read_bytes() == before
+    assert os.listdir(tmp_path) == ["out.npz"]
+
+
+def test_seeds_mesh_analyse_chain(tmp_path):
+    """The CLI chain a Snakemake rule runs, on the fixture policy, at a coarse box."""
+    pol = os.path.join(os.path.dirname(__file__), "data", "hopper_ars_seed0.npz")
+    seeds, mesh, out = (str(tmp_path / n) for n in ("s.npz", "m.npz", "a.json"))
+    main(["seeds", "--agent", pol, "--n-initial", "2", "--drop", "3", "--keep", "1", "--out", seeds])
+    profile = json.dumps({"kind": "linear", "n": 5, "low": -15, "high": 15})
+    main(["mesh", "--agent", pol, "--seeds", seeds, "--profile", profile, "--box", "0.6", "--out", mesh])
+    main(["analyse", "--mesh", mesh, "--out", out])
+    r = json.load(open(out))
+    assert r["status"] == "ok" and r["complete"] and r["n_states"] >= 1
+    assert r["failure_fraction"] == 0.0 and r["never_fail"] == r["n_states"] and r["mfpt_eigen"] is None
+    assert not os.path.exists(mesh + ".partial.npz")
