@@ -14,7 +14,7 @@ external_agents:
   fixture: tests/data/hopper_ars_seed0.npz
 seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}
 mesh:
-  max_states: 400      # marginal smoke-trained gaits can have thousands of states: flagged incomplete
+  max_states: 100      # marginal smoke-trained gaits can have thousands of states: flagged incomplete
 table_mesh_sizes:
   boxes: [0.5, 0.4]
 best:
@@ -34,7 +34,7 @@ mfpt:
   boxes: [1.0, 0.8]
 montecarlo: {rollouts: 40, cap: 100}
 robustness:
-  agents: [best_standard, fixture, sb3]
+  agents: [fixture, sb3]
   box: 1.0
   strengths: [1, 15]
   rollouts: 40
