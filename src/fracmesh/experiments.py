@@ -84,9 +84,8 @@ def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex
     """Algorithm 1 for the Hopper; an empty mesh (status no_hop) for an agent without seeds."""
     meta = {**(meta or {}), "status": seeds.status}
     if len(seeds.states) == 0:
-        z = np.zeros
-        return Mesh(z((0, hopper.STATE_DIM)), z((0, hopper.OBS_DIM), np.int32), z((0, len(forces)), np.int32),
-                    seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
+        return Mesh(np.zeros((0, hopper.STATE_DIM)), np.zeros((0, hopper.OBS_DIM), np.int32),
+                    np.zeros((0, len(forces)), np.int32), seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
     sim = HopperBatch(min(batch_states * len(forces), 4096), nthread)
     step = apex_map(sim, policy, apex)
     t0 = time.perf_counter()

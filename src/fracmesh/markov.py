@@ -67,7 +67,11 @@ def lambda2(T: sp.spmatrix) -> float:
     ``DENSE_LIMIT`` states.
     """
     T = _check_T(T)
-    if len(never_failing(T)):
+    return _lambda2(T, never_failing(T))
+
+
+def _lambda2(T: sp.csr_matrix, closed: np.ndarray) -> float:
+    if len(closed):
         return 1.0
     Q = T[1:, 1:]
     n = Q.shape[0]
@@ -97,9 +101,12 @@ def mfpt_exact(T: sp.spmatrix) -> np.ndarray:
     States that can reach a never-failing class get inf (never a huge finite number).
     """
     T = _check_T(T)
+    return _mfpt_exact(T, never_failing(T))
+
+
+def _mfpt_exact(T: sp.csr_matrix, closed: np.ndarray) -> np.ndarray:
     n = T.shape[0] - 1
     m = np.full(n, np.inf)
-    closed = never_failing(T)
     infinite = np.zeros(n + 1, dtype=bool)  # can reach a never-failing class
     if len(closed):
         back = T.T.tocsr()
@@ -111,8 +118,7 @@ def mfpt_exact(T: sp.spmatrix) -> np.ndarray:
         return m
     Q = T[finite][:, finite]
     A = sp.identity(len(finite), format="csc") - Q.tocsc()
-    sol = spla.spsolve(A, np.ones(len(finite)))
-    m[finite - 1] = np.atleast_1d(sol)
+    m[finite - 1] = np.atleast_1d(spla.spsolve(A, np.ones(len(finite))))
     return m
 
 
@@ -128,8 +134,10 @@ class MFPT:
 
 def analyse(T: sp.spmatrix) -> MFPT:
     """All MFPT quantities of T at once."""
-    lam = lambda2(T)
-    return MFPT(lam, float("inf") if lam >= 1.0 else 1.0 / (1.0 - lam), mfpt_exact(T), never_failing(T))
+    T = _check_T(T)
+    closed = never_failing(T)
+    lam = _lambda2(T, closed)
+    return MFPT(lam, float("inf") if lam >= 1.0 else 1.0 / (1.0 - lam), _mfpt_exact(T, closed), closed)
 
 
 def mass_concentration(T: sp.spmatrix) -> tuple[np.ndarray, np.ndarray]:

@@ -28,7 +28,7 @@ def _check_batch(sim: HopperBatch, n: int) -> None:
         raise ValueError(f"{n} simulations requested but the batch holds {sim.nsim}")
 
 
-def _check_policy(policy: Policy, sim: HopperBatch) -> None:
+def _check_policy(policy: Policy) -> None:
     probe = policy.act(np.zeros((1, hopper.OBS_DIM)), np.zeros(1, dtype=np.int64))
     if probe.shape != (1, hopper.ACT_DIM):
         raise ValueError(f"policy returns actions of shape {probe.shape[1:]} for one observation, expected (3,)")
@@ -71,7 +71,7 @@ def run_episodes(
     """
     n = len(qpos0)
     _check_batch(sim, n)
-    _check_policy(policy, sim)
+    _check_policy(policy)
     if (action_noise or obs_noise) and rng is None:
         raise ValueError("action or observation noise needs an rng")
     rows = _rows(rows, n)
@@ -230,7 +230,7 @@ def apex_step(
         raise ValueError("states has non-finite values")
     if not np.all(np.isfinite(pushes)):
         raise ValueError("pushes has non-finite values")
-    _check_policy(policy, sim)
+    _check_policy(policy)
     push_sub = cfg.push_substeps(sim.timestep)
     rows = _rows(rows, len(states))
     parts = []
