@@ -111,3 +111,12 @@ def test_monte_carlo_censoring_is_a_lower_bound():
     assert mc.n_censored > 0 and mc.lower_bound
     assert mc.summary()["censored"] == mc.n_censored
     assert (mc.steps[mc.censored] == 20).all()
+
+
+def test_failure_flux_sums_to_one_and_locates_failures():
+    # 1 -> 2 always; 2 fails w.p. 1/2 else back to 1; 3 (unreached from 1) fails at once
+    T = chain([[1, 0, 0, 0], [0, 0, 1, 0], [0.5, 0.5, 0, 0], [1, 0, 0, 0]])
+    flux = markov.failure_flux(T, np.array([1]))
+    np.testing.assert_allclose(flux, [0.0, 1.0, 0.0])
+    closed = chain([[1, 0, 0], [0, 1, 0], [1, 0, 0]])
+    assert markov.failure_flux(closed, np.array([1])) is None

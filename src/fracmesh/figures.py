@@ -100,13 +100,17 @@ def mass(spec: dict, ax) -> None:
 
 
 def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
-    """(S,) bool: the fewest states whose failing transitions make up ``share`` of all failures."""
-    fails = (m.transitions == 0).sum(axis=1)
+    """(S,) bool: the fewest states that carry ``share`` of the failures of the chain started at
+    the seeds (expected visits x failure probability); by failing-transition counts when some
+    states never fail."""
+    flux = markov.failure_flux(markov.transition_matrix(m), np.arange(1, min(len(m.seeds), m.n_states) + 1))
+    if flux is None:
+        flux = (m.transitions == 0).sum(axis=1).astype(float)
     mask = np.zeros(m.n_states, dtype=bool)
-    if fails.sum() == 0:
+    if flux.sum() <= 0:
         return mask
-    order = np.argsort(-fails, kind="stable")
-    cum = np.cumsum(fails[order]) / fails.sum()
+    order = np.argsort(-flux, kind="stable")
+    cum = np.cumsum(flux[order]) / flux.sum()
     mask[order[: np.searchsorted(cum, share) + 1]] = True
     return mask
 

@@ -140,6 +140,23 @@ def analyse(T: sp.spmatrix) -> MFPT:
     return MFPT(lam, float("inf") if lam >= 1.0 else 1.0 / (1.0 - lam), _mfpt_exact(T, closed), closed)
 
 
+def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:
+    """(S,) probability that the chain, started uniformly on state ids ``starts``, fails from each state.
+
+    Expected visits v solve (I - Q)^T v = s; the flux is v_i T_i0 and sums to 1. None when
+    some states never fail (failure is then not certain).
+    """
+    T = _check_T(T)
+    if len(never_failing(T)):
+        return None
+    n = T.shape[0] - 1
+    s = np.zeros(n)
+    s[np.asarray(starts) - 1] = 1.0 / len(starts)
+    A = (sp.identity(n, format="csc") - T[1:, 1:].tocsc()).T.tocsc()
+    visits = np.atleast_1d(spla.spsolve(A, s))
+    return visits * T[1:, 0].toarray().ravel()
+
+
 def mass_concentration(T: sp.spmatrix) -> tuple[np.ndarray, np.ndarray]:
     """The paper's cumulative mass curve, failure excluded.
 
