@@ -29,6 +29,7 @@ def fracmesh_run(seed: int, epochs: int, every: int) -> tuple[list[float], float
         wall += time.perf_counter() - t0
         if e % every == 0:
             curve.append(row["eval_return"])
+            print(f"  fracmesh    seed {seed} epoch {e:4d}: eval {row['eval_return']:7.0f}, {wall / e:.2f} s/epoch", flush=True)
     return curve, wall / epochs
 
 
@@ -53,6 +54,7 @@ def sb3_run(seed: int, epochs: int, every: int) -> tuple[list[float], float]:
             eval_env.obs_rms = env.obs_rms
             mean, _ = evaluate_policy(model, eval_env, n_eval_episodes=3, deterministic=True)
             curve.append(float(mean))
+            print(f"  sb3-contrib seed {seed} epoch {e:4d}: eval {mean:7.0f}, {wall / e:.2f} s/epoch", flush=True)
     return curve, wall / epochs
 
 

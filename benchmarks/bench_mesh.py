@@ -19,7 +19,7 @@ import tracemalloc
 
 import numpy as np
 
-from fracmesh import disturbances, markov
+from fracmesh import disturbances
 from fracmesh.experiments import analyse_mesh, key_points, make_seeds, profile_forces, run_montecarlo
 from fracmesh.mesh import build_mesh
 from fracmesh.policies import LinearPolicy
@@ -56,7 +56,15 @@ def main() -> None:
     p.add_argument("--mc-box", type=float, default=0.8)
     p.add_argument("--rollouts", type=int, default=200)
     p.add_argument("--skip-memory", action="store_true")
+    p.add_argument("--skip-hopper", action="store_true")
     a = p.parse_args()
+    if not a.skip_hopper:
+        hopper_meshes(a)
+    if not a.skip_memory:
+        memory()
+
+
+def hopper_meshes(a) -> None:
     pol = LinearPolicy.load(a.policy)
     apex = ApexConfig()
     seeds = make_seeds(pol, apex, 10, 5, 3, 0)
@@ -82,10 +90,9 @@ def main() -> None:
     print(f"random pushes x{a.strength:g}, box {a.mc_box}: {m.n_states} states, {r['failure_fraction']:.3f} failing; "
           f"lambda2 {r['lambda2']:.4f} -> 1/(1-lambda2) = {r['mfpt_eigen']:.1f}; exact at seeds {r['mfpt_exact_seeds']:.1f}; "
           f"Monte Carlo {mc.mean:.1f} +- {mc.std:.1f} (SE {mc.stderr:.1f}, {mc.n_censored} censored of {mc.n})")
-    del markov
 
-    if a.skip_memory:
-        return
+
+def memory() -> None:
     rng = np.random.default_rng(0)
     d = rng.integers(-3, 4, size=(100, 3)).astype(float)
     d[:3] = np.eye(3)  # generators: the whole 100^3 torus is reachable
