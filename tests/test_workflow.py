@@ -43,7 +43,7 @@ def test_lint(workdir):
 
 def test_full_grid_dry_run_plans_the_paper(workdir):
     out = snakemake(workdir, "-n", "all", "--quiet", "rules").stdout
-    counts = dict(line.split()[:2][::-1] for line in out.splitlines() if len(line.split()) == 2 and line.split()[1].isdigit())
+    counts = dict(line.split()[:2] for line in out.splitlines() if len(line.split()) == 2 and line.split()[1].isdigit())
     assert counts.get("train_ars") == "40" and counts.get("train_sb3") == "2" and counts.get("select_best") == "4"
     assert int(counts["mesh"]) > 200 and int(counts["montecarlo"]) > 20
     for target in ("table_mesh_sizes", "table_mesh_dims", "figure_mfpt", "figure_pca", "figure_robustness", "baselines"):
