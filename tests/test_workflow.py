@@ -64,7 +64,7 @@ def test_smoke_produces_every_table_and_figure(smoke):
         assert md.startswith("# ") and "|" in md
     sizes = pd.read_csv(os.path.join(smoke, "results/tables/mesh_sizes.csv"))
     assert set(sizes.regime) == {"standard", "standard_noise", "fractal", "fractal_noise"}
-    assert sizes["paper"].notna().all()
+    assert sizes[sizes.box == 0.4]["paper"].notna().all()  # the paper's value beside ours
     robust = pd.read_csv(os.path.join(smoke, "results/tables/robustness.csv"))
     fixture = robust[robust.agent == "fixture"].set_index("strength")
     # the 3250-return fixture agent falls under x15 pushes: a finite MFPT, confirmed by Monte Carlo

@@ -93,12 +93,13 @@ def mesh_dimension(
         raise ValueError("need factor > 1, init_box > 0 and 0 < upper_ratio <= 1")
     points = _as_points(points)
     n = len(points)
-    if n < 2:
+    if n < 2 or np.ptp(points, axis=0).max() == 0:
         return 0.0
     limit = upper_ratio * n
+    finest = 1e-12 * max(1.0, float(np.abs(points).max()))  # below this, keys lose precision
     sizes, counts = [init_box], [count_boxes(points, init_box)]
     d = init_box
-    while counts[0] < limit and len(sizes) < max_sizes:
+    while counts[0] < limit and len(sizes) < max_sizes and d / factor > finest:
         d /= factor
         sizes.insert(0, d)
         counts.insert(0, count_boxes(points, d))
