@@ -6,7 +6,7 @@ rule figure:
         lambda w: paths_in(FIGURE_SPECS[w.figure]()),
         code=CODE["figures"],
     output:
-        png=report("results/figures/{figure}.png", caption="../report/{figure}.rst", category="Figures"),
+        png=report("results/figures/{figure}.png", caption="../report/figure.rst", category="Figures"),
         pdf="results/figures/{figure}.pdf",
     wildcard_constraints:
         figure="|".join(FIGURE_SPECS),
