@@ -88,7 +88,6 @@ def main() -> None:
 
     sim = HopperBatch(2500)
     seeds = seed_states(sim, pol, n_initial=10, drop=5, keep=3)
-    rng = np.random.default_rng(0)
     pushes = np.concatenate([np.linspace(-15, 15, 25)[:, None], np.zeros((25, 1))], 1)
     states = np.repeat(seeds, 25, 0)
     pz = np.tile(pushes, (len(seeds), 1))
@@ -104,7 +103,6 @@ def main() -> None:
     print(f"require_flight changes {differ.mean():.3%} of these transitions "
           f"(mean steps {fl.steps.mean():.1f}); the torso-height apex is in flight in "
           f"{1 - differ.mean():.3%} of them")
-    del rng
 
 
 if __name__ == "__main__":

@@ -142,15 +142,18 @@ def robustness(spec: dict, ax) -> None:
         an = [_load(per[s]["analysis"]) for s in s_vals]
         mc = [_load(per[s]["montecarlo"]) for s in s_vals]
         ex = [r.get("mfpt_exact_seeds") or np.nan for r in an]
-        mcm = [r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc]
+        mcm = np.array([r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc])
+        bound = np.array([bool(r.get("lower_bound")) for r in mc])
         color = f"C{i}"
         ax.plot(x, ex, "o-", color=color, label=f"{agent}: exact m")
         ax.plot(x, [r.get("mfpt_eigen") or np.nan for r in an], "x:", color=color)
-        ax.plot(x, mcm, "s--", color=color, alpha=0.6)
+        ax.plot(x, mcm, "--", color=color, alpha=0.6)
+        ax.plot(x[~bound], mcm[~bound], "s", color=color, alpha=0.6)
+        ax.plot(x[bound], mcm[bound], "^", color=color, alpha=0.6)  # censored: a lower bound
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("push strength (multiple of the paper's newtons)")
-    ax.set_ylabel("apexes to failure (o exact, x eigen, s Monte Carlo)")
+    ax.set_ylabel("apexes to failure (o exact, x eigen, s Monte Carlo, ^ MC lower bound)")
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
 
