@@ -15,10 +15,8 @@ that ends early gets n/2 (n = 11).
 from __future__ import annotations
 
 import csv
-import json
 import os
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np

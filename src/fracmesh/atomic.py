@@ -76,6 +76,14 @@ def write_json(path: str | os.PathLike, obj: Any) -> None:
             f.write("\n")
 
 
+def read_json(path: str | os.PathLike | None) -> Any:
+    """Read a JSON file written by ``write_json``; ``{}`` for no path."""
+    if path is None:
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
 def write_text(path: str | os.PathLike, text: str) -> None:
     """Write a text file atomically."""
     with atomic_path(path) as tmp:

@@ -47,8 +47,6 @@ def _load_seeds(path: str):
 
 
 def cmd_train_ars(a) -> None:
-    from dataclasses import asdict
-
     from fracmesh import ars
     from fracmesh.policies import LinearPolicy
 
@@ -58,7 +56,6 @@ def cmd_train_ars(a) -> None:
             "init": os.path.basename(os.path.dirname(a.init)) if a.init else None}
     pol = ars.train(cfg, a.seed, a.epochs, init=init, checkpoint=a.checkpoint, metrics=a.metrics,
                     nthread=a.threads, meta=meta)
-    pol.meta.update(meta, config=asdict(cfg))
     pol.save(a.out)
     if a.checkpoint and os.path.exists(a.checkpoint):
         os.remove(a.checkpoint)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-from typing import Any
 
 import matplotlib
 
@@ -16,13 +14,8 @@ from fracmesh.experiments import key_points  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 
 
-def _load(path: str) -> dict[str, Any]:
-    with open(path) as f:
-        return json.load(f)
-
-
 def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
-    pts = [(float(b), _load(p)) for b, p in analyses.items()]
+    pts = [(float(b), atomic.read_json(p)) for b, p in analyses.items()]
     pts = [(b, r["n_states"]) for b, r in pts if r["status"] == "ok" and r["n_states"] > 0]
     pts.sort()
     return np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
@@ -45,14 +38,14 @@ def mfpt(spec: dict, fig) -> None:
     panels = spec["strengths"]
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     for ax, (strength, p) in zip(axes, panels.items()):
-        rows = sorted((_load(a) for a in p["analyses"].values()), key=lambda r: r["n_states"])
+        rows = sorted((atomic.read_json(a) for a in p["analyses"].values()), key=lambda r: r["n_states"])
         rows = [r for r in rows if r["status"] == "ok" and r.get("lambda2") is not None]
         n = [r["n_states"] for r in rows]
         eig = [r["mfpt_eigen"] if r["mfpt_eigen"] is not None else np.nan for r in rows]
         exa = [r["mfpt_exact_seeds"] if r["mfpt_exact_seeds"] is not None else np.nan for r in rows]
         ax.plot(n, eig, "o-", label=r"$1/(1-\lambda_2)$")
         ax.plot(n, exa, "s--", label="exact $m$ at seeds")
-        mc = _load(p["montecarlo"])
+        mc = atomic.read_json(p["montecarlo"])
         title = f"push strength x{float(strength):g}"
         if mc.get("status") == "ok":
             mean, std = mc["mean"], mc["std"]
@@ -139,8 +132,8 @@ def robustness(spec: dict, ax) -> None:
     for i, (agent, per) in enumerate(spec["agents"].items()):
         s_vals = sorted(per, key=float)
         x = np.array([float(s) for s in s_vals])
-        an = [_load(per[s]["analysis"]) for s in s_vals]
-        mc = [_load(per[s]["montecarlo"]) for s in s_vals]
+        an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
+        mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
         ex = [r.get("mfpt_exact_seeds") or np.nan for r in an]
         mcm = np.array([r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc])
         bound = np.array([bool(r.get("lower_bound")) for r in mc])

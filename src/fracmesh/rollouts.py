@@ -160,7 +160,6 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     ids = np.arange(n, dtype=np.int32)
     sim.restore_states(ids, states)
     out_states = np.zeros((n, hopper.STATE_DIM))
-    out_obs = np.zeros((n, hopper.OBS_DIM))
     failed = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     prev_state = states.copy()

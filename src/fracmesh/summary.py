@@ -3,17 +3,13 @@
 from __future__ import annotations
 
 import csv
-import json
 import os
 
 from fracmesh import atomic
 
 
 def _json(path: str | None) -> dict:
-    if not path or not os.path.exists(path):
-        return {}
-    with open(path) as f:
-        return json.load(f)
+    return atomic.read_json(path) if path and os.path.exists(path) else {}
 
 
 def _wall(paths: list[str]) -> float:

@@ -6,7 +6,6 @@ the paper reports stand beside ours.
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
@@ -22,13 +21,6 @@ PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
     "fractal_noise": {0.4: 15.1, 0.3: 24.6, 0.2: 45.1, 0.1: 297.2},
 }
 PAPER_MESH_DIMS = {"standard_noise": (1.38, 3.83), "fractal_noise": (1.16, 3.16)}  # Table II
-
-
-def _load(path: str | None) -> dict[str, Any]:
-    if path is None:
-        return {}
-    with open(path) as f:
-        return json.load(f)
 
 
 def _fmt(x: Any, digits: int = 1) -> str:
@@ -60,7 +52,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         for box in spec["boxes"]:
             sizes, incomplete, no_hop = [], 0, 0
             for path in seeds.values():
-                r = _load(path[str(box)])
+                r = atomic.read_json(path[str(box)])
                 if r["status"] != "ok":
                     no_hop += 1
                     continue
@@ -86,7 +78,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         cells[0] += f" n={n}"
         md.append(f"| {regime} | " + " | ".join(cells) + " |")
     text = ("# Table I: mesh sizes across seeds\n\nMean ± std over the seeds whose policy hops "
-            f"(n), 25 linear pushes; the paper's value in parentheses.\n\n" + "\n".join(md) + "\n")
+            "(n), 25 linear pushes; the paper's value in parentheses.\n\n" + "\n".join(md) + "\n")
     return df, text
 
 
@@ -94,7 +86,7 @@ def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float |
     """Box-counting dimension of the reachable meshes: fit of size against box (complete meshes)."""
     boxes, sizes = [], []
     for box, path in analyses.items():
-        r = _load(path)
+        r = atomic.read_json(path)
         if r["status"] == "ok" and r["complete"] and r["n_states"] > 1:
             boxes.append(float(box))
             sizes.append(r["n_states"])
@@ -108,7 +100,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     """Table II: trajectory mesh dimension and reachable mesh dimension of the best agents."""
     rows = []
     for label, a in spec["agents"].items():
-        traj = _load(a["trajectory"])
+        traj = atomic.read_json(a["trajectory"])
         dim, se, n = reachable_dimension(a["analyses"])
         paper = PAPER_MESH_DIMS.get(a.get("regime", ""), (None, None))
         rows.append({"agent": label, "trajectory_dim": traj.get("trajectory_dim"), "paper_trajectory_dim": paper[0],
@@ -123,7 +115,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     rows = []
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
-            r, mc = _load(paths["analysis"]), _load(paths["montecarlo"])
+            r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states"),
                          "complete": r.get("complete"), "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"), "mfpt_eigen": r.get("mfpt_eigen"),
@@ -142,9 +134,9 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     rows = []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
-        row = {"agent": agent, "eval_return": meta["eval_return"], "trajectory_dim": _load(a["trajectory"]).get("trajectory_dim")}
+        row = {"agent": agent, "eval_return": meta["eval_return"], "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
-            r = _load(path)
+            r = atomic.read_json(path)
             row[f"mesh_{box}"] = r["n_states"] if r["status"] == "ok" else None
         rows.append(row)
     df = pd.DataFrame(rows)
