@@ -26,6 +26,8 @@ PAPER_MESH_DIMS = {"standard_noise": (1.38, 3.83), "fractal_noise": (1.16, 3.16)
 def _fmt(x: Any, digits: int = 1) -> str:
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "n/a"
+    if isinstance(x, (bool, np.bool_)):
+        return "yes" if x else "no"
     if isinstance(x, (int, np.integer)):
         return str(int(x))
     return f"{x:.{digits}f}"
@@ -34,8 +36,9 @@ def _fmt(x: Any, digits: int = 1) -> str:
 def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     cols = list(df.columns)
     lines = [f"# {title}", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    integral = {c for c in cols if df[c].dropna().map(lambda v: isinstance(v, (bool, int, np.integer))
-                                                     or (isinstance(v, float) and v.is_integer())).all()}
+    integral = {c for c in cols if df[c].dropna().map(
+        lambda v: not isinstance(v, (bool, np.bool_)) and (isinstance(v, (int, np.integer))
+                                                         or (isinstance(v, float) and v.is_integer()))).all()}
     for _, row in df.iterrows():
         cells = [v if isinstance(v, str) else _fmt(int(v) if c in integral and pd.notna(v) else v)
                  for c, v in zip(cols, row)]

@@ -1,0 +1,16 @@
+"""Markdown rendering of the report tables."""
+
+import numpy as np
+import pandas as pd
+
+from fracmesh import tables
+
+
+def test_markdown_cells():
+    df = pd.DataFrame({"agent": ["a", "b"], "complete": [True, False], "n_states": [12.0, 7.0],
+                       "mfpt": [133.14, np.nan], "flag": [np.bool_(True), None]})
+    md = tables._markdown(df, "T", "note")
+    lines = md.splitlines()
+    assert lines[2] == "| agent | complete | n_states | mfpt | flag |"
+    assert lines[4:6] == ["| a | yes | 12 | 133.1 | yes |", "| b | no | 7 | n/a | n/a |"]
+    assert md.startswith("# T\n") and md.rstrip().endswith("note")
