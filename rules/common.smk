@@ -157,7 +157,11 @@ def ars_epochs(w):
 
 
 def mc_settings(w):
-    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's."""
+    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's.
+
+    One file per agent, profile and strength serves both uses, so the MFPT
+    validation's agent takes the validation's (larger) settings at every strength.
+    """
     r = config["robustness"]
     if w.agent in ROBUST_AGENTS and w.profile == r["profile"] and float(w.strength) in map(float, r["strengths"]) \
             and w.agent != config["mfpt"]["agent"]:
