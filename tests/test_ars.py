@@ -61,6 +61,14 @@ def test_fractal_divisor_rules():
     assert ars.fractal_divisor(obs, 1000, cfg, mu, sigma) == 1.0  # a point: D_m = 0, clipped to 1
 
 
+def test_fractal_reward_penalises_higher_dimension_for_any_sign():
+    returns = np.array([300.0, 300.0, -40.0, -40.0, 0.0])
+    dims = np.array([1.0, 5.5, 1.0, 5.5, 5.5])
+    r = ars.fractal_reward(returns, dims)
+    np.testing.assert_allclose(r, [300.0, 300.0 / 5.5, -40.0, -220.0, 0.0])
+    assert r[1] < r[0] and r[3] < r[2]  # an early-terminated (D = n/2) rollout is never better off
+
+
 def test_fine_tuning_starts_from_the_given_agent(hopping_policy):
     cfg = ars.ARSConfig.for_regime("fractal", **TINY)
     st = ars.initial_state(cfg, 0, hopping_policy)

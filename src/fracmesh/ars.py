@@ -95,6 +95,16 @@ def fractal_divisor(obs: np.ndarray, length: int, cfg: ARSConfig, mu: np.ndarray
     return float(np.clip(d, 1.0, top))
 
 
+def fractal_reward(returns: np.ndarray, divisors: np.ndarray) -> np.ndarray:
+    """Returns (2N,) penalised by their divisors (2N,) >= 1: R / D where R >= 0, R * D below.
+
+    The paper divides by D; its returns were positive. With the alive-bonus shift a
+    short rollout's return can be negative, where dividing would *raise* it and
+    invert the early-termination penalty; multiplying keeps a larger D always worse.
+    """
+    return np.where(returns >= 0, returns / divisors, returns * divisors)
+
+
 @dataclass
 class ARSState:
     """Everything an epoch depends on: weights (3, 11[+1]), statistics, counters, rng."""
@@ -192,7 +202,7 @@ def epoch(state: ARSState, cfg: ARSConfig, sim: HopperBatch) -> dict:
     dims = None
     if cfg.fractal:
         dims = np.array([fractal_divisor(ep.observations[i], int(ep.lengths[i]), cfg, mu, sigma) for i in range(2 * n)])
-        rewards = rewards / dims
+        rewards = fractal_reward(rewards, dims)
     state.theta = update(state.theta, deltas, rewards[:n], rewards[n:], cfg)
     visited = np.concatenate([ep.observations[i, : ep.lengths[i]] for i in range(2 * n)])
     state.rms.update(visited)
