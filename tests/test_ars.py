@@ -69,6 +69,14 @@ def test_fractal_reward_penalises_higher_dimension_for_any_sign():
     assert r[1] < r[0] and r[3] < r[2]  # an early-terminated (D = n/2) rollout is never better off
 
 
+def test_fractal_epoch_reports_dimension_of_full_rollouts(hopping_policy):
+    cfg = ars.ARSConfig.for_regime("fractal", n_directions=4, top_b=2, max_steps=400, eval_episodes=0)
+    st = ars.initial_state(cfg, 0, hopping_policy)
+    row = ars.epoch(st, cfg, ars.HopperBatch(8, 1))
+    assert 1.0 <= row["full_dim"] < 5.5  # a hopping gait after the transient: its own D_m
+    assert row["mean_dim"] >= row["full_dim"]  # the mean also counts early ends at n/2 = 5.5
+
+
 def test_fine_tuning_starts_from_the_given_agent(hopping_policy):
     cfg = ars.ARSConfig.for_regime("fractal", **TINY)
     st = ars.initial_state(cfg, 0, hopping_policy)

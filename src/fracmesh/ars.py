@@ -28,7 +28,7 @@ from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import run_episodes
 from fracmesh.simulator import HopperBatch
 
-METRIC_FIELDS = ("epoch", "steps", "mean_return", "max_return", "eval_return", "mean_dim", "wall_s")
+METRIC_FIELDS = ("epoch", "steps", "mean_return", "max_return", "eval_return", "mean_dim", "full_dim", "wall_s")
 REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise")
 
 
@@ -211,6 +211,7 @@ def epoch(state: ARSState, cfg: ARSConfig, sim: HopperBatch) -> dict:
     eval_seeds = rng.integers(0, 2**31 - 1, size=max(cfg.eval_episodes, 1))
     eval_return = evaluate(sim, state.policy(cfg), cfg.eval_episodes, eval_seeds) if cfg.eval_episodes else float("nan")
     true_returns = ep.returns + cfg.alive_shift * ep.lengths
+    full = ep.lengths >= cfg.max_steps  # rollouts whose divisor is their D_m, not the n/2 penalty
     return {
         "epoch": state.epoch,
         "steps": state.steps,
@@ -218,6 +219,7 @@ def epoch(state: ARSState, cfg: ARSConfig, sim: HopperBatch) -> dict:
         "max_return": float(true_returns.max()),
         "eval_return": eval_return,
         "mean_dim": float(dims.mean()) if dims is not None else float("nan"),
+        "full_dim": float(dims[full].mean()) if dims is not None and full.any() else float("nan"),
     }
 
 
