@@ -13,4 +13,6 @@ def test_markdown_cells():
     lines = md.splitlines()
     assert lines[2] == "| agent | complete | n_states | mfpt | flag |"
     assert lines[4:6] == ["| a | yes | 12 | 133.1 | yes |", "| b | no | 7 | n/a | n/a |"]
+    lam = tables._markdown(pd.DataFrame({"lambda2": [0.99961, 0.5]}), "L")
+    assert lam.splitlines()[4:6] == ["| 0.9996 |", "| 0.5000 |"]
     assert md.startswith("# T\n") and md.rstrip().endswith("note")

@@ -33,6 +33,9 @@ def _fmt(x: Any, digits: int = 1) -> str:
     return f"{x:.{digits}f}"
 
 
+DIGITS = {"lambda2": 4, "failure_fraction": 2}  # decimals where one is not enough (lambda2 of 0.9996 is not 1.0)
+
+
 def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     cols = list(df.columns)
     lines = [f"# {title}", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
@@ -40,7 +43,7 @@ def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
         lambda v: not isinstance(v, (bool, np.bool_)) and (isinstance(v, (int, np.integer))
                                                          or (isinstance(v, float) and v.is_integer()))).all()}
     for _, row in df.iterrows():
-        cells = [v if isinstance(v, str) else _fmt(int(v) if c in integral and pd.notna(v) else v)
+        cells = [v if isinstance(v, str) else _fmt(int(v) if c in integral and pd.notna(v) else v, DIGITS.get(c, 1))
                  for c, v in zip(cols, row)]
         lines.append("| " + " | ".join(cells) + " |")
     if note:
