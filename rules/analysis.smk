@@ -17,9 +17,6 @@ rule analyse_mesh:
         "fracmesh analyse --mesh {input.mesh} --out {output} 2> {log}"
 
 
-
-
-
 rule montecarlo:
     input:
         policy=lambda w: policy_path(w.agent),

@@ -162,10 +162,9 @@ def mc_settings(w):
     One file per agent, profile and strength serves both uses, so the MFPT
     validation's agent takes the validation's (larger) settings at every strength.
     """
-    r = config["robustness"]
-    if w.agent in ROBUST_AGENTS and w.profile == r["profile"] and float(w.strength) in map(float, r["strengths"]) \
-            and w.agent != config["mfpt"]["agent"]:
-        return {"rollouts": r["rollouts"], "cap": r["cap"]}
+    if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and float(w.strength) in map(float, RB["strengths"]) \
+            and w.agent != MF["agent"]:
+        return {"rollouts": RB["rollouts"], "cap": RB["cap"]}
     return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
 
 
