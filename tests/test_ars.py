@@ -116,8 +116,9 @@ def test_policy_file_is_safe_and_checked(tmp_path, hopping_policy):
     np.testing.assert_array_equal(back.W, hopping_policy.W)
     assert back.meta["regime"] == "standard"
     np.savez(tmp_path / "evil.npz", meta=np.array({"kind": "linear_policy"}, dtype=object), W=np.zeros((3, 11)))
-    with pytest.raises(ValueError, match="not a fracmesh linear_policy file"):
+    with pytest.raises(ValueError, match="not a fracmesh linear_policy file") as err:
         LinearPolicy.load(tmp_path / "evil.npz")
+    assert "unsafely" not in str(err.value)  # never advise the user to unpickle a colleague's file
     (tmp_path / "text.npz").write_text("hello")
     with pytest.raises(ValueError, match="not a fracmesh linear_policy file"):
         LinearPolicy.load(tmp_path / "text.npz")

@@ -53,7 +53,9 @@ def load_npz(path: str | os.PathLike, kind: str, required: tuple[str, ...]) -> t
     except FileNotFoundError:
         raise
     except Exception as exc:  # zipfile, pickle refusal, truncated file ...
-        raise ValueError(f"{path}: not a fracmesh {kind} file ({exc.__class__.__name__}: {exc})") from None
+        why = ("not an .npz archive, or one holding pickled objects, which fracmesh never loads"
+               if "pickle" in str(exc) else f"{exc.__class__.__name__}: {exc}")  # numpy's text advises unsafe loading
+        raise ValueError(f"{path}: not a fracmesh {kind} file ({why})") from None
     if "meta" not in arrays:
         raise ValueError(f"{path}: not a fracmesh {kind} file (no 'meta' entry)")
     try:
