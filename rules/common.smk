@@ -1,8 +1,15 @@
 # Config validation, the grid, agent resolution, wildcard constraints and target lists.
 import json
 import os
+import sys
 
 from snakemake.utils import validate
+
+# The rules call the `fracmesh` command: prefer the one installed beside the Python running
+# Snakemake (`.venv/bin/snakemake ...` works without activating the venv; conda envs put theirs first).
+_BIN = os.path.dirname(sys.executable)
+if os.path.exists(os.path.join(_BIN, "fracmesh")):
+    os.environ.update(PATH=os.pathsep.join([_BIN, os.getenv("PATH", "")]))
 
 validate(config, "../config/schema.yaml")
 

@@ -15,7 +15,8 @@ pytestmark = pytest.mark.slow
 
 
 def snakemake(cwd, *args, check=True):
-    env = {**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]}
+    # PATH as the user has it: the workflow must find its own `fracmesh` command (README: `make smoke`)
+    env = {**os.environ, "PATH": os.pathsep.join(p for p in os.environ["PATH"].split(os.pathsep) if p != BIN)}
     p = subprocess.run([os.path.join(BIN, "snakemake"), *args], cwd=cwd, env=env, capture_output=True, text=True)
     if check and p.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
