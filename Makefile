@@ -11,7 +11,9 @@ $(BIN)/.installed: pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $@
 
-.PHONY: smoke paper test
+REF := --configfile config/reference.yaml
+
+.PHONY: smoke paper test plan reference reference-train reference-publish
 smoke: $(BIN)/.installed
 	$(BIN)/snakemake all --cores $(CORES) --configfile config/smoke.yaml
 	$(BIN)/snakemake --cores $(CORES) --configfile config/smoke.yaml --report results/report.html
@@ -22,3 +24,22 @@ paper: $(BIN)/.installed
 
 test: $(BIN)/.installed
 	$(BIN)/pytest -q
+
+# The reference run (reference/RESULTS.md): every table and figure from the committed agents, no training.
+reference: $(BIN)/.installed
+	$(BIN)/snakemake all --cores $(CORES) $(REF)
+	$(BIN)/fracmesh compare --ours results --published reference
+
+# Retrain the reference agents into results/train and publish them to reference/agents.
+reference-train: $(BIN)/.installed
+	$(BIN)/snakemake train_all --cores $(CORES) $(REF) --config trained_agents=results/train
+	$(BIN)/fracmesh publish --agents --source results/train --to reference/agents
+
+# After `make reference`: publish the regenerated tables, figures and analyses to reference/.
+reference-publish: $(BIN)/.installed
+	$(BIN)/fracmesh publish --source results --to reference
+
+# Policy steps and hours per stage of a config's run (CONFIG=config/reference.yaml), on 2, 16 and 64 cores.
+CONFIG ?=
+plan: $(BIN)/.installed
+	$(BIN)/fracmesh plan $(if $(CONFIG),--configfile $(CONFIG)) --cores 2 16 64

@@ -15,6 +15,7 @@ include: "rules/mesh.smk"
 include: "rules/analysis.smk"
 include: "rules/tables.smk"
 include: "rules/figures.smk"
+include: "rules/agent.smk"
 
 
 rule all:

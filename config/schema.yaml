@@ -10,6 +10,7 @@ definitions:
   profile_name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*$"}
 properties:
   threads: {type: integer, minimum: 1, default: 2}
+  trained_agents: {type: string, minLength: 1, default: results/train}
   ars:
     type: object
     additionalProperties: false
@@ -69,7 +70,15 @@ properties:
     type: object
     default: {}
     propertyNames: {$ref: "#/definitions/agent"}
-    additionalProperties: {type: string, pattern: "\\.(npz|zip)$"}
+    additionalProperties:
+      oneOf:
+        - {type: string, pattern: "\\.(npz|zip)$"}
+        - type: object
+          additionalProperties: false
+          required: [model]
+          properties:
+            model: {type: string, pattern: "\\.zip$"}
+            normalization: {type: string, pattern: "\\.(npz|pkl)$"}
   apex:
     type: object
     additionalProperties: false
@@ -192,4 +201,12 @@ properties:
       strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
       rollouts: {type: integer, minimum: 2, default: 200}
       cap: {type: integer, minimum: 1, default: 1000}
+  results_page:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      title: {type: string, default: "fracmesh results"}
+      intro: {type: [string, "null"], default: null}
+      notes: {type: [string, "null"], default: report/differences.md}
 required: [ars, sb3, apex, seed_states, profiles, mesh, table_mesh_sizes, best, larger_meshes, trajectory, high_res, mfpt, montecarlo, robustness]

@@ -19,13 +19,14 @@ rule analyse_mesh:
 
 rule montecarlo:
     input:
-        policy=lambda w: policy_path(w.agent),
+        unpack(agent_inputs),
         seeds="results/seeds/{agent}.npz",
         code=CODE["montecarlo"],
     output:
         summary="results/montecarlo/{agent}/{profile}/x{strength}.json",
         dist="results/montecarlo/{agent}/{profile}/x{strength}.npz",
     params:
+        agent=agent_options,
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
         mc=mc_settings,
@@ -38,7 +39,7 @@ rule montecarlo:
     benchmark:
         "benchmarks/rules/montecarlo/{agent}/{profile}_x{strength}.tsv"
     shell:
-        "fracmesh montecarlo --agent {input.policy} --seeds {input.seeds} --profile '{params.profile}' "
+        "fracmesh montecarlo --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
         "--strength {wildcards.strength} --apex '{params.apex}' --rollouts {params.mc[rollouts]} "
         "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary} --out-dist {output.dist} "
         "--threads {threads} 2> {log}"

@@ -33,7 +33,10 @@ if config["apex"]["min_steps"] >= config["apex"]["max_steps"]:
     raise ValueError("config: apex.min_steps must be below apex.max_steps")
 if config["best"]["box"] not in config["table_mesh_sizes"]["boxes"]:
     raise ValueError(f"config: best.box ({config['best']['box']}) must be one of table_mesh_sizes.boxes")
-for _name, _path in config["external_agents"].items():
+# external agents: `name: model` or `name: {model: ..., normalization: ...}`
+EXTERNAL = {k: v if isinstance(v, str) else v["model"] for k, v in config["external_agents"].items()}
+EXTERNAL_NORM = {k: v["normalization"] for k, v in config["external_agents"].items() if isinstance(v, dict) and "normalization" in v}
+for _name, _path in list(EXTERNAL.items()) + [(f"{k}.normalization", v) for k, v in EXTERNAL_NORM.items()]:
     if not os.path.exists(_path):
         raise ValueError(f"config: external_agents.{_name}: file {_path} does not exist")
 
@@ -46,7 +49,6 @@ for _r, _b in BASE_REGIME.items():
 SB3_AGENTS = [f"{a}_s{s}" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]]
 ARS_AGENTS = [f"{r}_s{s}" for r in REGIMES for s in SEEDS]
 BEST_AGENTS = [f"best_{r}" for r in REGIMES]
-EXTERNAL = dict(config["external_agents"])
 for _name in EXTERNAL:
     if _name in ARS_AGENTS + SB3_AGENTS + BEST_AGENTS or _name == "sb3":
         raise ValueError(f"config: external_agents.{_name} clashes with a trained agent's name")
@@ -57,6 +59,16 @@ def fmt(x):
     return f"{float(x):g}"
 
 
+# Where the trained agents are read from: results/train (trained by this workflow), or a folder of
+# published agents in the same layout (reference/agents): then the DAG has no training job.
+TRAINED = config["trained_agents"].rstrip("/")
+
+
+def trained_path(kind, name, seed):
+    """A trained agent's folder: ars/<regime>/seed<seed> or sb3/<algo>/seed<seed> under TRAINED."""
+    return f"{TRAINED}/{kind}/{name}/seed{seed}"
+
+
 def policy_path(agent):
     """The policy file of any agent name."""
     if agent in EXTERNAL:
@@ -65,10 +77,27 @@ def policy_path(agent):
         return f"results/train/best/{agent[5:]}/policy.npz"
     name, _, seed = agent.rpartition("_s")
     if name in ("ppo", "sac"):
-        return f"results/train/sb3/{name}/seed{seed}/model.zip"
+        return trained_path("sb3", name, seed) + "/model.zip"
     if name in ("standard", "standard_noise", "fractal", "fractal_noise"):
-        return f"results/train/ars/{name}/seed{seed}/policy.npz"
+        return trained_path("ars", name, seed) + "/policy.npz"
     raise ValueError(f"unknown agent {agent!r}: not trained by this config and not in external_agents")
+
+
+def agent_inputs(w):
+    """A rule's agent files: the policy, and an external SB3 agent's explicit normalization file."""
+    return {"policy": policy_path(w.agent), **({"norm": EXTERNAL_NORM[w.agent]} if w.agent in EXTERNAL_NORM else {})}
+
+
+def agent_options(w, input):
+    return f"--normalization {input.norm}" if "norm" in input.keys() else ""
+
+
+def agent_source(agent):
+    """Where an agent came from, for the tables."""
+    if agent in EXTERNAL:
+        return f"external file {EXTERNAL[agent]}"
+    where = "trained here" if TRAINED == "results/train" else f"published ({TRAINED})"
+    return f"{where}, best seed of {agent[5:]}" if agent.startswith("best_") else where
 
 
 def known_agent(agent, key):
@@ -138,10 +167,11 @@ RB = config["robustness"]
 HR = config["high_res"]
 MF = config["mfpt"]
 
-TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in ("mesh_sizes", "mesh_dims", "robustness", "baselines") for ext in ("csv", "md")]
-FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness")
+TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation")
+TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
+FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
 FIGURE_TARGETS = [f"results/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
-ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md"]
+ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/RESULTS.md"]
 
 
 def ars_hyper(regime):
@@ -176,17 +206,18 @@ def mc_settings(w):
 
 
 def paths_in(obj):
-    """Every results/ or external agent path inside a spec (the rule's inputs)."""
+    """Every results/ or trained-agent path inside a spec (the rule's inputs)."""
     if isinstance(obj, dict):
         return [p for v in obj.values() for p in paths_in(v)]
     if isinstance(obj, list):
         return [p for v in obj for p in paths_in(v)]
-    return [obj] if isinstance(obj, str) and obj.startswith("results/") else []
+    return [obj] if isinstance(obj, str) and obj.startswith(("results/", TRAINED + "/")) else []
 
 
 def spec_mesh_sizes():
     return {
         "boxes": TM["boxes"],
+        "order": REGIMES,
         "regimes": {
             r: {s: {str(b): analysis_path(f"{r}_s{s}", TM["profile"], TM["strength"], b) for b in TM["boxes"]} for s in SEEDS}
             for r in REGIMES
@@ -208,27 +239,29 @@ def spec_larger():
     }
 
 
-def spec_robustness():
+def spec_robustness(agents=None):
     return {
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s)}
                 for s in RB["strengths"]
             }
-            for a in ROBUST_AGENTS
+            for a in (ROBUST_AGENTS if agents is None else agents)
         }
     }
 
 
-def spec_baselines():
+def spec_baselines(agents=None):
     return {
         "agents": {
             a: {
                 "seeds": f"results/seeds/{a}.npz",
+                "policy": policy_path(a),
+                "source": agent_source(a),
                 "trajectory": f"results/dims/{a}.json",
                 "analyses": {fmt(b): analysis_path(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]},
             }
-            for a in ALL_AGENTS
+            for a in (ALL_AGENTS if agents is None else agents)
         }
     }
 
@@ -246,18 +279,55 @@ def spec_summary():
                      "trajectory": f"results/dims/{a}.json" if a in ALL_AGENTS else None,
                      "benchmarks": [f"benchmarks/rules/seed_states/{a}.tsv"]
                      + [f"benchmarks/rules/mesh/{a}/{TM['profile']}_x{fmt(TM['strength'])}_box{fmt(b)}.tsv" for b in TM["boxes"]]}
-    return {"agents": agents, "config": ", ".join(map(str, workflow.overwrite_configfiles or ["config/config.yaml"]))}
+    return {"agents": agents, "config": config_files()}
 
 
-def spec_mfpt():
+def spec_mfpt(agent=None):
+    agent = agent or MF["agent"]
     return {
         "strengths": {
             fmt(s): {
-                "analyses": {fmt(b): analysis_path(MF["agent"], MF["profile"], s, b) for b in MF["boxes"]},
-                "montecarlo": mc_path(MF["agent"], MF["profile"], s),
+                "analyses": {fmt(b): analysis_path(agent, MF["profile"], s, b) for b in MF["boxes"]},
+                "montecarlo": mc_path(agent, MF["profile"], s),
             }
             for s in MF["strengths"]
         }
+    }
+
+
+def config_files():
+    """The config files of this run, relative to the workflow folder."""
+    return ", ".join(["config/config.yaml"] + [os.path.relpath(str(f)) for f in workflow.overwrite_configfiles or []])
+
+
+def spec_results_page():
+    """The results page: every table and figure, the high-resolution mesh and the notes on it."""
+    ars = ", ".join(f"{r} seeds {', '.join(map(str, SEEDS))}" for r in REGIMES)
+    others = ", ".join(SB3_AGENTS + [f"{k} ({v})" for k, v in EXTERNAL.items()])
+    return {
+        "title": config["results_page"]["title"],
+        "intro": config["results_page"]["intro"],
+        "notes": config["results_page"]["notes"],
+        "config": config_files(),
+        "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
+        "tables": {t: f"results/tables/{t}.md" for t in TABLE_NAMES},
+        "figures": {f: f"results/figures/{f}.png" for f in FIGURE_NAMES},
+        "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])},
+    }
+
+
+def spec_agent_report(agent):
+    """One agent's report (`fracmesh analyse-policy`): its Table I meshes, MFPT validation, robustness sweep."""
+    d = f"results/agents/{agent}"
+    tables = {"baselines": spec_baselines([agent]), "mfpt_validation": spec_mfpt(agent), "robustness": spec_robustness([agent])}
+    figures = {"mfpt": spec_mfpt(agent), "robustness": spec_robustness([agent])}
+    return {
+        "page": {"title": f"fracmesh analysis of {agent} ({policy_path(agent)})", "intro": None, "notes": None,
+                 "config": config_files(),
+                 "agents": agent, "tables": {t: f"{d}/tables/{t}.md" for t in tables},
+                 "figures": {f: f"{d}/figures/{f}.png" for f in figures}},
+        "tables": tables,
+        "figures": figures,
     }
 
 
@@ -265,7 +335,13 @@ def spec_high_res():
     return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
 
 
-TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness, "baselines": spec_baselines}
+def spec_learning():
+    """The training curves (metrics.csv) of every ARS run."""
+    return {"regimes": {r: {str(s): trained_path("ars", r, s) + "/metrics.csv" for s in SEEDS} for r in REGIMES}}
+
+
+TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness,
+               "baselines": spec_baselines, "mfpt_validation": spec_mfpt}
 FIGURE_SPECS = {
     "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
     "mfpt": spec_mfpt,
@@ -273,4 +349,5 @@ FIGURE_SPECS = {
     "mass": spec_high_res,
     "pca": spec_high_res,
     "robustness": spec_robustness,
+    "learning_curves": spec_learning,
 }

@@ -3,12 +3,13 @@
 
 rule mesh:
     input:
-        policy=lambda w: policy_path(w.agent),
+        unpack(agent_inputs),
         seeds="results/seeds/{agent}.npz",
         code=CODE["mesh"],
     output:
         "results/mesh/{agent}/{profile}/x{strength}/box{box}.npz",
     params:
+        agent=agent_options,
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
         m=config["mesh"],
@@ -23,7 +24,7 @@ rule mesh:
     benchmark:
         "benchmarks/rules/mesh/{agent}/{profile}_x{strength}_box{box}.tsv"
     shell:
-        "fracmesh mesh --agent {input.policy} --seeds {input.seeds} --profile '{params.profile}' "
+        "fracmesh mesh --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
         "--strength {wildcards.strength} --box {wildcards.box} --apex '{params.apex}' "
         "--batch-states {params.m[batch_states]} {params.limits} --checkpoint-seconds {params.m[checkpoint_seconds]} "
         "--out {output} --threads {threads} 2> {log}"

@@ -3,11 +3,12 @@
 
 rule seed_states:
     input:
-        policy=lambda w: policy_path(w.agent),
+        unpack(agent_inputs),
         code=CODE["sim"],
     output:
         "results/seeds/{agent}.npz",
     params:
+        agent=agent_options,
         apex=as_json(config["apex"]),
         s=config["seed_states"],
     threads: config["threads"]
@@ -18,18 +19,19 @@ rule seed_states:
     benchmark:
         "benchmarks/rules/seed_states/{agent}.tsv"
     shell:
-        "fracmesh seeds --agent {input.policy} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
+        "fracmesh seeds --agent {input.policy} {params.agent} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
         "--drop {params.s[drop]} --keep {params.s[keep]} --seed {params.s[seed]} --out {output} "
         "--threads {threads} 2> {log}"
 
 
 rule trajectory_dim:
     input:
-        policy=lambda w: policy_path(w.agent),
+        unpack(agent_inputs),
         code=CODE["dims"],
     output:
         "results/dims/{agent}.json",
     params:
+        agent=agent_options,
         t=config["trajectory"],
     conda:
         "../envs/fracmesh.yaml"
@@ -38,5 +40,5 @@ rule trajectory_dim:
     benchmark:
         "benchmarks/rules/trajectory_dim/{agent}.tsv"
     shell:
-        "fracmesh trajectory-dim --agent {input.policy} --steps {params.t[steps]} --transient {params.t[transient]} "
+        "fracmesh trajectory-dim --agent {input.policy} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
         "--seed {params.t[seed]} --out {output} --threads 1 2> {log}"

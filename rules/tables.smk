@@ -60,3 +60,25 @@ rule baselines:
     input:
         "results/tables/baselines.csv",
         "results/tables/baselines.md",
+
+
+rule table_mfpt_validation:
+    input:
+        "results/tables/mfpt_validation.csv",
+        "results/tables/mfpt_validation.md",
+
+
+rule results_page:
+    input:
+        lambda w: paths_in(spec_results_page()),
+        code=CODE["summary"] + [f"{SRC}results_page.py", f"{SRC}figures.py"],
+    output:
+        "results/RESULTS.md",
+    params:
+        spec=lambda w: as_json(spec_results_page()),
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        "logs/results_page.log",
+    shell:
+        "fracmesh results-page --spec '{params.spec}' --out {output} 2> {log}"

@@ -1,15 +1,6 @@
 # Training: ARS regimes x seeds, the best seed per regime, and the SB3 baselines.
 
 
-
-
-
-
-
-
-
-
-
 rule train_ars:
     input:
         unpack(ars_inputs),
@@ -74,3 +65,9 @@ rule train_sb3:
     shell:
         "fracmesh train-sb3 --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
         "--hyperparams '{params.hyper}' --out {output.model} --summary {output.summary} 2> {log}"
+
+
+rule train_all:
+    input:
+        [f"results/train/ars/{r}/seed{s}/{f}" for r in REGIMES for s in SEEDS for f in ("policy.npz", "metrics.csv")],
+        [f"results/train/sb3/{a}/seed{s}/model.zip" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]],

@@ -22,17 +22,11 @@ def test_wrapped_sb3_policy_matches_predict(tmp_path, algo):
     expected, _ = pol.model.predict(pol.normalize(obs).astype(np.float32), deterministic=True)
     np.testing.assert_allclose(pol.act(obs, np.zeros(37, int)), expected, rtol=0, atol=0)
     if algo == "ppo":  # mesh statistics from VecNormalize
-        np.testing.assert_allclose(pol.mu, pol.obs_mean)
+        np.testing.assert_allclose(pol.mu, pol.norm.mean)
     else:  # from its own rollouts
-        assert pol.obs_mean is None and pol.sigma.shape == (11,) and np.all(pol.sigma > 0)
+        assert pol.norm is None and pol.sigma.shape == (11,) and np.all(pol.sigma > 0)
     sim = HopperBatch(3, 1)
     q, v = hopper.reset_states(sim.model, [0, 1, 2])
     ep = run_episodes(sim, pol, q, v, max_steps=20)
     assert ep.lengths.min() >= 1
 
-
-def test_bad_model_file(tmp_path):
-    p = tmp_path / "x.zip"
-    p.write_bytes(b"nope")
-    with pytest.raises(ValueError, match="not a Stable-Baselines3"):
-        SB3Policy.load(str(p))

@@ -47,3 +47,25 @@ def test_seeds_mesh_analyse_chain(tmp_path):
     assert r["status"] == "ok" and r["complete"] and r["n_states"] >= 1
     assert r["failure_fraction"] == 0.0 and r["never_fail"] == r["n_states"] and r["mfpt_eigen"] is None
     assert not os.path.exists(mesh + ".partial.npz")
+
+
+def test_every_subcommand_has_a_help_line():
+    from fracmesh.cli import parser
+
+    sub = next(a for a in parser()._actions if a.dest == "command")
+    helps = {c.dest: c.help for c in sub._choices_actions}
+    assert set(helps) == set(sub.choices) and all(h and len(h) > 10 for h in helps.values()), helps
+
+
+def test_bad_flag_and_bad_profile_are_one_line(tmp_path, capsys):
+    policy = os.path.join(os.path.dirname(__file__), "data", "hopper_ars_seed0.npz")
+    base = ["mesh", "--agent", policy, "--seeds", "x.npz", "--box", "0.1", "--out", str(tmp_path / "m.npz")]
+    with pytest.raises(SystemExit):
+        main(base + ["--profile", "{}", "--bogus", "1"])
+    err = capsys.readouterr().err.strip()
+    assert "--bogus" in err and "\n" not in err
+    with pytest.raises(SystemExit) as e:
+        main(base + ["--profile", "{}"])
+    assert str(e.value) == "fracmesh mesh: profile {}: needs kind, one of linear, random_xz"
+    with pytest.raises(SystemExit, match="unknown key nn"):
+        main(base + ["--profile", '{"kind": "linear", "nn": 3}'])

@@ -1,7 +1,8 @@
-"""Markdown rendering of the report tables."""
+"""The report tables: Markdown rendering, Table I statistics, failure onset, MFPT validation."""
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from fracmesh import tables
 
@@ -16,3 +17,53 @@ def test_markdown_cells():
     lam = tables._markdown(pd.DataFrame({"lambda2": [0.99961, 0.5]}), "L")
     assert lam.splitlines()[4:6] == ["| 0.9996 |", "| 0.5000 |"]
     assert md.startswith("# T\n") and md.rstrip().endswith("note")
+
+
+def write(tmp_path, name, obj):
+    import json
+
+    p = tmp_path / name
+    p.write_text(json.dumps(obj))
+    return str(p)
+
+
+def analysis(n, complete=True, status="ok", **kw):
+    return {"n_states": n, "complete": complete, "status": status, **kw}
+
+
+def test_mann_whitney_known_answers():
+    # fully separated samples of 3 and 3: U = 0, exact two-sided p = 2 / C(6, 3) = 0.1
+    assert tables.mann_whitney([1, 2, 3], [4, 5, 6]) == pytest.approx(0.1)
+    assert tables.mann_whitney([1, 2], [3]) is None
+
+
+def test_table_one_per_seed_values_std_and_p_values(tmp_path):
+    sizes = {"standard": [100, 120, 140], "fractal": [10, 20, 30], "standard_noise": [90, 95, 99],
+             "fractal_noise": [5, 6, 7]}
+    spec = {"boxes": [0.4], "regimes": {r: {str(s): {"0.4": write(tmp_path, f"{r}{s}.json", analysis(v))}
+                                            for s, v in enumerate(vals)} for r, vals in sizes.items()}}
+    df, md = tables.mesh_sizes(spec)
+    std = df[df.regime == "standard"].iloc[0]
+    assert std["mean"] == 120 and std["std"] == pytest.approx(20.0)  # sample std (n - 1)
+    assert std["per_seed"] == "s0=100 s1=120 s2=140" and std["seeds"] == 3
+    assert std["p_fractal"] == pytest.approx(0.1) and std["p_noise"] == pytest.approx(0.1)
+    assert "| standard vs fractal | 0.1 |" in md and "| standard | 0.4 | 100 | 120 | 140 |" in md
+
+
+def test_failure_onset_per_agent():
+    df = pd.DataFrame({"agent": ["a"] * 3 + ["b"] * 2, "strength": [1.0, 10.0, 30.0, 1.0, 10.0],
+                       "failure_fraction": [0.0, 0.0, 0.2, 0.0, 0.0], "mc_mean": [50.0, 50.0, 20.0, 50.0, 50.0],
+                       "mc_n": [10] * 5, "mc_censored": [10, 9, 0, 10, 10]})
+    onset = tables.failure_onset(df).set_index("agent")
+    assert onset.loc["a", "mesh_fails_from"] == 30 and onset.loc["a", "rollouts_fall_from"] == 10
+    assert pd.isna(onset.loc["b", "mesh_fails_from"]) and pd.isna(onset.loc["b", "rollouts_fall_from"])
+
+
+def test_mfpt_validation_flags_agreement_only_without_censoring(tmp_path):
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 10.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500})
+    cens = write(tmp_path, "mc2.json", {"status": "ok", "mean": 10.0, "stderr": 1.0, "n": 100, "censored": 3, "cap": 20})
+    a = write(tmp_path, "a.json", analysis(50, mfpt_exact_seeds=12.0, mfpt_eigen=20.0, lambda2=0.95))
+    spec = {"strengths": {"1": {"analyses": {"0.1": a}, "montecarlo": mc}, "2": {"analyses": {"0.1": a}, "montecarlo": cens}}}
+    df, _ = tables.mfpt_validation(spec)
+    assert df.exact_within_3se.tolist()[0] is True and df.eigen_within_3se.tolist()[0] is False
+    assert df.exact_within_3se.isna().tolist()[1]

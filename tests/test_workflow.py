@@ -11,7 +11,14 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.dirname(sys.executable)
+SHARED = os.path.join(os.path.dirname(ROOT), "shared")
 pytestmark = pytest.mark.slow
+
+
+def job_counts(out):
+    """Snakemake's `--quiet rules` job table as {rule: count}."""
+    return {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
+            if len(line.split()) == 2 and line.split()[1].isdigit()}
 
 
 def snakemake(cwd, *args, check=True):
@@ -27,7 +34,9 @@ def snakemake(cwd, *args, check=True):
 def workdir(tmp_path_factory):
     """A copy of the workflow (not results/) so the test never touches the user's outputs."""
     d = tmp_path_factory.mktemp("wf")
-    for item in ("Snakefile", "rules", "config", "report", "src", "envs", "tests/data"):
+    if os.path.isdir(SHARED) and not os.path.exists(os.path.join(os.path.dirname(d), "shared")):
+        os.symlink(SHARED, os.path.join(os.path.dirname(d), "shared"))  # configs name ../shared/agents/...
+    for item in ("Snakefile", "rules", "config", "report", "src", "envs", "tests/data", "reference"):
         src = os.path.join(ROOT, item)
         dst = os.path.join(d, item)
         if os.path.isdir(src):
@@ -43,12 +52,29 @@ def test_lint(workdir):
 
 
 def test_full_grid_dry_run_plans_the_paper(workdir):
-    out = snakemake(workdir, "-n", "all", "--quiet", "rules").stdout
-    counts = dict(line.split()[:2] for line in out.splitlines() if len(line.split()) == 2 and line.split()[1].isdigit())
-    assert counts.get("train_ars") == "40" and counts.get("train_sb3") == "2" and counts.get("select_best") == "4"
-    assert int(counts["mesh"]) > 200 and int(counts["montecarlo"]) > 20
+    counts = job_counts(snakemake(workdir, "-n", "all", "--quiet", "rules").stdout)
+    assert counts.get("train_ars") == 40 and counts.get("train_sb3") == 2 and counts.get("select_best") == 4
+    assert counts["mesh"] > 200 and counts["montecarlo"] > 20
     for target in ("table_mesh_sizes", "table_mesh_dims", "figure_mfpt", "figure_pca", "figure_robustness", "baselines"):
         snakemake(workdir, "-n", target, "--quiet")
+
+
+def test_reference_plans_no_training_from_the_published_agents(workdir):
+    import yaml
+
+    if not os.path.isdir(SHARED):
+        pytest.skip(f"{SHARED} absent: the reference grid names rl-zoo's agents there")
+    cfg = yaml.safe_load(open(os.path.join(ROOT, "config", "reference.yaml")))
+    agents = os.path.join(ROOT, cfg["trained_agents"])
+    for regime in ("standard", "standard_noise", "fractal", "fractal_noise"):
+        for seed in cfg["ars"]["seeds"]:
+            for f in ("policy.npz", "metrics.csv"):
+                assert os.path.exists(os.path.join(agents, "ars", regime, f"seed{seed}", f)), (regime, seed, f)
+    for algo in cfg["sb3"]["algos"]:
+        assert os.path.exists(os.path.join(agents, "sb3", algo, "seed0", "model.zip")), algo
+    counts = job_counts(snakemake(workdir, "-n", "all", "--configfile", "config/reference.yaml", "--quiet", "rules").stdout)
+    assert "train_ars" not in counts and "train_sb3" not in counts
+    assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) * 4 and counts["results_page"] == 1
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +119,30 @@ def test_changing_a_box_size_reruns_only_its_dependents(smoke):
         text = f.read().replace("boxes: [0.5, 0.4]", "boxes: [0.5, 0.4, 0.3]")
     with open(cfg, "w") as f:
         f.write(text)
-    out = snakemake(smoke, "-n", "all", "--configfile", cfg, "--quiet", "rules").stdout
-    planned = {line.split()[0] for line in out.splitlines() if len(line.split()) == 2 and line.split()[1].isdigit()}
+    planned = set(job_counts(snakemake(smoke, "-n", "all", "--configfile", cfg, "--quiet", "rules").stdout))
     assert {"mesh", "analyse_mesh", "table"} <= planned
     assert not planned & {"train_ars", "train_sb3", "seed_states", "montecarlo", "trajectory_dim", "figure"}
+
+
+def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(smoke, tmp_path):
+    zoo_ppo = os.path.join(SHARED, "agents", "rl-zoo", "ppo", "Hopper-v3_1", "Hopper-v3.zip")
+    if not os.path.exists(zoo_ppo):
+        pytest.skip(f"{zoo_ppo} absent (shared/ not beside the checkout)")
+    tiny = tmp_path / "tiny.yaml"
+    tiny.write_text("table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\nmfpt: {boxes: [0.6]}\n"
+                    "montecarlo: {rollouts: 20, cap: 50}\nrobustness: {box: 0.6, strengths: [1, 15], rollouts: 20, cap: 50}\n")
+    out = tmp_path / "report"
+    p = subprocess.run([os.path.join(BIN, "fracmesh"), "analyse-policy", zoo_ppo, "--name", "zoo-ppo", "--strengths", "15",
+                        "--configfile", "config/policy.yaml", str(tiny), "--out", str(out)],
+                       cwd=smoke, capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert f"report:  {out}/REPORT.md" in p.stdout
+    base = pd.read_csv(out / "tables" / "baselines.csv").iloc[0]
+    assert base.algorithm == "PPO" and base.source.startswith("external file") and base.eval_return >= 2000
+    assert base.gait == "hops" and base["mesh_0.6"] > 0
+    mfpt = pd.read_csv(out / "tables" / "mfpt_validation.csv")
+    assert list(mfpt.strength) == [15.0] and mfpt.mc_n.iloc[0] == 20
+    page = (out / "REPORT.md").read_text()
+    assert "## Robustness" in page and "figures/robustness.png" in page
+    for f in ("mfpt", "robustness"):
+        assert (out / "figures" / f"{f}.png").read_bytes()[:4] == b"\x89PNG"

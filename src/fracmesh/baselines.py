@@ -1,4 +1,4 @@
-"""Stable-Baselines3 baseline policies (PPO, SAC) on Hopper-v5, and their batched wrapper.
+"""Stable-Baselines3 baseline policies: training (PPO, SAC) on Hopper-v5, and any SB3 model as a batched policy.
 
 Defaults are rl-baselines3-zoo's tuned ``Hopper-v4`` hyperparameters (config,
 not code: ``ZOO_DEFAULTS`` is only the fallback). A trained model is saved as
@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from fracmesh import atomic, hopper
+from fracmesh import atomic, hopper, sb3_files
+from fracmesh.sb3_files import ObsNorm
 
 ALGOS = ("ppo", "sac")
 
@@ -82,68 +83,64 @@ def norm_path(model_zip: str) -> str:
     return os.path.splitext(model_zip)[0] + "_norm.npz"
 
 
+def find_normalization(model_zip: str) -> str | None:
+    """The observation statistics beside a model: fracmesh's ``<stem>_norm.npz``, else rl-zoo's
+    ``<stem>/vecnormalize.pkl``; None if neither exists."""
+    own = norm_path(model_zip)
+    return own if os.path.exists(own) else sb3_files.zoo_vecnormalize(model_zip)
+
+
+def read_normalization(path: str) -> ObsNorm | None:
+    """Observation statistics from a fracmesh ``.npz`` or a pickled VecNormalize (read safely)."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"normalization file {path} does not exist")
+    if path.endswith(".npz"):
+        meta, arrays = atomic.load_npz(path, "obs_norm", ("mean", "var"))
+        return ObsNorm(arrays["mean"], arrays["var"], float(meta["clip_obs"]), float(meta["epsilon"]))
+    return sb3_files.read_vecnormalize(path)
+
+
 @dataclass
 class SB3Policy:
-    """A trained SB3 model as a batched deterministic fracmesh policy.
+    """A trained SB3 / sb3-contrib model as a batched deterministic fracmesh policy.
 
-    ``act`` runs one batched forward for all simulations (``rows`` is ignored).
-    ``obs_mean``/``obs_var`` are VecNormalize's statistics (None if not
-    normalised); ``mu``/``sigma`` key the mesh boxes.
+    ``act`` runs one batched ``policy.predict`` for all simulations (``rows`` is ignored) on
+    observations normalised by ``norm`` (VecNormalize's statistics, None if the model was
+    trained without). ``mu``/``sigma`` (11,) key the mesh boxes; ``algo`` names the algorithm.
     """
 
     model: Any
-    obs_mean: np.ndarray | None
-    obs_var: np.ndarray | None
-    clip_obs: float
-    epsilon: float
+    algo: str
+    norm: ObsNorm | None
     mu: np.ndarray
     sigma: np.ndarray
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
-        if self.obs_mean is None:
-            return obs
-        return np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon), -self.clip_obs, self.clip_obs)
+        return obs if self.norm is None else self.norm(obs)
 
     def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
         actions, _ = self.model.policy.predict(self.normalize(obs).astype(np.float32), deterministic=True)
         return np.asarray(actions, dtype=np.float64).reshape(len(obs), hopper.ACT_DIM)
 
     @classmethod
-    def load(cls, model_zip: str, mu: np.ndarray | None = None, sigma: np.ndarray | None = None) -> "SB3Policy":
-        """Load ``model_zip`` (PPO or SAC) and its normalisation statistics, if any.
+    def load(cls, model_zip: str, normalization: str | None = None) -> "SB3Policy":
+        """Load ``model_zip`` (any SB3 / sb3-contrib algorithm, read safely) and its observation
+        statistics: ``normalization`` (``.npz`` or ``vecnormalize.pkl``), else found beside the model.
 
-        Without VecNormalize statistics and without given ``mu``/``sigma`` the
-        mesh statistics are measured from the policy's own rollouts.
+        The mesh statistics are VecNormalize's where the model has them, else measured from the
+        policy's own rollouts.
         """
         import torch
-        from stable_baselines3 import PPO, SAC
 
-        if not os.path.exists(model_zip):
-            raise FileNotFoundError(model_zip)
         torch.set_num_threads(1)
-        model = None
-        for cls_ in (PPO, SAC):
-            try:
-                model = cls_.load(model_zip, device="cpu")
-                break
-            except Exception:  # the other algorithm's file, or not an SB3 file
-                continue
-        if model is None:
-            raise ValueError(f"{model_zip}: not a Stable-Baselines3 PPO or SAC model file")
-        if model.observation_space.shape != (hopper.OBS_DIM,) or model.action_space.shape != (hopper.ACT_DIM,):
-            raise ValueError(f"{model_zip}: model is for observations {model.observation_space.shape} and actions "
-                             f"{model.action_space.shape}, not Hopper's (11,) and (3,)")
-        norm = norm_path(model_zip)
-        mean = var = None
-        clip_obs, eps = 10.0, 1e-8
-        if os.path.exists(norm):
-            meta, arrays = atomic.load_npz(norm, "obs_norm", ("mean", "var"))
-            mean, var, clip_obs, eps = arrays["mean"], arrays["var"], float(meta["clip_obs"]), float(meta["epsilon"])
-        pol = cls(model, mean, var, clip_obs, eps, np.zeros(hopper.OBS_DIM), np.ones(hopper.OBS_DIM))
-        if mu is not None and sigma is not None:
-            pol.mu, pol.sigma = np.asarray(mu, float), np.asarray(sigma, float)
-        elif mean is not None:
-            pol.mu, pol.sigma = mean.copy(), np.sqrt(var + eps)
+        model, algo = sb3_files.load_model(model_zip, hopper.OBS_DIM, hopper.ACT_DIM)
+        path = normalization or find_normalization(model_zip)
+        norm = read_normalization(path) if path else None
+        if norm is not None and norm.mean.shape != (hopper.OBS_DIM,):
+            raise ValueError(f"{path}: statistics of shape {norm.mean.shape}, the robot observes ({hopper.OBS_DIM},)")
+        pol = cls(model, algo, norm, np.zeros(hopper.OBS_DIM), np.ones(hopper.OBS_DIM))
+        if norm is not None:
+            pol.mu, pol.sigma = norm.mean.copy(), np.sqrt(norm.var + norm.epsilon)
         else:
             pol.mu, pol.sigma = rollout_statistics(pol)
         return pol

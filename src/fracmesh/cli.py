@@ -34,8 +34,14 @@ def _versions() -> dict[str, str]:
             "numpy": np.__version__}
 
 
+def _steps() -> float:
+    from fracmesh.simulator import policy_steps_taken
+
+    return policy_steps_taken()
+
+
 def _save_seeds(path: str, s) -> None:
-    atomic.save_npz(path, {"kind": "seeds", "eval_return": s.eval_return, "status": s.status},
+    atomic.save_npz(path, {"kind": "seeds", "eval_return": s.eval_return, "status": s.status, "policy_steps": _steps()},
                     states=s.states, mu=s.mu, sigma=s.sigma)
 
 
@@ -47,6 +53,7 @@ def _load_seeds(path: str):
 
 
 def cmd_train_ars(a) -> None:
+    """Train an ARS V2-t linear policy in one regime (standard, noise, fractal), resumable."""
     from fracmesh import ars
     from fracmesh.policies import LinearPolicy
 
@@ -62,6 +69,7 @@ def cmd_train_ars(a) -> None:
 
 
 def cmd_train_sb3(a) -> None:
+    """Train a Stable-Baselines3 baseline (PPO or SAC) on Hopper-v5."""
     from fracmesh.baselines import train_sb3
 
     info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps)
@@ -69,23 +77,25 @@ def cmd_train_sb3(a) -> None:
 
 
 def cmd_seeds(a) -> None:
+    """Settle an agent into its gait and write its apex seed states and evaluation return."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, make_seeds
 
     apex = apex_config(_json(a.apex))
-    s = make_seeds(load_agent(a.agent), apex, a.n_initial, a.drop, a.keep, a.seed, nthread=a.threads)
+    s = make_seeds(load_agent(a.agent, a.normalization), apex, a.n_initial, a.drop, a.keep, a.seed, nthread=a.threads)
     print(f"seeds: {len(s.states)} states, eval return {s.eval_return:.1f}, status {s.status}", file=sys.stderr)
     _save_seeds(a.out, s)
 
 
 def cmd_mesh(a) -> None:
+    """Build the reachable apex mesh of an agent under a push profile (Algorithm 1, resumable)."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, make_mesh, profile_forces
 
     profile = _json(a.profile)
     forces = profile_forces(profile, a.strength)
     apex = apex_config(_json(a.apex))
-    mesh = make_mesh(load_agent(a.agent), _load_seeds(a.seeds), forces, a.box, apex,
+    mesh = make_mesh(load_agent(a.agent, a.normalization), _load_seeds(a.seeds), forces, a.box, apex,
                      batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
                      checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
                      meta={"profile": profile, "strength": a.strength, "agent": a.agent})
@@ -95,6 +105,7 @@ def cmd_mesh(a) -> None:
 
 
 def cmd_analyse(a) -> None:
+    """Analyse a mesh's Markov chain: lambda_2, 1/(1 - lambda_2), exact MFPT, mass concentration."""
     from fracmesh.experiments import analyse_mesh
     from fracmesh.mesh import Mesh
 
@@ -103,25 +114,28 @@ def cmd_analyse(a) -> None:
 
 
 def cmd_montecarlo(a) -> None:
+    """Monte Carlo apexes to failure from the seed states, a fresh push at every apex."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, run_montecarlo
 
     profile, apex = _json(a.profile), apex_config(_json(a.apex))
-    mc = run_montecarlo(load_agent(a.agent), _load_seeds(a.seeds), profile, a.strength, apex, a.rollouts, a.cap,
+    mc = run_montecarlo(load_agent(a.agent, a.normalization), _load_seeds(a.seeds), profile, a.strength, apex, a.rollouts, a.cap,
                         a.seed, nthread=a.threads)
     if mc is None:
         atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
         atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
         return
-    atomic.write_json(a.out, {**mc.summary(), "status": "ok", "strength": a.strength})
+    atomic.write_json(a.out, {**mc.summary(), "status": "ok", "strength": a.strength, "policy_steps": _steps()})
     atomic.save_npz(a.out_dist, {"kind": "montecarlo", "cap": a.cap}, steps=mc.steps, censored=mc.censored)
 
 
 def cmd_trajectory_dim(a) -> None:
+    """Mesh dimension D_m of one long undisturbed rollout (Table II, left column)."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import trajectory_dimension
 
-    atomic.write_json(a.out, trajectory_dimension(load_agent(a.agent), a.steps, a.transient, a.seed, a.threads))
+    out = trajectory_dimension(load_agent(a.agent, a.normalization), a.steps, a.transient, a.seed, a.threads)
+    atomic.write_json(a.out, {**out, "policy_steps": _steps()})
 
 
 def cmd_select_best(a) -> None:
@@ -145,29 +159,96 @@ def cmd_select_best(a) -> None:
 
 
 def cmd_tables(a) -> None:
+    """Write one report table (CSV + Markdown) from its spec."""
     from fracmesh import tables
 
     tables.main(a.which, _json(a.spec), a.out_csv, a.out_md)
 
 
 def cmd_figure(a) -> None:
+    """Write one report figure (PNG + PDF) from its spec."""
     from fracmesh import figures
 
     figures.main(a.which, _json(a.spec), a.out_png, a.out_pdf)
 
 
 def cmd_summary(a) -> None:
+    """Write the run summary (per agent: return, meshes, MFPTs, wall times)."""
     from fracmesh import summary
 
     summary.main(_json(a.spec), a.out)
 
 
+def cmd_results_page(a) -> None:
+    """Write the results page: every table and figure, the paper's values beside ours."""
+    from fracmesh import results_page
+
+    results_page.main(_json(a.spec), a.out)
+
+
+def cmd_publish(a) -> None:
+    """Copy a run's results (tables, figures, analysis JSONs) or trained agents to a published folder."""
+    from fracmesh import publish
+
+    files = (publish.publish_agents if a.agents else publish.publish_results)(a.source, a.to)
+    print(f"published {len(files)} files from {a.source} to {a.to}", file=sys.stderr)
+
+
+def cmd_compare(a) -> None:
+    """Check that a regenerated run's tables equal the published ones (exit 1 naming each that differs)."""
+    from fracmesh import publish
+
+    bad = publish.compare(a.ours, a.published)
+    if bad:
+        raise SystemExit("fracmesh compare: tables differ from the published ones:\n  " + "\n  ".join(bad))
+    print(f"fracmesh compare: every published table in {a.published}/tables is reproduced in {a.ours}/tables")
+
+
+def cmd_agent_report(a) -> None:
+    """Write one agent's tables, figures and report page (the analyse-policy target)."""
+    from fracmesh import figures, results_page, tables
+
+    spec, root = _json(a.spec), os.path.dirname(a.out)
+    for name, t in spec["tables"].items():
+        tables.main(name, t, os.path.join(root, "tables", f"{name}.csv"), os.path.join(root, "tables", f"{name}.md"))
+    for name, f in spec["figures"].items():
+        figures.main(name, f, os.path.join(root, "figures", f"{name}.png"), os.path.join(root, "figures", f"{name}.pdf"))
+    results_page.main(spec["page"], a.out)
+
+
+def cmd_analyse_policy(a) -> None:
+    """Run one policy file (fracmesh .npz, any SB3 .zip) through seeds, Table I meshes, MFPT, Monte Carlo
+    and the robustness sweep, by the workflow's own rules and cache."""
+    from fracmesh import analyse_policy
+
+    analyse_policy.run(a.path, name=a.name, strengths=a.strengths, normalization=a.normalization, cores=a.cores,
+                       configfiles=a.configfile, out=a.out, dry_run=a.dry_run)
+
+
+class _Parser(argparse.ArgumentParser):
+    """A bad flag is one line naming it (``--help`` shows the usage)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def cmd_plan(a) -> None:
+    """Print the planned policy steps and hours per stage of a config's run, on N cores."""
+    from fracmesh import plan
+    from fracmesh.analyse_policy import workflow_root
+
+    stages = plan.estimate(plan.dry_run(a.target, a.configfile, workflow_root()))
+    print(f"Plan of `snakemake {a.target}` with {' '.join(a.configfile) or 'config/config.yaml'} (every job, "
+          "cached or not):\n")
+    print(plan.render(stages, a.cores))
+
+
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="fracmesh", description=__doc__.splitlines()[0])
+    p = _Parser(prog="fracmesh", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
-    def cmd(name, fn, **kw):
-        s = sub.add_parser(name, help=fn.__doc__ and fn.__doc__.splitlines()[0])
+    def cmd(command, fn, **kw):
+        s = sub.add_parser(command, help=fn.__doc__ and fn.__doc__.splitlines()[0])
         s.set_defaults(fn=fn)
         for flag, opts in kw.items():
             s.add_argument("--" + flag.replace("_", "-"), dest=flag, **opts)
@@ -176,20 +257,21 @@ def parser() -> argparse.ArgumentParser:
     req = lambda t=str: {"type": t, "required": True}
     opt = lambda t, d: {"type": t, "default": d}
     threads = opt(int, 0)
+    norm = opt(str, None)  # an SB3 agent's observation statistics (.npz or vecnormalize.pkl), if not beside it
     cmd("train-ars", cmd_train_ars, regime=req(), seed=req(int), epochs=req(int), init=opt(str, None),
         hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads)
     cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(int), timesteps=req(int), hyperparams=opt(str, "{}"),
         out=req(), summary=req())
-    cmd("seeds", cmd_seeds, agent=req(), apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
+    cmd("seeds", cmd_seeds, agent=req(), normalization=norm, apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
         keep=opt(int, 3), seed=opt(int, 0), out=req(), threads=threads)
-    cmd("mesh", cmd_mesh, agent=req(), seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
+    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
         apex=opt(str, "{}"), batch_states=opt(int, 64), max_states=opt(int, None), max_seconds=opt(float, None),
         checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
     cmd("analyse", cmd_analyse, mesh=req(), out=req())
-    cmd("montecarlo", cmd_montecarlo, agent=req(), seeds=req(), profile=req(), strength=opt(float, 1.0),
+    cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, seeds=req(), profile=req(), strength=opt(float, 1.0),
         apex=opt(str, "{}"), rollouts=req(int), cap=req(int), seed=opt(int, 0), out=req(), out_dist=req(),
         threads=threads)
-    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), steps=opt(int, 10000), transient=opt(int, 200),
+    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, steps=opt(int, 10000), transient=opt(int, 200),
         seed=opt(int, 0), out=req(), threads=threads)
     cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},
         analyses={"nargs": "+", "required": True}, policies={"nargs": "+", "required": True}, out=req(),
@@ -197,6 +279,16 @@ def parser() -> argparse.ArgumentParser:
     cmd("table", cmd_tables, which=req(), spec=req(), out_csv=req(), out_md=req())
     cmd("figure", cmd_figure, which=req(), spec=req(), out_png=req(), out_pdf=req())
     cmd("summary", cmd_summary, spec=req(), out=req())
+    cmd("results-page", cmd_results_page, spec=req(), out=req())
+    cmd("publish", cmd_publish, source=req(), to=req(), agents={"action": "store_true"})
+    cmd("compare", cmd_compare, ours=req(), published=req())
+    cmd("agent-report", cmd_agent_report, spec=req(), out=req())
+    cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
+        cores={"type": int, "nargs": "+", "default": [2, 16, 64]})
+    ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},
+             normalization=norm, cores=opt(int, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
+             dry_run={"action": "store_true"})
+    ap.add_argument("path", help="the policy file: a fracmesh .npz or an SB3 / rl-zoo .zip")
     return p
 
 
@@ -205,7 +297,7 @@ def main(argv: list[str] | None = None) -> None:
     try:
         a.fn(a)
     except (ValueError, FileNotFoundError) as exc:
-        raise SystemExit(f"fracmesh {a.command}: {exc}") from None
+        raise SystemExit(f"fracmesh {a.command}: {exc}".splitlines()[0]) from None
 
 
 if __name__ == "__main__":

@@ -89,12 +89,19 @@ def mesh_dimension(
     1 < N < upper_ratio * n. A set that never spans two such sizes (one point,
     repeated points, too few points) has D_m = 0.
     """
+    fit = mesh_dimension_fit(points, init_box, factor, upper_ratio, max_sizes)
+    return 0.0 if fit is None else fit.dimension
+
+
+def mesh_dimension_fit(points: np.ndarray, init_box: float = 1e-2, factor: float = 1.5, upper_ratio: float = 0.8,
+                       max_sizes: int = 200) -> DimensionFit | None:
+    """The fit behind ``mesh_dimension`` (slope, its standard error, the sizes used); None where D_m = 0."""
     if factor <= 1 or init_box <= 0 or not 0 < upper_ratio <= 1:
         raise ValueError("need factor > 1, init_box > 0 and 0 < upper_ratio <= 1")
     points = _as_points(points)
     n = len(points)
     if n < 2 or np.ptp(points, axis=0).max() == 0:
-        return 0.0
+        return None
     limit = upper_ratio * n
     finest = 1e-12 * max(1.0, float(np.abs(points).max()))  # below this, keys lose precision
     sizes, counts = [init_box], [count_boxes(points, init_box)]
@@ -111,5 +118,5 @@ def mesh_dimension(
     sizes_a, counts_a = np.array(sizes), np.array(counts)
     use = (counts_a > 1) & (counts_a < limit)
     if np.unique(sizes_a[use]).size < 2:
-        return 0.0
-    return fit_dimension(sizes_a[use], counts_a[use]).dimension
+        return None
+    return fit_dimension(sizes_a[use], counts_a[use])

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from fracmesh import disturbances, hopper, markov
-from fracmesh.dimension import mesh_dimension
+from fracmesh.dimension import mesh_dimension_fit
 from fracmesh.mesh import Mesh, build_mesh
 from fracmesh.montecarlo import MonteCarlo, steps_to_failure
 from fracmesh.policies import Policy
@@ -27,21 +27,33 @@ def apex_config(cfg: dict[str, Any]) -> ApexConfig:
         raise ValueError(f"apex options: {exc}") from None
 
 
+PROFILE_KINDS = {"linear": disturbances.linear, "random_xz": disturbances.random_xz}
+
+
+def _check_profile(profile: dict[str, Any]) -> None:
+    """ValueError naming what is wrong with a profile mapping (a missing kind, an unknown key)."""
+    if not isinstance(profile, dict) or profile.get("kind") not in PROFILE_KINDS:
+        raise ValueError(f"profile {profile!r}: needs kind, one of {', '.join(PROFILE_KINDS)}")
+    import inspect
+
+    known = set(inspect.signature(PROFILE_KINDS[profile["kind"]]).parameters) - {"strength"}
+    unknown = set(profile) - known - {"kind", "strength"}
+    if unknown:
+        raise ValueError(f"profile {profile!r}: unknown key {', '.join(sorted(unknown))} "
+                         f"(a {profile['kind']} profile takes {', '.join(sorted(known))})")
+
+
 def profile_forces(profile: dict[str, Any], strength: float) -> np.ndarray:
     """(K, 2) pushes of a profile (config ``profiles.<name>``) scaled by ``strength``."""
-    p = dict(profile)
-    kind = p.pop("kind")
-    p.pop("strength", None)
-    if kind == "linear":
-        return disturbances.linear(strength=strength, **p)
-    if kind == "random_xz":
-        return disturbances.random_xz(strength=strength, **p)
-    raise ValueError(f"unknown profile kind {kind!r}")
+    _check_profile(profile)
+    p = {k: v for k, v in profile.items() if k not in ("kind", "strength")}
+    return PROFILE_KINDS[profile["kind"]](strength=strength, **p)
 
 
 def profile_sampler(profile: dict[str, Any], strength: float):
     """The Monte Carlo sampler of a profile: a fresh draw of the same distribution each apex
     (for the linear profile: uniform over its pushes)."""
+    _check_profile(profile)
     if profile["kind"] == "random_xz":
         return disturbances.xz_sampler(profile["low"], profile["high"], strength)
     return disturbances.set_sampler(profile_forces(profile, strength))
@@ -110,7 +122,7 @@ def analyse_mesh(mesh: Mesh) -> dict[str, Any]:
     """
     out: dict[str, Any] = {"n_states": mesh.n_states, "complete": mesh.complete, "box_size": mesh.box_size,
                            "status": mesh.meta.get("status", "ok"), "n_disturbances": len(mesh.disturbances),
-                           "wall_s": mesh.meta.get("wall_s"),
+                           "wall_s": mesh.meta.get("wall_s"), "policy_steps": mesh.meta.get("policy_steps"),
                            "steps_per_transition": mesh.meta.get("steps_per_transition")}
     if mesh.n_states == 0 or not mesh.complete:
         return out
@@ -147,5 +159,7 @@ def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, 
     ep = run_episodes(sim, policy, qpos, qvel, max_steps=steps, record=True)
     n = int(ep.lengths[0])
     obs = ep.observations[0, transient:n]
+    fit = mesh_dimension_fit(obs) if len(obs) > 1 else None
     return {"length": n, "fell": n < steps, "points": len(obs),
-            "trajectory_dim": mesh_dimension(obs) if len(obs) > 1 else None}
+            "trajectory_dim": (fit.dimension if fit else 0.0) if len(obs) > 1 else None,
+            "trajectory_dim_se": _finite(fit.stderr) if fit else None}

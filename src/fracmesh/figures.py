@@ -107,6 +107,15 @@ def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
     return mask
 
 
+def principal_components(m: Mesh, k: int = 3) -> tuple[np.ndarray, float]:
+    """The mesh states' normalised key points on their top ``k`` principal components (S, k), and the
+    fraction of the variance those components carry."""
+    z = (key_points(m.representatives) - m.center) / m.scale
+    z = z - z.mean(axis=0)
+    _, s, vt = np.linalg.svd(z, full_matrices=False)
+    return z @ vt[:k].T, float((s[:k] ** 2).sum() / (s**2).sum())
+
+
 def pca(spec: dict, fig) -> None:
     """Mesh states on the top 3 principal components; red: states carrying 99% of failures."""
     m = Mesh.load(spec["mesh"])
@@ -114,11 +123,7 @@ def pca(spec: dict, fig) -> None:
     if m.n_states < 3:
         ax.set_title("too few states for PCA")
         return
-    z = (key_points(m.representatives) - m.center) / m.scale
-    z = z - z.mean(axis=0)
-    u, s, vt = np.linalg.svd(z, full_matrices=False)
-    pc = z @ vt[:3].T
-    var = (s[:3] ** 2).sum() / (s**2).sum()
+    pc, var = principal_components(m)
     red = failure_states(m)
     ax.scatter(*pc[~red].T, s=2, c="tab:blue", alpha=0.4)
     ax.scatter(*pc[red].T, s=6, c="red")
@@ -150,14 +155,48 @@ def robustness(spec: dict, ax) -> None:
     ax.grid(True, which="both", alpha=0.3)
 
 
+def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:
+    """Epochs (E,) and values (runs, E) of ``column`` over the runs' common epochs (NaN where a run lacks one)."""
+    import pandas as pd
+
+    frames = [pd.read_csv(p).set_index("epoch")[column] for p in paths.values()]
+    table = pd.concat(frames, axis=1)
+    return table.index.to_numpy(), table.to_numpy().T
+
+
+def learning_curves(spec: dict, fig) -> None:
+    """Evaluation return against epoch per regime (each run thin, mean line, min-max band), and D_m of the
+    fractal runs' full-length rollouts against epoch."""
+    ax_r, ax_d = fig.subplots(1, 2)
+    for i, (regime, runs) in enumerate(spec["regimes"].items()):
+        epochs, v = _curves(runs, "eval_return")
+        color = f"C{i}"
+        ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)
+        ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=f"{regime} (n={len(v)})")
+        ax_r.fill_between(epochs, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=color, alpha=0.12)
+        if regime.startswith("fractal"):
+            epochs, d = _curves(runs, "full_dim")
+            ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
+            ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=regime)
+    ax_r.set_xlabel("epoch")
+    ax_r.set_ylabel("evaluation return (noiseless)")
+    ax_r.legend(fontsize=7)
+    ax_r.grid(True, alpha=0.3)
+    ax_d.set_xlabel("epoch")
+    ax_d.set_ylabel("$D_m$ of full-length rollouts")
+    ax_d.grid(True, alpha=0.3)
+    if ax_d.lines:
+        ax_d.legend(fontsize=7)
+
+
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass, "robustness": robustness}
-FIGS = {"mfpt": mfpt, "pca": pca}
+FIGS = {"mfpt": mfpt, "pca": pca, "learning_curves": learning_curves}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which == "mfpt" and len(spec.get("strengths", {})) > 1
+    wide = which == "learning_curves" or (which == "mfpt" and len(spec.get("strengths", {})) > 1)
     fig = plt.figure(figsize=(10 if wide else 6, 4.5))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

@@ -19,6 +19,14 @@ def _check_finite(name: str, array: np.ndarray) -> None:
         raise ValueError(f"{name} has a non-finite value at index {tuple(int(i) for i in bad)}")
 
 
+_PHYSICS_STEPS = 0  # physics steps taken by every HopperBatch of this process (cost accounting)
+
+
+def policy_steps_taken() -> float:
+    """Physics steps taken in this process so far, in policy steps (frame skip 4): a job's cost."""
+    return _PHYSICS_STEPS / hopper.FRAME_SKIP
+
+
 class HopperBatch:
     """``nsim`` Hopper-v5 simulations stepped on ``nthread`` threads (0: all CPUs).
 
@@ -85,6 +93,8 @@ class HopperBatch:
         errored = np.zeros(len(ids), dtype=bool)
         if len(ids) == 0 or nstep == 0:
             return errored
+        global _PHYSICS_STEPS
+        _PHYSICS_STEPS += len(ids) * nstep
         if action is not None:
             self.ctrl[ids] = action
         stage = mujoco.mjtStage.mjSTAGE_POS if contacts else mujoco.mjtStage.mjSTAGE_NONE

@@ -51,27 +51,59 @@ def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
+# Table I's comparisons: (label, column, regime a, regime b), Mann-Whitney U between their seeds at each box.
+# Each regime is in one fractal-reward comparison (p_fractal) and one training-noise comparison (p_noise).
+COMPARISONS = [("standard vs fractal", "p_fractal", "standard", "fractal"),
+               ("standard noise vs fractal noise", "p_fractal", "standard_noise", "fractal_noise"),
+               ("standard vs standard noise", "p_noise", "standard", "standard_noise"),
+               ("fractal vs fractal noise", "p_noise", "fractal", "fractal_noise")]
+
+
+def mann_whitney(a: list[float], b: list[float]) -> float | None:
+    """Two-sided Mann-Whitney U p-value of two samples (None with fewer than 2 in either)."""
+    from scipy.stats import mannwhitneyu
+
+    if len(a) < 2 or len(b) < 2:
+        return None
+    return float(mannwhitneyu(a, b, alternative="two-sided").pvalue)
+
+
+def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], int, int]:
+    """Per-seed mesh sizes at ``box`` of the seeds that hop, and the counts of incomplete and non-hopping ones."""
+    sizes, incomplete, no_hop = {}, 0, 0
+    for seed, paths in seeds.items():
+        r = atomic.read_json(paths[str(box)])
+        if r["status"] != "ok":
+            no_hop += 1
+            continue
+        incomplete += not r["complete"]
+        sizes[str(seed)] = r["n_states"]
+    return sizes, incomplete, no_hop
+
+
 def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
-    """Table I: mean (std) mesh size across seeds per regime and box size."""
-    rows = []
+    """Table I: mesh size per regime and box: mean, std, n, per-seed values; Mann-Whitney U between regimes."""
+    rows, per = [], {}
+    spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
     for regime, seeds in spec["regimes"].items():
         for box in spec["boxes"]:
-            sizes, incomplete, no_hop = [], 0, 0
-            for path in seeds.values():
-                r = atomic.read_json(path[str(box)])
-                if r["status"] != "ok":
-                    no_hop += 1
-                    continue
-                incomplete += not r["complete"]
-                sizes.append(r["n_states"])
-            paper = PAPER_MESH_SIZES.get(regime, {}).get(float(box))
-            rows.append({"regime": regime, "box": float(box), "mean": np.mean(sizes) if sizes else None,
-                         "std": np.std(sizes) if sizes else None, "min": min(sizes) if sizes else None,
-                         "max": max(sizes) if sizes else None, "seeds": len(sizes), "incomplete": incomplete,
-                         "no_hop": no_hop, "paper": paper})
+            sizes, incomplete, no_hop = _seed_sizes(seeds, box)
+            per[regime, float(box)] = list(sizes.values())
+            v = list(sizes.values())
+            rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
+                         "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
+                         "max": max(v) if v else None, "seeds": len(v), "incomplete": incomplete,
+                         "no_hop": no_hop, "paper": PAPER_MESH_SIZES.get(regime, {}).get(float(box)),
+                         "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
-    md = ["| Training | " + " | ".join(f"d = {b:g}: ours (paper)" for b in spec["boxes"]) + " |",
-          "|---|" + "---|" * len(spec["boxes"])]
+    tests = [{"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b),
+              "p_value": mann_whitney(per[ra, float(b)], per[rb, float(b)])}
+             for label, col, ra, rb in COMPARISONS for b in spec["boxes"] if (ra, float(b)) in per and (rb, float(b)) in per]
+    for col in ("p_fractal", "p_noise"):
+        df[col] = [next((t["p_value"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
+                         and t["box"] == r.box), None) for r in df.itertuples()]
+    md = ["| Training | n | " + " | ".join(f"d = {b:g}: ours (paper)" for b in spec["boxes"]) + " |",
+          "|---|---|" + "---|" * len(spec["boxes"])]
     for regime in spec["regimes"]:
         cells = []
         for b in spec["boxes"]:
@@ -81,10 +113,24 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                 cell += f" [{r['incomplete']} incomplete]"
             cells.append(cell)
         n = int(df[df.regime == regime].seeds.min())
-        cells[0] += f" n={n}"
-        md.append(f"| {regime} | " + " | ".join(cells) + " |")
-    text = ("# Table I: mesh sizes across seeds\n\nMean ± std over the seeds whose policy hops "
-            "(n), 25 linear pushes; the paper's value in parentheses.\n\n" + "\n".join(md) + "\n")
+        md.append(f"| {regime} | {n} | " + " | ".join(cells) + " |")
+    md += ["", "Per seed (states):", "", "| Training | d | " + " | ".join(f"s{k}" for k in next(iter(spec["regimes"].values()))) + " |",
+           "|---|---|" + "---|" * len(next(iter(spec["regimes"].values())))]
+    for regime, seeds in spec["regimes"].items():
+        for b in spec["boxes"]:
+            sizes, _, _ = _seed_sizes(seeds, b)
+            md.append(f"| {regime} | {b:g} | " + " | ".join(str(sizes.get(str(k), "no hop")) for k in seeds) + " |")
+    if tests:
+        md += ["", "Mann-Whitney U, two-sided p-values (seeds as samples):", "",
+               "| comparison | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
+               "|---|" + "---|" * len(spec["boxes"])]
+        for label, *_ in COMPARISONS:
+            ps = [t["p_value"] for t in tests if t["comparison"] == label]
+            if ps:
+                md.append(f"| {label} | " + " | ".join("n/a" if p is None else f"{p:.3g}" for p in ps) + " |")
+    text = ("# Table I: mesh sizes across seeds\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
+            "hops, 25 linear pushes; the paper's value in parentheses. An incomplete mesh (stopped by a size or "
+            "time limit) counts with its size so far, a lower bound.\n\n" + "\n".join(md) + "\n")
     return df, text
 
 
@@ -109,11 +155,14 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
         traj = atomic.read_json(a["trajectory"])
         dim, se, n = reachable_dimension(a["analyses"])
         paper = PAPER_MESH_DIMS.get(a.get("regime", ""), (None, None))
-        rows.append({"agent": label, "trajectory_dim": traj.get("trajectory_dim"), "paper_trajectory_dim": paper[0],
+        rows.append({"agent": label, "trajectory_dim": traj.get("trajectory_dim"),
+                     "trajectory_dim_se": traj.get("trajectory_dim_se"), "paper_trajectory_dim": paper[0],
                      "reachable_dim": dim, "reachable_dim_se": se, "meshes": n, "paper_reachable_dim": paper[1]})
     df = pd.DataFrame(rows)
     return df, _markdown(df, "Table II: mesh dimensions of the best agents",
-                         "Reachable dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes.")
+                         "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
+                         "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes. "
+                         "_se: the standard error of each slope.")
 
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -127,29 +176,98 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          "lambda2": r.get("lambda2"), "mfpt_eigen": r.get("mfpt_eigen"),
                          "mfpt_exact_seeds": r.get("mfpt_exact_seeds"), "never_fail": r.get("never_fail"),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
-                         "mc_censored": mc.get("censored"), "mc_lower_bound": mc.get("lower_bound")})
+                         "mc_n": mc.get("n"), "mc_censored": mc.get("censored"),
+                         "mc_lower_bound": mc.get("lower_bound")})
     df = pd.DataFrame(rows)
-    return df, _markdown(df, "Robustness versus push strength",
-                         "MFPT in apexes (hops). n/a MFPT with never_fail > 0: some states never fail under this "
-                         "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
-                         "so the Monte Carlo mean is a lower bound.")
+    onset = _markdown(failure_onset(df), "Robustness versus push strength",
+                      "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
+                      "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried).")
+    detail = _markdown(df, "Per agent and strength",
+                       "MFPT in apexes (hops). n/a MFPT with never_fail > 0: some states never fail under this "
+                       "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
+                       "so the Monte Carlo mean is a lower bound.")
+    return df, onset + "\n#" + detail
+
+
+def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
+    """Per agent: the weakest strength with a failing mesh transition, and with a Monte Carlo rollout that fell."""
+    rows = []
+    for agent, g in df.groupby("agent", sort=False):
+        g = g.sort_values("strength")
+        mesh_fails = g[g.failure_fraction.fillna(0) > 0].strength
+        mc = g[g.mc_mean.notna()]
+        mc_fails = mc[mc.mc_censored < mc.mc_n].strength
+        rows.append({"agent": agent, "mesh_fails_from": mesh_fails.min() if len(mesh_fails) else None,
+                     "rollouts_fall_from": mc_fails.min() if len(mc_fails) else None,
+                     "strongest_tried": g.strength.max()})
+    return pd.DataFrame(rows)
+
+
+def algorithm_of(path: str) -> str:
+    """The algorithm behind an agent file: "ARS (linear)" for a fracmesh .npz, else what the SB3 zip says."""
+    if path.endswith(".npz"):
+        return "ARS (linear)"
+    from fracmesh import hopper, sb3_files
+
+    return sb3_files.read_model_file(path, hopper.OBS_DIM, hopper.ACT_DIM).algo
 
 
 def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
-    """Every analysed agent (ARS best agents, SB3 baselines, external): return, Table I sizes, trajectory dim."""
+    """Every analysed agent (ARS best agents, SB3 baselines, external): where it came from, its algorithm,
+    return, whether it hops, Table I sizes, trajectory dim."""
     rows = []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
-        row = {"agent": agent, "eval_return": meta["eval_return"], "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
+        hops = meta["status"] == "ok"
+        row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"]),
+               "eval_return": meta["eval_return"],
+               "gait": "hops" if hops else "falls before a steady hop",
+               "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
             r = atomic.read_json(path)
             row[f"mesh_{box}"] = r["n_states"] if r["status"] == "ok" else None
         rows.append(row)
     df = pd.DataFrame(rows)
-    return df, _markdown(df, "All agents through the same analysis", "Mesh sizes under the Table I profile.")
+    return df, _markdown(df, "All agents through the same analysis",
+                         "Mesh sizes under the Table I profile (n/a: the agent falls before a steady hop, so there "
+                         "are no apex states to mesh). eval_return: 10 noiseless episodes.")
 
 
-TABLES = {"mesh_sizes": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines}
+def mfpt_validation(spec: dict) -> tuple[pd.DataFrame, str]:
+    """MFPT validation: per strength and box, 1/(1 - lambda_2) and exact m at the Monte Carlo start states
+    against the Monte Carlo mean (its standard error, censored count)."""
+    rows = []
+    for strength, p in spec["strengths"].items():
+        mc = atomic.read_json(p["montecarlo"])
+        ok = mc.get("status") == "ok"
+        for box, path in sorted(p["analyses"].items(), key=lambda kv: -float(kv[0])):
+            r = atomic.read_json(path)
+            exact, eigen = r.get("mfpt_exact_seeds"), r.get("mfpt_eigen")
+            rows.append({"strength": float(strength), "box": float(box), "n_states": r.get("n_states"),
+                         "complete": r.get("complete"), "failure_fraction": r.get("failure_fraction"),
+                         "lambda2": r.get("lambda2"), "mfpt_eigen": eigen, "mfpt_exact_seeds": exact,
+                         "never_fail": r.get("never_fail"),
+                         "mc_mean": mc.get("mean") if ok else None, "mc_stderr": mc.get("stderr") if ok else None,
+                         "mc_n": mc.get("n") if ok else None, "mc_censored": mc.get("censored") if ok else None,
+                         "mc_cap": mc.get("cap") if ok else None,
+                         "exact_within_3se": _within(exact, mc) if ok else None,
+                         "eigen_within_3se": _within(eigen, mc) if ok else None})
+    df = pd.DataFrame(rows)
+    return df, _markdown(df, "MFPT validation: mesh estimates against Monte Carlo",
+                         "Apexes to failure. mfpt_exact_seeds: the exact absorption time (I - Q) m = 1 averaged over "
+                         "the seed states, where the Monte Carlo rollouts start; mfpt_eigen: 1/(1 - lambda_2). "
+                         "*_within_3se: the estimate lies within 3 standard errors of the Monte Carlo mean (never "
+                         "with censored rollouts: the mean is then a lower bound).")
+
+
+def _within(estimate: float | None, mc: dict) -> bool | None:
+    if estimate is None or mc.get("censored"):
+        return None
+    return bool(abs(estimate - mc["mean"]) <= 3 * mc["stderr"])
+
+
+TABLES = {"mesh_sizes": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
+          "mfpt_validation": mfpt_validation}
 
 
 def main(which: str, spec: dict, out_csv: str, out_md: str) -> None:

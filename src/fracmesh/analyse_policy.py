@@ -1,0 +1,72 @@
+"""`fracmesh analyse-policy PATH`: one policy file through the workflow, without learning its config.
+
+It writes a config overlay naming the file as an external agent (``results/agents/<name>/config.yaml``),
+on top of ``config/policy.yaml`` (a lighter analysis) or the user's own config files, and asks
+Snakemake for that agent's report: the same rules and cache as ``snakemake all``, no second code path.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import yaml
+
+from fracmesh import atomic
+
+
+def workflow_root() -> str:
+    """The workflow folder: the current one if it holds the Snakefile, else fracmesh's source tree."""
+    if os.path.exists("Snakefile"):
+        return os.getcwd()
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    if not os.path.exists(os.path.join(root, "Snakefile")):
+        raise FileNotFoundError("no Snakefile here or in fracmesh's source tree: run analyse-policy from the workflow folder")
+    return root
+
+
+def agent_name(path: str) -> str:
+    """A workflow agent name from a file name: ``Hopper-v3.zip`` -> ``Hopper-v3``."""
+    stem = re.sub(r"[^A-Za-z0-9-]+", "-", os.path.splitext(os.path.basename(path))[0]).strip("-")
+    return stem if stem[:1].isalpha() else f"agent-{stem}"
+
+
+def overlay(path: str, name: str, strengths: list[float] | None, normalization: str | None) -> dict:
+    """The config that adds ``path`` as agent ``name`` to the MFPT validation and the robustness sweep."""
+    agent = {"model": os.path.abspath(path), "normalization": os.path.abspath(normalization)} if normalization \
+        else os.path.abspath(path)
+    cfg = {"external_agents": {name: agent}, "mfpt": {"agent": name}, "robustness": {"agents": [name]}}
+    if strengths:
+        cfg["mfpt"]["strengths"] = sorted(set(strengths))
+    return cfg
+
+
+def run(path: str, name: str | None = None, strengths: list[float] | None = None, normalization: str | None = None,
+        cores: int = 2, configfiles: list[str] | None = None, out: str | None = None, dry_run: bool = False) -> str:
+    """Build ``results/agents/<name>/REPORT.md`` for ``path``; returns the report's folder."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"policy file {path} does not exist")
+    if not path.endswith((".npz", ".zip")):
+        raise ValueError(f"{path}: a policy is a fracmesh .npz or a Stable-Baselines3 .zip")
+    root = workflow_root()
+    name = name or agent_name(path)
+    report_dir = os.path.join(root, "results", "agents", name)
+    cfg_path = os.path.join(report_dir, "config.yaml")
+    atomic.write_text(cfg_path, yaml.safe_dump(overlay(path, name, strengths, normalization), sort_keys=False))
+    configs = [os.path.abspath(c) for c in (configfiles or [])] or [os.path.join(root, "config", "policy.yaml")]
+    snakemake = os.path.join(os.path.dirname(sys.executable), "snakemake")
+    cmd = [snakemake if os.path.exists(snakemake) else "snakemake", f"results/agents/{name}/REPORT.md",
+           "--cores", str(cores), "--configfile", *configs, cfg_path] + (["-n"] if dry_run else [])
+    print("fracmesh analyse-policy: " + " ".join(cmd), file=sys.stderr)
+    if subprocess.run(cmd, cwd=root).returncode != 0:
+        raise SystemExit(f"fracmesh analyse-policy: the workflow failed; see the logs under {root}/logs/")
+    if dry_run:
+        return report_dir
+    if out:
+        shutil.copytree(report_dir, out, dirs_exist_ok=True)
+        report_dir = os.path.abspath(out)
+    print(f"report:  {report_dir}/REPORT.md\ntables:  {report_dir}/tables/\nfigures: {report_dir}/figures/")
+    return report_dir

@@ -1,0 +1,144 @@
+"""Cost before a run: policy steps and hours per stage of the jobs Snakemake plans, on N cores.
+
+``estimate`` reads the ``fracmesh ...`` shell commands of a dry run (``snakemake -n -p``), so it
+prices what will really run (cached outputs cost nothing). Each command's policy steps come from
+its arguments and a size model; hours from the physics bound (``BOUND``, one core) times a
+measured efficiency per stage. The models' constants are measurements of the reference run
+(``reference/RESULTS.md``, "Cost"); where a number is unknown before the run (how long a Monte
+Carlo rollout survives), the estimate takes its upper bound and says so.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+BOUND = 15_300.0  # policy steps/s of one core: a bare Hopper mj_step(nstep=4) loop (design notes)
+EFFICIENCY = {"train-ars": 0.95, "seeds": 0.5, "mesh": 0.9, "montecarlo": 0.9, "trajectory-dim": 0.8}
+SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
+STEPS_PER_HOP = 83.0  # policy steps per apex-to-apex transition of a hopping ARS gait (measured)
+EPISODE_FILL = {"standard": 0.70, "fine-tune": 0.95}  # mean perturbed episode length / 1000 during ARS training
+# Mesh size of a hopping ARS gait at box 0.1 and the box-counting dimension that scales it to other
+# boxes, per profile kind (linear: Table I of reference seed 0, 247 states, slope 3.4 from box 0.2;
+# random_xz: the paper's Table II reachable dimension, size assumed 4x the linear profile's).
+MESH_AT_01 = {"linear": 250.0, "random_xz": 1000.0}
+MESH_DIM = {"linear": 3.4, "random_xz": 3.2}
+
+
+@dataclass
+class Stage:
+    jobs: int = 0
+    policy_steps: float = 0.0
+    core_seconds: float = 0.0
+    upper_bound: bool = False
+    notes: set[str] = field(default_factory=set)
+
+
+def _args(cmd: str) -> tuple[str, dict[str, str]]:
+    """``fracmesh <sub> --key value ...`` -> (sub, {key: value}) (flags without a value map to "")."""
+    words = shlex.split(cmd)
+    sub, opts, i = words[1], {}, 2
+    while i < len(words):
+        if words[i].startswith("--"):
+            key = words[i][2:]
+            val = words[i + 1] if i + 1 < len(words) and not words[i + 1].startswith("--") else ""
+            opts[key] = val
+            i += 2 if val != "" else 1
+        else:
+            i += 1
+    return sub, opts
+
+
+def mesh_states(profile: dict, box: float) -> float:
+    """Expected mesh size of a hopping gait at ``box`` under ``profile``: N(0.1) (0.1 / box)^D, at least 6
+    (the seed states)."""
+    kind = profile.get("kind", "linear")
+    return max(6.0, MESH_AT_01[kind] * (0.1 / box) ** MESH_DIM[kind])
+
+
+def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float, bool]:
+    """(stage, policy steps, core-seconds, upper bound?) of one planned fracmesh command."""
+    threads = max(1, int(o.get("threads", "1") or 1))
+    if sub == "train-ars":
+        hyper = json.loads(o.get("hyper", "{}"))
+        epochs = int(o["epochs"])
+        fill = EPISODE_FILL["fine-tune" if "init" in o else "standard"]
+        if "init" in o:
+            epochs = max(1, epochs - hyper.get("base_epochs", 200))
+        per_epoch = 2 * hyper.get("n_directions", 50) + hyper.get("eval_episodes", 3)
+        steps = epochs * per_epoch * 1000 * fill
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+    if sub == "train-sb3":
+        steps = float(o["timesteps"])
+        return sub, steps, steps / SB3_RATE.get(o["algo"], 100.0), False
+    if sub == "seeds":
+        steps = int(o.get("n-initial", 10)) * (int(o.get("drop", 5)) + int(o.get("keep", 3))) * 120 + 10_000
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+    if sub == "mesh":
+        profile = json.loads(o["profile"])
+        steps = mesh_states(profile, float(o["box"])) * profile.get("n", 25) * STEPS_PER_HOP
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+    if sub == "montecarlo":  # every rollout survives to the cap: an upper bound
+        steps = int(o["rollouts"]) * int(o["cap"]) * STEPS_PER_HOP
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), True
+    if sub == "trajectory-dim":
+        steps = float(o.get("steps", 10000))
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+    return sub, 0.0, 1.0 * threads, False  # analyse, tables, figures: seconds
+
+
+def estimate(dry_run: str) -> dict[str, Stage]:
+    """Per stage: jobs, policy steps and core-seconds of the fracmesh commands in ``dry_run``'s text."""
+    stages: dict[str, Stage] = defaultdict(Stage)
+    base_epochs = {}
+    cmds = [m.group(0) for line in dry_run.splitlines() for m in [re.search(r"fracmesh [a-z-]+ .*?(?= 2> |$)", line)] if m]
+    parsed = [_args(c) for c in cmds]
+    for sub, o in parsed:  # a fine-tuning run trains epochs beyond its base agent's
+        if sub == "train-ars" and "init" not in o:
+            base_epochs[o["seed"]] = int(o["epochs"])
+    for sub, o in parsed:
+        if sub == "train-ars" and "init" in o:
+            o = {**o, "hyper": json.dumps({**json.loads(o.get("hyper", "{}")), "base_epochs": base_epochs.get(o["seed"], 200)})}
+        stage, steps, secs, bound = job_cost(sub, o)
+        st = stages[stage]
+        st.jobs += 1
+        st.policy_steps += steps
+        st.core_seconds += secs
+        st.upper_bound |= bound
+    return dict(stages)
+
+
+def render(stages: dict[str, Stage], cores: list[int]) -> str:
+    """A Markdown table: stage, jobs, policy steps, hours on each of ``cores``."""
+    head = "| stage | jobs | policy steps | " + " | ".join(f"hours on {c} cores" for c in cores) + " |"
+    lines = [head, "|---|---|---|" + "---|" * len(cores)]
+    total = Stage()
+    for name, st in sorted(stages.items(), key=lambda kv: -kv[1].core_seconds):
+        mark = " (upper bound)" if st.upper_bound else ""
+        lines.append(f"| {name}{mark} | {st.jobs} | {st.policy_steps:.3g} | "
+                     + " | ".join(f"{st.core_seconds / c / 3600:.2f}" for c in cores) + " |")
+        total.jobs += st.jobs
+        total.policy_steps += st.policy_steps
+        total.core_seconds += st.core_seconds
+    lines.append(f"| **total** | {total.jobs} | {total.policy_steps:.3g} | "
+                 + " | ".join(f"**{total.core_seconds / c / 3600:.2f}**" for c in cores) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def dry_run(target: str, configfiles: list[str], root: str) -> str:
+    """The text of ``snakemake TARGET -n -p`` (every planned job's shell command) in ``root``."""
+    import os
+    import subprocess
+    import sys
+
+    exe = os.path.join(os.path.dirname(sys.executable), "snakemake")
+    cmd = [exe if os.path.exists(exe) else "snakemake", target, "-n", "-p", "--forceall"] + \
+        (["--configfile", *configfiles] if configfiles else [])
+    p = subprocess.run(cmd, cwd=root, capture_output=True, text=True)
+    if p.returncode != 0:
+        tail = [line for line in (p.stdout + p.stderr).splitlines() if line.strip()][-6:]
+        raise ValueError("the dry run failed: " + " | ".join(tail))
+    return p.stdout

@@ -1,0 +1,84 @@
+"""The results page (results/RESULTS.md): every table and figure of a run, the paper's values beside ours.
+
+It stitches the Markdown tables the table rule wrote, the figures (linked relative to
+the page, so the page reads the same in results/ and in a published copy such as
+reference/), the high-resolution mesh's mass and PCA numbers, and hand-written notes
+(``report/*.md``: the measured differences from the paper's setting).
+"""
+
+from __future__ import annotations
+
+import os
+
+from fracmesh import atomic
+from fracmesh.mesh import Mesh
+
+SECTIONS = [  # (table or figure name, heading), in the paper's order, then fracmesh's own
+    ("mesh_sizes", "Table I: mesh sizes across seeds and regimes"),
+    ("mesh_dims", "Table II: mesh dimensions of the best noise agents"),
+    ("high_res", "The high-resolution mesh: transition matrix, mass concentration, failure states"),
+    ("mfpt_validation", "MFPT: 1/(1 - lambda_2) and the exact solve against Monte Carlo"),
+    ("robustness", "Robustness: apexes to failure against push strength"),
+    ("baselines", "Every agent through the same analysis"),
+    ("learning_curves", "Learning curves"),
+]
+FIGURES_OF = {"mesh_sizes": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
+              "mfpt_validation": ["mfpt"], "robustness": ["robustness"], "baselines": [],
+              "learning_curves": ["learning_curves"]}
+
+
+def _demote(md: str) -> str:
+    """A table file under a section of the page: its title dropped, its other headings one level down."""
+    lines = md.strip().splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    return "\n".join("##" + line if line.startswith("#") else line for line in lines).strip()
+
+
+def high_res_numbers(mesh_path: str, analysis_path: str) -> str:
+    """The paper's high-resolution figures in numbers: states, % of states with 90% of the mass, PCA variance."""
+    from fracmesh.figures import principal_components
+
+    r = atomic.read_json(analysis_path)
+    if r.get("status") != "ok" or not r.get("n_states"):
+        return "The high-resolution agent does not hop: no mesh."
+    lines = [f"- mesh: {r['n_states']} states at box {r['box_size']:g}, {r['n_disturbances']} pushes, "
+             + ("complete" if r["complete"] else "**incomplete** (stopped by a limit)")]
+    if r.get("states_for_90pct_mass") is not None:
+        lines.append(f"- mass concentration: {100 * r['states_for_90pct_mass']:.1f} % of the states carry 90 % of "
+                     "the transition mass (the paper's figure: a small fraction of states holds most of it)")
+    m = Mesh.load(mesh_path)
+    if m.n_states >= 3:
+        _, var = principal_components(m)
+        lines.append(f"- PCA: the top 3 principal components carry {100 * var:.1f} % of the variance of the "
+                     "normalised mesh states")
+    if r.get("failure_fraction") is not None:
+        lines.append(f"- failing transitions: {100 * r['failure_fraction']:.2f} %")
+    return "\n".join(lines)
+
+
+def render(spec: dict, page_dir: str) -> str:
+    """The page's Markdown. ``spec``: title, config, agents (text), tables {name: md}, figures {name: png},
+    high_res {mesh, analysis}, intro and notes (Markdown files, optional)."""
+    out = [f"# {spec.get('title', 'fracmesh results')}", ""]
+    if spec.get("intro") and os.path.exists(spec["intro"]):
+        out += [open(spec["intro"]).read().strip(), ""]
+    out += [f"Config: `{spec['config']}`. Agents: {spec['agents']}.", ""]
+    for name, heading in SECTIONS:
+        body = []
+        if name == "high_res" and spec.get("high_res"):
+            body.append(high_res_numbers(spec["high_res"]["mesh"], spec["high_res"]["analysis"]))
+        elif name in spec["tables"]:
+            body.append(_demote(open(spec["tables"][name]).read()))
+        for fig in FIGURES_OF[name]:
+            if fig in spec["figures"]:
+                body.append(f"![{fig}]({os.path.relpath(spec['figures'][fig], page_dir)})")
+        if body:
+            out += [f"## {heading}", "", "\n\n".join(body), ""]
+    if spec.get("notes") and os.path.exists(spec["notes"]):
+        out += [open(spec["notes"]).read().strip(), ""]
+    return "\n".join(out)
+
+
+def main(spec: dict, out: str) -> None:
+    atomic.write_text(out, render(spec, os.path.dirname(os.path.abspath(out)) or "."))
