@@ -17,10 +17,10 @@ import os
 import time
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
 from fracmesh import hopper
+from fracmesh.cost import physics_bound
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import ApexConfig, apex_step, run_episodes, seed_states
 from fracmesh.simulator import HopperBatch
@@ -44,25 +44,6 @@ def gym_rate(pol, seconds):
     return n / (time.perf_counter() - t0)
 
 
-def mj_rate(pol, seconds):
-    model = hopper.load_model()
-    data = mujoco.MjData(model)
-    q, v = hopper.reset_states(model, [0])
-    data.qpos[:], data.qvel[:] = q[0], v[0]
-    mujoco.mj_forward(model, data)
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        o = np.concatenate([data.qpos[1:], np.clip(data.qvel, -10, 10)])
-        data.ctrl[:] = act(pol, o)
-        mujoco.mj_step(model, data, nstep=4)
-        n += 1
-        if data.qpos[1] < 0.7 or n % 1000 == 0:
-            mujoco.mj_resetData(model, data)
-            data.qpos[:], data.qvel[:] = q[0], v[0]
-            mujoco.mj_forward(model, data)
-    return n / (time.perf_counter() - t0)
-
-
 def batch_rate(pol, nsim):
     sim = HopperBatch(nsim)
     q, v = hopper.reset_states(sim.model, range(nsim))
@@ -79,7 +60,7 @@ def main() -> None:
     a = p.parse_args()
     pol = LinearPolicy.load(a.policy)
     ra = gym_rate(pol, a.seconds)
-    rb = mj_rate(pol, a.seconds)
+    rb = physics_bound(pol, a.seconds)
     rc, cores = batch_rate(pol, a.nsim)
     print(f"(a) gymnasium env.step loop:        {ra:9.0f} policy steps/s")
     print(f"(b) bare mj_step(nstep=4) loop:      {rb:9.0f} policy steps/s (per-core bound)")

@@ -182,6 +182,7 @@ properties:
       agent: {$ref: "#/definitions/agent"}
       profile: {$ref: "#/definitions/profile_name"}
       strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
+      caps: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
       boxes: {$ref: "#/definitions/boxes"}
   montecarlo:
     type: object

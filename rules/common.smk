@@ -64,9 +64,9 @@ def fmt(x):
 TRAINED = config["trained_agents"].rstrip("/")
 
 
-def trained_path(kind, name, seed):
-    """A trained agent's folder: ars/<regime>/seed<seed> or sb3/<algo>/seed<seed> under TRAINED."""
-    return f"{TRAINED}/{kind}/{name}/seed{seed}"
+def trained_path(kind, name, seed, file):
+    """A trained agent's file: ars/<regime>/seed<seed>/<file> or sb3/<algo>/seed<seed>/<file> under TRAINED."""
+    return f"{TRAINED}/{kind}/{name}/seed{seed}/{file}"
 
 
 def policy_path(agent):
@@ -77,9 +77,9 @@ def policy_path(agent):
         return f"results/train/best/{agent[5:]}/policy.npz"
     name, _, seed = agent.rpartition("_s")
     if name in ("ppo", "sac"):
-        return trained_path("sb3", name, seed) + "/model.zip"
+        return trained_path("sb3", name, seed, "model.zip")
     if name in ("standard", "standard_noise", "fractal", "fractal_noise"):
-        return trained_path("ars", name, seed) + "/policy.npz"
+        return trained_path("ars", name, seed, "policy.npz")
     raise ValueError(f"unknown agent {agent!r}: not trained by this config and not in external_agents")
 
 
@@ -166,12 +166,15 @@ LM = config["larger_meshes"]
 RB = config["robustness"]
 HR = config["high_res"]
 MF = config["mfpt"]
+if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
+    raise ValueError(f"config: mfpt.caps has {len(MF['caps'])} values for {len(MF['strengths'])} mfpt.strengths")
+MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
 
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation")
 TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
 FIGURE_TARGETS = [f"results/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
-ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/RESULTS.md"]
+ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/cost.md", "results/RESULTS.md"]
 
 
 def ars_hyper(regime):
@@ -194,13 +197,16 @@ def ars_epochs(w):
 
 
 def mc_settings(w):
-    """Monte Carlo rollouts and cap: the robustness sweep's for its agents, else the validation's.
+    """Monte Carlo rollouts and cap: the MFPT validation's for its agent at its strengths (the cap of
+    that strength, `mfpt.caps`), else the robustness sweep's.
 
-    One file per agent, profile and strength serves both uses, so the MFPT
-    validation's agent takes the validation's (larger) settings at every strength.
+    One file per agent, profile and strength serves both uses: where they meet, the validation's
+    (larger) settings win.
     """
-    if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and float(w.strength) in map(float, RB["strengths"]) \
-            and w.agent != MF["agent"]:
+    s = float(w.strength)
+    if w.agent == MF["agent"] and w.profile == MF["profile"] and s in MF_CAPS:
+        return {"rollouts": config["montecarlo"]["rollouts"], "cap": MF_CAPS[s]}
+    if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"]):
         return {"rollouts": RB["rollouts"], "cap": RB["cap"]}
     return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
 
@@ -211,7 +217,7 @@ def paths_in(obj):
         return [p for v in obj.values() for p in paths_in(v)]
     if isinstance(obj, list):
         return [p for v in obj for p in paths_in(v)]
-    return [obj] if isinstance(obj, str) and obj.startswith(("results/", TRAINED + "/")) else []
+    return [obj] if isinstance(obj, str) and obj.startswith(("results/", f"{TRAINED}/")) else []
 
 
 def spec_mesh_sizes():
@@ -313,6 +319,7 @@ def spec_results_page():
         "tables": {t: f"results/tables/{t}.md" for t in TABLE_NAMES},
         "figures": {f: f"results/figures/{f}.png" for f in FIGURE_NAMES},
         "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])},
+        "cost": "results/cost.md",
     }
 
 
@@ -331,13 +338,37 @@ def spec_agent_report(agent):
     }
 
 
+def spec_cost():
+    """Every simulation job of this run's targets, by stage: its output (policy steps) and benchmark file
+    (wall), the ARS runs' metrics (a fine-tuning run's base agent's metrics beside it)."""
+    import re
+
+    paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
+    stages = {"train_ars": [], "seed_states": [], "mesh": [], "montecarlo": [], "trajectory_dim": []}
+    for p in sorted(paths):
+        if m := re.fullmatch(r"results/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
+            stages["mesh"].append({"output": p, "benchmark": "benchmarks/rules/mesh/{}/{}_x{}_box{}.tsv".format(*m.groups())})
+        elif m := re.fullmatch(r"results/montecarlo/(.+)/(.+)/x(.+)\.json", p):
+            stages["montecarlo"].append({"output": p, "benchmark": "benchmarks/rules/montecarlo/{}/{}_x{}.tsv".format(*m.groups())})
+        elif m := re.fullmatch(r"results/seeds/(.+)\.npz", p):
+            stages["seed_states"].append({"output": p, "benchmark": f"benchmarks/rules/seed_states/{m.group(1)}.tsv"})
+        elif m := re.fullmatch(r"results/dims/(.+)\.json", p):
+            stages["trajectory_dim"].append({"output": p, "benchmark": f"benchmarks/rules/trajectory_dim/{m.group(1)}.tsv"})
+    for r in REGIMES:
+        for s in SEEDS:
+            base = BASE_REGIME.get(r)
+            stages["train_ars"].append({"metrics": trained_path("ars", r, s, "metrics.csv"),
+                                        "base_metrics": trained_path("ars", base, s, "metrics.csv") if base else None})
+    return {"bound": "results/cost/bound.json", "threads": config["threads"], "stages": stages}
+
+
 def spec_high_res():
     return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
 
 
 def spec_learning():
     """The training curves (metrics.csv) of every ARS run."""
-    return {"regimes": {r: {str(s): trained_path("ars", r, s) + "/metrics.csv" for s in SEEDS} for r in REGIMES}}
+    return {"order": REGIMES, "regimes": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS} for r in REGIMES}}
 
 
 TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness,

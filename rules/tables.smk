@@ -82,3 +82,34 @@ rule results_page:
         "logs/results_page.log",
     shell:
         "fracmesh results-page --spec '{params.spec}' --out {output} 2> {log}"
+
+
+rule physics_bound:
+    input:
+        policy="tests/data/hopper_ars_seed0.npz",
+        code=[f"{SRC}cost.py", f"{SRC}hopper.py"],
+    output:
+        "results/cost/bound.json",
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        "logs/physics_bound.log",
+    shell:
+        "fracmesh physics-bound --policy {input.policy} --out {output} 2> {log}"
+
+
+rule cost:
+    input:
+        lambda w: paths_in(spec_cost()),
+        code=[f"{SRC}cost.py", f"{SRC}cli.py"],
+    output:
+        csv="results/cost.csv",
+        md="results/cost.md",
+    params:
+        spec=lambda w: as_json(spec_cost()),
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        "logs/cost.log",
+    shell:
+        "fracmesh cost --spec '{params.spec}' --out-csv {output.csv} --out-md {output.md} 2> {log}"

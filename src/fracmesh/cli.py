@@ -243,6 +243,22 @@ def cmd_plan(a) -> None:
     print(plan.render(stages, a.cores))
 
 
+def cmd_physics_bound(a) -> None:
+    """Measure the physics bound: policy steps/s of a bare single-thread mj_step loop (the cost table's yardstick)."""
+    from fracmesh.cost import physics_bound
+    from fracmesh.policies import LinearPolicy
+
+    atomic.write_json(a.out, {"policy_steps_per_s": physics_bound(LinearPolicy.load(a.policy), a.seconds),
+                              "seconds": a.seconds, "versions": _versions()})
+
+
+def cmd_cost(a) -> None:
+    """Write the cost table of a run: per stage policy steps, wall time, steps/s against the bound."""
+    from fracmesh import cost
+
+    cost.main(_json(a.spec), a.out_csv, a.out_md)
+
+
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="fracmesh", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -283,6 +299,8 @@ def parser() -> argparse.ArgumentParser:
     cmd("publish", cmd_publish, source=req(), to=req(), agents={"action": "store_true"})
     cmd("compare", cmd_compare, ours=req(), published=req())
     cmd("agent-report", cmd_agent_report, spec=req(), out=req())
+    cmd("physics-bound", cmd_physics_bound, policy=req(), seconds=opt(float, 5.0), out=req())
+    cmd("cost", cmd_cost, spec=req(), out_csv=req(), out_md=req())
     cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
         cores={"type": int, "nargs": "+", "default": [2, 16, 64]})
     ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},

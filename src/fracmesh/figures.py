@@ -168,7 +168,8 @@ def learning_curves(spec: dict, fig) -> None:
     """Evaluation return against epoch per regime (each run thin, mean line, min-max band), and D_m of the
     fractal runs' full-length rollouts against epoch."""
     ax_r, ax_d = fig.subplots(1, 2)
-    for i, (regime, runs) in enumerate(spec["regimes"].items()):
+    for i, regime in enumerate(spec.get("order", spec["regimes"])):
+        runs = spec["regimes"][regime]
         epochs, v = _curves(runs, "eval_return")
         color = f"C{i}"
         ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)

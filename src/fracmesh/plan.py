@@ -22,9 +22,9 @@ SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one cor
 STEPS_PER_HOP = 83.0  # policy steps per apex-to-apex transition of a hopping ARS gait (measured)
 EPISODE_FILL = {"standard": 0.70, "fine-tune": 0.95}  # mean perturbed episode length / 1000 during ARS training
 # Mesh size of a hopping ARS gait at box 0.1 and the box-counting dimension that scales it to other
-# boxes, per profile kind (linear: Table I of reference seed 0, 247 states, slope 3.4 from box 0.2;
-# random_xz: the paper's Table II reachable dimension, size assumed 4x the linear profile's).
-MESH_AT_01 = {"linear": 250.0, "random_xz": 1000.0}
+# boxes, per profile kind, measured on the reference standard agent of seed 0 at the paper's strength
+# (linear 25 pushes: 247 states at 0.1, 24 at 0.2; random 100 pushes: 321 at 0.1, 35 at 0.2).
+MESH_AT_01 = {"linear": 250.0, "random_xz": 320.0}
 MESH_DIM = {"linear": 3.4, "random_xz": 3.2}
 
 

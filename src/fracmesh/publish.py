@@ -13,8 +13,8 @@ import glob
 import os
 import shutil
 
-PATTERNS = ("tables/*.csv", "tables/*.md", "figures/*.png", "RESULTS.md", "summary.md", "analysis/**/*.json",
-            "montecarlo/**/*.json", "dims/*.json", "select/*.json")
+PATTERNS = ("tables/*.csv", "tables/*.md", "figures/*.png", "RESULTS.md", "summary.md", "cost.md", "cost.csv",
+            "analysis/**/*.json", "montecarlo/**/*.json", "dims/*.json", "select/*.json")
 AGENT_PATTERNS = ("ars/*/seed*/policy.npz", "ars/*/seed*/metrics.csv", "sb3/*/seed*/model.zip",
                   "sb3/*/seed*/model_norm.npz", "sb3/*/seed*/summary.json")
 

@@ -21,10 +21,11 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("robustness", "Robustness: apexes to failure against push strength"),
     ("baselines", "Every agent through the same analysis"),
     ("learning_curves", "Learning curves"),
+    ("cost", "Cost"),
 ]
 FIGURES_OF = {"mesh_sizes": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
               "mfpt_validation": ["mfpt"], "robustness": ["robustness"], "baselines": [],
-              "learning_curves": ["learning_curves"]}
+              "learning_curves": ["learning_curves"], "cost": []}
 
 
 def _demote(md: str) -> str:
@@ -32,7 +33,7 @@ def _demote(md: str) -> str:
     lines = md.strip().splitlines()
     if lines and lines[0].startswith("# "):
         lines = lines[1:]
-    return "\n".join("##" + line if line.startswith("#") else line for line in lines).strip()
+    return "\n".join("#" + line if line.startswith("#") else line for line in lines).strip()
 
 
 def high_res_numbers(mesh_path: str, analysis_path: str) -> str:
@@ -70,6 +71,8 @@ def render(spec: dict, page_dir: str) -> str:
             body.append(high_res_numbers(spec["high_res"]["mesh"], spec["high_res"]["analysis"]))
         elif name in spec["tables"]:
             body.append(_demote(open(spec["tables"][name]).read()))
+        elif name == "cost" and spec.get("cost"):
+            body.append(_demote(open(spec["cost"]).read()))
         for fig in FIGURES_OF[name]:
             if fig in spec["figures"]:
                 body.append(f"![{fig}]({os.path.relpath(spec['figures'][fig], page_dir)})")

@@ -1,0 +1,111 @@
+"""What a run cost, per stage: jobs, policy steps, wall time, and steps/s against the physics bound.
+
+The bound is measured in the same run (``physics_bound``: a bare single-thread
+``mj_step(nstep=4)`` loop of the Hopper with a linear policy, the per-core ceiling of any
+simulator here). Policy steps come from each job's own output (mesh and Monte Carlo JSONs,
+seed files, trajectory JSONs, ARS metrics); wall time from Snakemake's ``benchmark:`` files
+(ARS: the metrics' per-epoch wall). A stage's efficiency is steps/s / (threads x bound).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import time
+
+import numpy as np
+
+from fracmesh import atomic, hopper
+
+
+def physics_bound(policy, seconds: float = 5.0) -> float:
+    """Policy steps/s of a bare ``mj_step(nstep=4)`` loop on one thread, closed loop with a linear ``policy``."""
+    import mujoco
+
+    model = hopper.load_model()
+    data = mujoco.MjData(model)
+    q, v = hopper.reset_states(model, [0])
+    data.qpos[:], data.qvel[:] = q[0], v[0]
+    mujoco.mj_forward(model, data)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        o = np.concatenate([data.qpos[1:], np.clip(data.qvel, -10, 10)])
+        data.ctrl[:] = np.clip(policy.W @ ((o - policy.mu) / policy.sigma), -1, 1)
+        mujoco.mj_step(model, data, nstep=4)
+        n += 1
+        if data.qpos[1] < 0.7 or n % 1000 == 0:
+            mujoco.mj_resetData(model, data)
+            data.qpos[:], data.qvel[:] = q[0], v[0]
+            mujoco.mj_forward(model, data)
+    return n / (time.perf_counter() - t0)
+
+
+def _wall(path: str) -> float | None:
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return sum(float(r["s"]) for r in csv.DictReader(f, delimiter="\t"))
+
+
+def _steps(path: str) -> float | None:
+    """Policy steps a job recorded in its output (JSON ``policy_steps``, seed-file meta, ARS metrics)."""
+    if not os.path.exists(path):
+        return None
+    if path.endswith(".json"):
+        return atomic.read_json(path).get("policy_steps")
+    if path.endswith(".npz"):
+        meta, _ = atomic.load_npz(path, "seeds", ())
+        return meta.get("policy_steps")
+    with open(path) as f:  # ARS metrics.csv: cumulative steps, per-epoch wall
+        rows = list(csv.DictReader(f))
+    return float(rows[-1]["steps"]) if rows else None
+
+
+def _ars_wall(metrics: str) -> float | None:
+    with open(metrics) as f:
+        return sum(float(r["wall_s"]) for r in csv.DictReader(f))
+
+
+def table(spec: dict) -> tuple[list[dict], str]:
+    """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, and per stage a list
+    of jobs {output, benchmark} (ARS: {metrics, base_metrics})."""
+    bound = atomic.read_json(spec["bound"])["policy_steps_per_s"]
+    rows = []
+    for stage, jobs in spec["stages"].items():
+        steps = wall = 0.0
+        counted = 0
+        for j in jobs:
+            if stage == "train_ars":
+                s, w = _steps(j["metrics"]), _ars_wall(j["metrics"])
+                if j.get("base_metrics"):  # a fine-tuning run's metrics count on from its base agent's
+                    s -= _steps(j["base_metrics"]) or 0.0
+            else:
+                s, w = _steps(j["output"]), _wall(j["benchmark"])
+            if s is None or w is None:
+                continue
+            counted += 1
+            steps += s
+            wall += w
+        rate = steps / wall if wall else None
+        rows.append({"stage": stage, "jobs": counted, "policy_steps": steps, "wall_s": wall, "steps_per_s": rate,
+                     "of_bound": rate / (spec["threads"] * bound) if rate else None})
+    md = ["# Cost of this run", "",
+          f"Physics bound measured in this run: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop); "
+          f"jobs ran on {spec['threads']} threads, so the ceiling is {spec['threads'] * bound:.0f} steps/s.", "",
+          "| stage | jobs | policy steps | wall (min) | steps/s | of the bound |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r['stage']} | {r['jobs']} | {r['policy_steps']:.3g} | {r['wall_s'] / 60:.1f} | "
+                  + (f"{r['steps_per_s']:.0f} | {100 * r['of_bound']:.0f} % |" if r["steps_per_s"] else "n/a | n/a |"))
+    total_w = sum(r["wall_s"] for r in rows)
+    md += ["", f"Total wall time of these jobs: {total_w / 60:.1f} min (jobs run one after another on "
+           f"{spec['threads']} threads; Snakemake's own overhead between jobs is not included)."]
+    return rows, "\n".join(md) + "\n"
+
+
+def main(spec: dict, out_csv: str, out_md: str) -> None:
+    import pandas as pd
+
+    rows, md = table(spec)
+    with atomic.atomic_path(out_csv) as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False)
+    atomic.write_text(out_md, md)

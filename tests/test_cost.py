@@ -1,0 +1,44 @@
+"""Cost before a run (plan) and after it (cost table), on cases with known answers."""
+
+import json
+
+import pytest
+
+from fracmesh import cost, plan
+
+
+def test_plan_prices_each_planned_command():
+    profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
+    text = "\n".join([
+        "    fracmesh train-ars --regime standard --seed 0 --epochs 200 --hyper '{\"n_directions\": 50}' --out x 2> log",
+        "    fracmesh train-ars --regime fractal --seed 0 --epochs 450 --init p.npz --hyper '{}' --out y 2> log",
+        f"    fracmesh mesh --agent a.npz --seeds s.npz --profile '{profile}' --box 0.1 --out m.npz --threads 2 2> log",
+        "    fracmesh montecarlo --agent a.npz --rollouts 10 --cap 50 --out mc.json 2> log",
+        "rule all:",
+    ])
+    st = plan.estimate(text)
+    per_epoch = (2 * 50 + 3) * 1000
+    assert st["train-ars"].jobs == 2
+    assert st["train-ars"].policy_steps == pytest.approx(200 * per_epoch * 0.70 + 250 * per_epoch * 0.95)
+    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 0.1) * 25 * plan.STEPS_PER_HOP)
+    assert st["montecarlo"].upper_bound and st["montecarlo"].policy_steps == 10 * 50 * plan.STEPS_PER_HOP
+    assert plan.mesh_states({"kind": "linear"}, 0.05) == pytest.approx(2 ** plan.MESH_DIM["linear"] * 250.0)
+    md = plan.render(st, [2, 16])
+    assert "| montecarlo (upper bound) | 1 |" in md and "hours on 16 cores" in md
+
+
+def test_cost_table_rates_against_the_bound(tmp_path):
+    (tmp_path / "bound.json").write_text(json.dumps({"policy_steps_per_s": 1000.0}))
+    (tmp_path / "a.json").write_text(json.dumps({"policy_steps": 3000}))
+    (tmp_path / "a.tsv").write_text("s\th:m:s\n2.0\t0:00:02\n")
+    (tmp_path / "base.csv").write_text("epoch,steps,wall_s\n1,100,1.0\n")
+    (tmp_path / "fine.csv").write_text("epoch,steps,wall_s\n2,400,2.0\n3,700,2.0\n")
+    spec = {"bound": str(tmp_path / "bound.json"), "threads": 2,
+            "stages": {"mesh": [{"output": str(tmp_path / "a.json"), "benchmark": str(tmp_path / "a.tsv")},
+                                {"output": str(tmp_path / "missing.json"), "benchmark": str(tmp_path / "x.tsv")}],
+                       "train_ars": [{"metrics": str(tmp_path / "fine.csv"), "base_metrics": str(tmp_path / "base.csv")}]}}
+    rows, md = cost.table(spec)
+    mesh, ars = rows
+    assert mesh["jobs"] == 1 and mesh["steps_per_s"] == 1500 and mesh["of_bound"] == pytest.approx(0.75)
+    assert ars["policy_steps"] == 600 and ars["wall_s"] == 4.0  # fine-tuning counts on from its base agent
+    assert "| mesh | 1 | 3e+03 | 0.0 | 1500 | 75 % |" in md

@@ -1,0 +1,44 @@
+"""Publishing a run (reference/) and checking a regenerated run against it; the results page."""
+
+import os
+
+import pytest
+
+from fracmesh import publish, results_page
+
+
+def tree(root, files):
+    for rel, text in files.items():
+        os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
+        with open(os.path.join(root, rel), "w") as f:
+            f.write(text)
+
+
+def test_publish_copies_the_small_artefacts_only(tmp_path):
+    src, dst = str(tmp_path / "results"), str(tmp_path / "ref")
+    tree(src, {"tables/a.csv": "x\n1\n", "tables/a.md": "# A\n", "analysis/s/p/x1/box0.1.json": "{}",
+               "mesh/s/p/x1/box0.1.npz": "big", "RESULTS.md": "# R\n"})
+    files = publish.publish_results(src, dst)
+    assert "mesh/s/p/x1/box0.1.npz" not in files and not os.path.exists(os.path.join(dst, "mesh"))
+    assert set(files) == {"tables/a.csv", "tables/a.md", "analysis/s/p/x1/box0.1.json", "RESULTS.md"}
+    assert publish.compare(src, dst) == []
+    tree(src, {"tables/a.csv": "x\n2\n"})
+    assert publish.compare(src, dst) == [f"tables/a.csv: differs from {dst}/tables/a.csv"]
+    os.remove(os.path.join(src, "tables", "a.md"))
+    assert f"tables/a.md: missing from {src}" in publish.compare(src, dst)
+    with pytest.raises(FileNotFoundError, match="nothing to publish"):
+        publish.publish_agents(src, dst)
+
+
+def test_results_page_sections_and_relative_figures(tmp_path):
+    tree(tmp_path, {"t/mesh_sizes.md": "# Table I: x\n\nbody one\n\n## sub\n", "t/robustness.md": "# R\n\nbody two\n",
+                    "notes.md": "## Notes\n\nhand-written\n"})
+    spec = {"title": "T", "config": "c.yaml", "agents": "a", "notes": str(tmp_path / "notes.md"),
+            "tables": {"mesh_sizes": str(tmp_path / "t/mesh_sizes.md"), "robustness": str(tmp_path / "t/robustness.md")},
+            "figures": {"robustness": str(tmp_path / "figs/robustness.png")}}
+    md = results_page.render(spec, str(tmp_path))
+    assert md.startswith("# T\n")
+    assert "## Table I: mesh sizes across seeds and regimes\n\nbody one\n\n### sub" in md
+    assert "# Table I: x" not in md and "![robustness](figs/robustness.png)" in md
+    assert md.index("body one") < md.index("body two") < md.index("hand-written")
+    assert "Table II" not in md  # no table, no section
