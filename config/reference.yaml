@@ -16,13 +16,13 @@ external_agents:       # rl-zoo's published Hopper-v3 agents, read from shared/ 
 # Analysis: the paper's protocol, with caps chosen so `make reference` fits 90 min on 2 cores.
 table_mesh_sizes: {profile: linear25, strength: 1, boxes: [0.4, 0.3, 0.2, 0.1]}
 best: {box: 0.1}
-larger_meshes:         # Table II: 100 random pushes, boxes 2^(-1/3) apart down to 0.1 (~300 states)
+larger_meshes:         # Table II: 100 random pushes, boxes 2^(-1/3) apart down to 0.126 (~450 states)
   profile: random100
   strength: 1
   agents:
-    - {agent: best_standard_noise, boxes: [0.2, 0.1587, 0.126, 0.1]}
-    - {agent: best_fractal_noise, boxes: [0.2, 0.1587, 0.126, 0.1]}
-high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.1}
+    - {agent: best_standard_noise, boxes: [0.25, 0.2, 0.1587, 0.126]}
+    - {agent: best_fractal_noise, boxes: [0.25, 0.2, 0.1587, 0.126]}
+high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.126}
 mfpt:                  # the paper's strength, and x10 where a 3300-return ARS agent falls after ~75 hops
   agent: best_fractal_noise
   profile: random100
@@ -30,7 +30,7 @@ mfpt:                  # the paper's strength, and x10 where a 3300-return ARS a
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
   boxes: [0.8, 0.7, 0.6, 0.5, 0.4]
 montecarlo: {rollouts: 1000, cap: 500, seed: 0}
-mesh: {max_states: 600}   # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
+mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
 profiles:              # the robustness sweep's meshes: 25 of the same random pushes (its Monte Carlo draws afresh)
   random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}
 robustness:

@@ -14,13 +14,16 @@ def test_plan_prices_each_planned_command():
         "    fracmesh train-ars --regime fractal --seed 0 --epochs 450 --init p.npz --hyper '{}' --out y 2> log",
         f"    fracmesh mesh --agent a.npz --seeds s.npz --profile '{profile}' --box 0.1 --out m.npz --threads 2 2> log",
         "    fracmesh montecarlo --agent a.npz --rollouts 10 --cap 50 --out mc.json 2> log",
+        f"    fracmesh mesh --agent a.npz --seeds s.npz --profile '{profile}' --box 0.01 --max-states 7 --out n.npz 2> log",
+        "    fracmesh train-sb3 --algo sac --seed 0 --timesteps 6000 --out m.zip --summary s.json 2> log",
         "rule all:",
     ])
     st = plan.estimate(text)
     per_epoch = (2 * 50 + 3) * 1000
-    assert st["train-ars"].jobs == 2
+    assert st["train-ars"].jobs == 2 and st["train-sb3"].core_seconds == pytest.approx(6000 / plan.SB3_RATE["sac"])
     assert st["train-ars"].policy_steps == pytest.approx(200 * per_epoch * 0.70 + 250 * per_epoch * 0.95)
-    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 0.1) * 25 * plan.STEPS_PER_HOP)
+    capped = 7 * 25 * plan.STEPS_PER_HOP  # the box 0.01 mesh stops at its --max-states
+    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 0.1) * 25 * plan.STEPS_PER_HOP + capped)
     assert st["montecarlo"].upper_bound and st["montecarlo"].policy_steps == 10 * 50 * plan.STEPS_PER_HOP
     assert plan.mesh_states({"kind": "linear"}, 0.05) == pytest.approx(2 ** plan.MESH_DIM["linear"] * 250.0)
     md = plan.render(st, [2, 16])

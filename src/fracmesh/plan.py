@@ -33,6 +33,7 @@ class Stage:
     jobs: int = 0
     policy_steps: float = 0.0
     core_seconds: float = 0.0
+    longest_s: float = 0.0  # the longest single job (core-seconds / its threads): no core count beats it
     upper_bound: bool = False
     notes: set[str] = field(default_factory=set)
 
@@ -77,9 +78,10 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float, bool]:
     if sub == "seeds":
         steps = int(o.get("n-initial", 10)) * (int(o.get("drop", 5)) + int(o.get("keep", 3))) * 120 + 10_000
         return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
-    if sub == "mesh":
+    if sub == "mesh":  # a build stops at --max-states (then flagged incomplete)
         profile = json.loads(o["profile"])
-        steps = mesh_states(profile, float(o["box"])) * profile.get("n", 25) * STEPS_PER_HOP
+        states = min(mesh_states(profile, float(o["box"])), float(o.get("max-states") or "inf"))
+        steps = states * profile.get("n", 25) * STEPS_PER_HOP
         return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
     if sub == "montecarlo":  # every rollout survives to the cap: an upper bound
         steps = int(o["rollouts"]) * int(o["cap"]) * STEPS_PER_HOP
@@ -94,7 +96,7 @@ def estimate(dry_run: str) -> dict[str, Stage]:
     """Per stage: jobs, policy steps and core-seconds of the fracmesh commands in ``dry_run``'s text."""
     stages: dict[str, Stage] = defaultdict(Stage)
     base_epochs = {}
-    cmds = [m.group(0) for line in dry_run.splitlines() for m in [re.search(r"fracmesh [a-z-]+ .*?(?= 2> |$)", line)] if m]
+    cmds = [m.group(0) for line in dry_run.splitlines() for m in [re.search(r"fracmesh [a-z0-9-]+ .*?(?= 2> |$)", line)] if m]
     parsed = [_args(c) for c in cmds]
     for sub, o in parsed:  # a fine-tuning run trains epochs beyond its base agent's
         if sub == "train-ars" and "init" not in o:
@@ -107,35 +109,39 @@ def estimate(dry_run: str) -> dict[str, Stage]:
         st.jobs += 1
         st.policy_steps += steps
         st.core_seconds += secs
+        st.longest_s = max(st.longest_s, secs / max(1, int(o.get("threads", "1") or 1)))
         st.upper_bound |= bound
     return dict(stages)
 
 
 def render(stages: dict[str, Stage], cores: list[int]) -> str:
-    """A Markdown table: stage, jobs, policy steps, hours on each of ``cores``."""
-    head = "| stage | jobs | policy steps | " + " | ".join(f"hours on {c} cores" for c in cores) + " |"
-    lines = [head, "|---|---|---|" + "---|" * len(cores)]
+    """A Markdown table: stage, jobs, policy steps, hours on each of ``cores`` (jobs packed perfectly,
+    but never below the stage's longest job)."""
+    head = "| stage | jobs | policy steps | longest job (h) | " + " | ".join(f"hours on {c} cores" for c in cores) + " |"
+    lines = [head, "|---|---|---|---|" + "---|" * len(cores)]
     total = Stage()
     for name, st in sorted(stages.items(), key=lambda kv: -kv[1].core_seconds):
         mark = " (upper bound)" if st.upper_bound else ""
-        lines.append(f"| {name}{mark} | {st.jobs} | {st.policy_steps:.3g} | "
-                     + " | ".join(f"{st.core_seconds / c / 3600:.2f}" for c in cores) + " |")
+        lines.append(f"| {name}{mark} | {st.jobs} | {st.policy_steps:.3g} | {st.longest_s / 3600:.2f} | "
+                     + " | ".join(f"{max(st.core_seconds / c, st.longest_s) / 3600:.2f}" for c in cores) + " |")
         total.jobs += st.jobs
         total.policy_steps += st.policy_steps
         total.core_seconds += st.core_seconds
-    lines.append(f"| **total** | {total.jobs} | {total.policy_steps:.3g} | "
-                 + " | ".join(f"**{total.core_seconds / c / 3600:.2f}**" for c in cores) + " |")
+    longest = max((st.longest_s for st in stages.values()), default=0.0)
+    lines.append(f"| **total** | {total.jobs} | {total.policy_steps:.3g} | {longest / 3600:.2f} | "
+                 + " | ".join(f"**{max(total.core_seconds / c, longest) / 3600:.2f}**" for c in cores) + " |")
     return "\n".join(lines) + "\n"
 
 
 def dry_run(target: str, configfiles: list[str], root: str) -> str:
-    """The text of ``snakemake TARGET -n -p`` (every planned job's shell command) in ``root``."""
+    """The text of ``snakemake TARGET -n -p`` (every planned job's shell command) in ``root``; many cores, so that
+    no job's threads are scaled down in the plan."""
     import os
     import subprocess
     import sys
 
     exe = os.path.join(os.path.dirname(sys.executable), "snakemake")
-    cmd = [exe if os.path.exists(exe) else "snakemake", target, "-n", "-p", "--forceall"] + \
+    cmd = [exe if os.path.exists(exe) else "snakemake", target, "-n", "-p", "--forceall", "--cores", "256"] + \
         (["--configfile", *configfiles] if configfiles else [])
     p = subprocess.run(cmd, cwd=root, capture_output=True, text=True)
     if p.returncode != 0:
