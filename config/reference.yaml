@@ -23,10 +23,10 @@ larger_meshes:         # Table II: 100 random pushes, boxes 2^(-1/3) apart down 
     - {agent: best_standard_noise, boxes: [0.25, 0.2, 0.1587, 0.126]}
     - {agent: best_fractal_noise, boxes: [0.25, 0.2, 0.1587, 0.126]}
 high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.126}
-mfpt:                  # the paper's strength, and x10 where a 3300-return ARS agent falls after ~75 hops
-  agent: best_fractal_noise
+mfpt:                  # the paper's strength, and x20, where the standard agent falls after ~10 hops (x10: ~75,
+  agent: best_fractal_noise   # but 94 % of the fractal noise agent's rollouts still hop after 100 apexes)
   profile: random100
-  strengths: [1, 10]
+  strengths: [1, 20]
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
   boxes: [0.8, 0.7, 0.6, 0.5, 0.4]
 montecarlo: {rollouts: 1000, cap: 500, seed: 0}
