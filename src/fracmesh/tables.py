@@ -88,7 +88,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     for regime, seeds in spec["regimes"].items():
         for box in spec["boxes"]:
             sizes, incomplete, no_hop = _seed_sizes(seeds, box)
-            per[regime, float(box)] = list(sizes.values())
+            per[regime, float(box)] = sizes
             v = list(sizes.values())
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
                          "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
@@ -97,7 +97,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                          "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
     tests = [{"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b),
-              "p_value": mann_whitney(per[ra, float(b)], per[rb, float(b)])}
+              "p_value": mann_whitney(list(per[ra, float(b)].values()), list(per[rb, float(b)].values()))}
              for label, col, ra, rb in COMPARISONS for b in spec["boxes"] if (ra, float(b)) in per and (rb, float(b)) in per]
     for col in ("p_fractal", "p_noise"):
         df[col] = [next((t["p_value"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
@@ -118,7 +118,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
            "|---|---|" + "---|" * len(next(iter(spec["regimes"].values())))]
     for regime, seeds in spec["regimes"].items():
         for b in spec["boxes"]:
-            sizes, _, _ = _seed_sizes(seeds, b)
+            sizes = per[regime, float(b)]
             md.append(f"| {regime} | {b:g} | " + " | ".join(str(sizes.get(str(k), "no hop")) for k in seeds) + " |")
     if tests:
         md += ["", "Mann-Whitney U, two-sided p-values (seeds as samples):", "",
