@@ -28,6 +28,12 @@ def workflow_root() -> str:
     return root
 
 
+def snakemake_exe() -> str:
+    """The snakemake beside the Python running fracmesh (the pinned venv's), else the one on PATH."""
+    exe = os.path.join(os.path.dirname(sys.executable), "snakemake")
+    return exe if os.path.exists(exe) else "snakemake"
+
+
 def agent_name(path: str) -> str:
     """A workflow agent name from a file name: ``Hopper-v3.zip`` -> ``Hopper-v3``."""
     stem = re.sub(r"[^A-Za-z0-9-]+", "-", os.path.splitext(os.path.basename(path))[0]).strip("-")
@@ -57,8 +63,7 @@ def run(path: str, name: str | None = None, strengths: list[float] | None = None
     cfg_path = os.path.join(report_dir, "config.yaml")
     atomic.write_text(cfg_path, yaml.safe_dump(overlay(path, name, strengths, normalization), sort_keys=False))
     configs = [os.path.abspath(c) for c in (configfiles or [])] or [os.path.join(root, "config", "policy.yaml")]
-    snakemake = os.path.join(os.path.dirname(sys.executable), "snakemake")
-    cmd = [snakemake if os.path.exists(snakemake) else "snakemake", f"results/agents/{name}/REPORT.md",
+    cmd = [snakemake_exe(), f"results/agents/{name}/REPORT.md",
            "--cores", str(cores), "--configfile", *configs, cfg_path] + (["-n"] if dry_run else [])
     print("fracmesh analyse-policy: " + " ".join(cmd), file=sys.stderr)
     if subprocess.run(cmd, cwd=root).returncode != 0:

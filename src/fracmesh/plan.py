@@ -136,12 +136,11 @@ def render(stages: dict[str, Stage], cores: list[int]) -> str:
 def dry_run(target: str, configfiles: list[str], root: str) -> str:
     """The text of ``snakemake TARGET -n -p`` (every planned job's shell command) in ``root``; many cores, so that
     no job's threads are scaled down in the plan."""
-    import os
     import subprocess
-    import sys
 
-    exe = os.path.join(os.path.dirname(sys.executable), "snakemake")
-    cmd = [exe if os.path.exists(exe) else "snakemake", target, "-n", "-p", "--forceall", "--cores", "256"] + \
+    from fracmesh.analyse_policy import snakemake_exe
+
+    cmd = [snakemake_exe(), target, "-n", "-p", "--forceall", "--cores", "256"] + \
         (["--configfile", *configfiles] if configfiles else [])
     p = subprocess.run(cmd, cwd=root, capture_output=True, text=True)
     if p.returncode != 0:
