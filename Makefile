@@ -23,6 +23,7 @@ paper: $(BIN)/.installed
 	$(BIN)/snakemake --cores $(CORES) --report results/report.html
 
 test: $(BIN)/.installed
+	tests/tools/install-browser.sh
 	$(BIN)/pytest -q
 
 # The reference run (reference/RESULTS.md): every table and figure from the committed agents, no training.

@@ -5,10 +5,13 @@
 configfile: "config/config.yaml"
 
 
-report: "report/workflow.rst"
-
-
 include: "rules/common.smk"
+
+
+# The report's front page: the results page once `snakemake all` has written it, else the one-line intro.
+report: FRONT_PAGE if os.path.exists(FRONT_PAGE) else "report/workflow.rst"
+
+
 include: "rules/train.smk"
 include: "rules/seeds.smk"
 include: "rules/mesh.smk"

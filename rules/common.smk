@@ -174,7 +174,8 @@ TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_valid
 TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
 FIGURE_TARGETS = [f"results/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
-ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/cost.md", "results/RESULTS.md"]
+FRONT_PAGE = "results/report/front.rst"  # the HTML report's front page, written beside the results page
+ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/cost.md", "results/RESULTS.md", FRONT_PAGE]
 
 
 def ars_hyper(regime):

@@ -71,9 +71,10 @@ rule table_mfpt_validation:
 rule results_page:
     input:
         lambda w: paths_in(spec_results_page()),
-        code=CODE["summary"] + [f"{SRC}results_page.py", f"{SRC}figures.py"],
+        code=CODE["summary"] + [f"{SRC}results_page.py", f"{SRC}figures.py", f"{SRC}front_page.py"],
     output:
-        "results/RESULTS.md",
+        page="results/RESULTS.md",
+        front=FRONT_PAGE,
     params:
         spec=lambda w: as_json(spec_results_page()),
     conda:
@@ -81,7 +82,7 @@ rule results_page:
     log:
         "logs/results_page.log",
     shell:
-        "fracmesh results-page --spec '{params.spec}' --out {output} 2> {log}"
+        "fracmesh results-page --spec '{params.spec}' --out {output.page} --front {output.front} 2> {log}"
 
 
 rule physics_bound:

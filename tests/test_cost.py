@@ -22,12 +22,26 @@ def test_plan_prices_each_planned_command():
     per_epoch = (2 * 50 + 3) * 1000
     assert st["train-ars"].jobs == 2 and st["train-sb3"].core_seconds == pytest.approx(6000 / plan.SB3_RATE["sac"])
     assert st["train-ars"].policy_steps == pytest.approx(200 * per_epoch * 0.70 + 250 * per_epoch * 0.95)
-    capped = 7 * 25 * plan.STEPS_PER_HOP  # the box 0.01 mesh stops at its --max-states
-    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 0.1) * 25 * plan.STEPS_PER_HOP + capped)
-    assert st["montecarlo"].upper_bound and st["montecarlo"].policy_steps == 10 * 50 * plan.STEPS_PER_HOP
-    assert plan.mesh_states({"kind": "linear"}, 0.05) == pytest.approx(2 ** plan.MESH_DIM["linear"] * 250.0)
+    capped = 7 * 25 * plan.STEPS_PER_TRANSITION  # the box 0.01 mesh stops at its --max-states
+    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 1, 0.1) * 25 * plan.STEPS_PER_TRANSITION + capped)
+    # a strength-1 gait survives far beyond a cap of 50: every rollout runs to the cap
+    assert st["montecarlo"].policy_steps == pytest.approx(10 * 50 * plan.STEPS_PER_HOP, rel=1e-3)
+    assert plan.mesh_states({"kind": "linear"}, 1, 0.05) == pytest.approx(2 ** plan.MESH_DIM["linear"] * 265.0)
     md = plan.render(st, [2, 16])
-    assert "| montecarlo (upper bound) | 1 |" in md and "hours on 16 cores" in md
+    assert "| montecarlo | 1 |" in md and "hours on 16 cores" in md
+
+
+def test_plan_models_push_strength():
+    random = {"kind": "random_xz"}
+    # stronger pushes spread the reachable set: 2^1.3 more states per doubling, never below the floor
+    assert plan.mesh_states(random, 40, 1.0) / plan.mesh_states(random, 20, 1.0) == pytest.approx(2**plan.STRENGTH_EXP)
+    assert plan.mesh_states(random, 1, 1.0) == plan.MESH_FLOOR
+    # apexes to failure: the table's values at its strengths, monotone between and beyond
+    assert plan.apexes_to_failure(20) == pytest.approx(15.5)
+    assert plan.apexes_to_failure(10) > plan.apexes_to_failure(14) > plan.apexes_to_failure(20) > plan.apexes_to_failure(80)
+    # capped geometric mean: the cap binds for a robust gait, not for a fragile one
+    assert plan.capped_apexes(10, 100) == pytest.approx(300 * (1 - (1 - 1 / 300) ** 100))
+    assert plan.capped_apexes(40, 500) == pytest.approx(5.0, rel=1e-6)
 
 
 def test_cost_table_rates_against_the_bound(tmp_path):

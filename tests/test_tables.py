@@ -67,3 +67,18 @@ def test_mfpt_validation_flags_agreement_only_without_censoring(tmp_path):
     df, _ = tables.mfpt_validation(spec)
     assert df.exact_within_3se.tolist()[0] is True and df.eigen_within_3se.tolist()[0] is False
     assert df.exact_within_3se.isna().tolist()[1]
+
+
+def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 1.0, "n": 10, "censored": 0})
+    spec = {"agents": {"faller": {"1": {"analysis": write(tmp_path, "a.json", analysis(0, status="no_hop: fell")),
+                                        "montecarlo": mc}},
+                       "hopper": {"1": {"analysis": write(tmp_path, "b.json", analysis(7)), "montecarlo": mc}}}}
+    df, md = tables.robustness(spec)
+    assert "| faller | 1 | n/a | n/a |" in md and "| hopper | 1 | 7 | yes |" in md
+
+
+def test_mesh_cell_flags_incomplete_meshes():
+    assert tables.mesh_cell(analysis(2500, complete=False)) == ">= 2500"
+    assert tables.mesh_cell(analysis(12)) == "12"
+    assert tables.mesh_cell(analysis(0, status="no_hop: fell")) == "n/a"

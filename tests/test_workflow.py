@@ -2,6 +2,7 @@
 nothing to do on a rerun, and a config change rerunning only what depends on it."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -104,8 +105,41 @@ def test_smoke_produces_every_table_and_figure(smoke):
             assert fh.read(5) == b"%PDF-"
     summary = open(os.path.join(smoke, "results/summary.md")).read()
     assert "## fixture" in summary and "Monte Carlo" in summary
+    total = re.search(r"Total wall time of the seed-state and Table I mesh jobs above: (\d+) s", summary)
+    assert total and int(total.group(1)) > 0
+
+
+@pytest.fixture(scope="module")
+def report(smoke):
     snakemake(smoke, "--configfile", "config/smoke.yaml", "--report", "results/report.html")
-    assert os.path.getsize(os.path.join(smoke, "results/report.html")) > 10_000
+    return os.path.join(smoke, "results/report.html")
+
+
+CHROMIUM = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--virtual-time-budget=15000"]
+
+
+def test_the_report_front_page_shows_every_table_and_figure_in_a_browser(report, tmp_path):
+    """Load report.html in headless Chromium (its page is built by JavaScript), screenshot it, and find
+    every figure and table of the results page in the rendered DOM, not in the scripts' data."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.skip("no chromium: `make test` installs Debian's chromium where it can (scripts/test-tools.sh)")
+    run = [chromium, *CHROMIUM, f"--user-data-dir={tmp_path / 'profile'}"]
+    shot = tmp_path / "report.png"
+    subprocess.run([*run, "--window-size=1280,3000", f"--screenshot={shot}", f"file://{report}"],
+                   capture_output=True, timeout=120, check=True)
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 50_000
+    dom = subprocess.run([*run, "--dump-dom", f"file://{report}"], capture_output=True, text=True, timeout=120,
+                         check=True).stdout
+    rendered = re.sub(r"<script[^>]*>.*?</script>", "", dom, flags=re.S)
+    for figure in ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves"):
+        assert re.search(rf'<img alt="{figure}" src="data:image/png;base64,', rendered), figure
+    headings = re.findall(r"<h2[^>]*>(.*?)</h2>", rendered)
+    for section in ("Table I", "Table II", "MFPT", "Robustness", "Every agent", "Learning curves", "Cost"):
+        assert any(h.startswith(section) for h in headings), (section, headings)
+    assert rendered.count("<table") >= 6  # Table I (+ per seed), II, MFPT, robustness (+ per agent), baselines, cost
 
 
 def test_rerun_does_nothing(smoke):

@@ -180,10 +180,11 @@ def cmd_summary(a) -> None:
 
 
 def cmd_results_page(a) -> None:
-    """Write the results page: every table and figure, the paper's values beside ours."""
+    """Write the results page (Markdown) and the HTML report's front page: every table and figure, the
+    paper's values beside ours."""
     from fracmesh import results_page
 
-    results_page.main(_json(a.spec), a.out)
+    results_page.main(_json(a.spec), a.out, a.front)
 
 
 def cmd_publish(a) -> None:
@@ -202,6 +203,18 @@ def cmd_compare(a) -> None:
     if bad:
         raise SystemExit("fracmesh compare: tables differ from the published ones:\n  " + "\n  ".join(bad))
     print(f"fracmesh compare: every published table in {a.published}/tables is reproduced in {a.ours}/tables")
+
+
+def cmd_slurm_profile(a) -> None:
+    """Write a SLURM profile whose per-rule memory comes from the benchmark files' measured peaks."""
+    from fracmesh import atomic, slurm_profile
+
+    peaks = slurm_profile.peak_rss(a.benchmarks)
+    if not peaks:
+        raise SystemExit(f"fracmesh slurm-profile: no benchmark files under {a.benchmarks} (run the workflow first)")
+    prof = slurm_profile.profile(peaks, a.partition, a.account)
+    atomic.write_text(a.out, slurm_profile.render(prof, peaks, a.benchmarks))
+    print(f"wrote {a.out}: mem_mb for {len(peaks)} measured rules", file=sys.stderr)
 
 
 def cmd_agent_report(a) -> None:
@@ -295,9 +308,11 @@ def parser() -> argparse.ArgumentParser:
     cmd("table", cmd_tables, which=req(), spec=req(), out_csv=req(), out_md=req())
     cmd("figure", cmd_figure, which=req(), spec=req(), out_png=req(), out_pdf=req())
     cmd("summary", cmd_summary, spec=req(), out=req())
-    cmd("results-page", cmd_results_page, spec=req(), out=req())
+    cmd("results-page", cmd_results_page, spec=req(), out=req(), front=opt(str, None))
     cmd("publish", cmd_publish, source=req(), to=req(), agents={"action": "store_true"})
     cmd("compare", cmd_compare, ours=req(), published=req())
+    cmd("slurm-profile", cmd_slurm_profile, benchmarks=opt(str, "benchmarks/rules"), partition=opt(str, "compute"),
+        account=opt(str, None), out=opt(str, "profiles/slurm/config.yaml"))
     cmd("agent-report", cmd_agent_report, spec=req(), out=req())
     cmd("physics-bound", cmd_physics_bound, policy=req(), seconds=opt(float, 5.0), out=req())
     cmd("cost", cmd_cost, spec=req(), out_csv=req(), out_md=req())

@@ -33,27 +33,32 @@ def mesh_sizes(spec: dict, ax) -> None:
 
 
 def mfpt(spec: dict, fig) -> None:
-    """MFPT (eigen and exact at the seeds) against mesh size, Monte Carlo mean +- std band; one panel per strength."""
+    """MFPT (eigen and exact at the seeds) against mesh size, Monte Carlo mean with its +-2 SE band; one
+    panel per strength. A panel says so where fewer than two boxes give a finite value (no convergence line)."""
     panels = spec["strengths"]
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     for ax, (strength, p) in zip(axes, panels.items()):
         rows = sorted((atomic.read_json(a) for a in p["analyses"].values()), key=lambda r: r["n_states"])
         rows = [r for r in rows if r["status"] == "ok" and r.get("lambda2") is not None]
         n = [r["n_states"] for r in rows]
-        eig = [r["mfpt_eigen"] if r["mfpt_eigen"] is not None else np.nan for r in rows]
-        exa = [r["mfpt_exact_seeds"] if r["mfpt_exact_seeds"] is not None else np.nan for r in rows]
+        eig = np.array([r["mfpt_eigen"] if r["mfpt_eigen"] is not None else np.nan for r in rows], dtype=float)
+        exa = np.array([r["mfpt_exact_seeds"] if r["mfpt_exact_seeds"] is not None else np.nan for r in rows], dtype=float)
         ax.plot(n, eig, "o-", label=r"$1/(1-\lambda_2)$")
         ax.plot(n, exa, "s--", label="exact $m$ at seeds")
         mc = atomic.read_json(p["montecarlo"])
-        title = f"push strength x{float(strength):g}"
+        title = f"push strength x{float(strength):g}: {len(rows)} of {len(p['analyses'])} boxes analysed"
         if mc.get("status") == "ok":
-            mean, std = mc["mean"], mc["std"]
-            ax.axhline(mean, color="tab:blue", ls=":", label="Monte Carlo mean" + (" (lower bound)" if mc["lower_bound"] else ""))
-            ax.axhspan(max(mean - std, 0), mean + std, color="tab:blue", alpha=0.15)
-        never = [r for r in rows if r.get("never_fail")]
-        if never:
-            title += f"\n{len(never)} of {len(rows)} meshes have states that never fail (MFPT = inf)"
-        if np.isfinite(eig + exa).any():
+            mean, se = mc["mean"], mc["stderr"]
+            censored = f", {mc['censored']}/{mc['n']} censored at {mc['cap']}" if mc.get("censored") else ""
+            ax.axhline(mean, color="tab:green", ls=":", label=f"Monte Carlo mean +- 2 SE{censored}")
+            ax.axhspan(max(mean - 2 * se, 0), mean + 2 * se, color="tab:green", alpha=0.15)
+        finite = int(np.isfinite(eig + exa).sum())
+        never = sum(bool(r.get("never_fail")) for r in rows)
+        if finite < 2:
+            why = f"{never} of {len(rows)} meshes have states that never fail (MFPT = inf)" if never else \
+                f"{finite} box(es) with a finite MFPT"
+            ax.text(0.5, 0.3, f"no convergence line:\n{why}", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+        if finite:
             ax.set_yscale("log")
         if n:
             ax.set_xscale("log")
@@ -61,7 +66,7 @@ def mfpt(spec: dict, fig) -> None:
         ax.set_xlabel("mesh size (states)")
         ax.set_ylabel("MFPT (apexes)")
         ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
 
 
 def transition_matrix(spec: dict, ax) -> None:
@@ -132,26 +137,41 @@ def pca(spec: dict, fig) -> None:
 
 
 def robustness(spec: dict, ax) -> None:
-    """MFPT (exact at seeds, eigen) and Monte Carlo mean against push strength, per agent."""
+    """MFPT (exact at seeds, eigen) and Monte Carlo mean against push strength, per agent: colour names
+    the agent (only agents with a value are listed), marker the estimate."""
+    from matplotlib.lines import Line2D
+
+    agents = []
     for i, (agent, per) in enumerate(spec["agents"].items()):
         s_vals = sorted(per, key=float)
         x = np.array([float(s) for s in s_vals])
         an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
         mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
-        ex = [r.get("mfpt_exact_seeds") or np.nan for r in an]
-        mcm = np.array([r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc])
+        ex = np.array([r.get("mfpt_exact_seeds") or np.nan for r in an], dtype=float)
+        eig = np.array([r.get("mfpt_eigen") or np.nan for r in an], dtype=float)
+        mcm = np.array([r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc], dtype=float)
+        if not np.isfinite(np.concatenate([ex, eig, mcm])).any():
+            continue
         bound = np.array([bool(r.get("lower_bound")) for r in mc])
         color = f"C{i}"
-        ax.plot(x, ex, "o-", color=color, label=f"{agent}: exact m")
-        ax.plot(x, [r.get("mfpt_eigen") or np.nan for r in an], "x:", color=color)
+        agents.append(Line2D([], [], color=color, lw=2, label=agent))
+        ax.plot(x, ex, "o-", color=color)
+        ax.plot(x, eig, "x:", color=color)
         ax.plot(x, mcm, "--", color=color, alpha=0.6)
         ax.plot(x[~bound], mcm[~bound], "s", color=color, alpha=0.6)
-        ax.plot(x[bound], mcm[bound], "^", color=color, alpha=0.6)  # censored: a lower bound
+        ax.plot(x[bound], mcm[bound], "^", color=color, alpha=0.6)
+    markers = [Line2D([], [], color="k", ls=ls, marker=mk, alpha=a, label=lab) for mk, ls, a, lab in (
+        ("o", "-", 1, "exact $m$ at seeds"), ("x", ":", 1, r"$1/(1-\lambda_2)$"),
+        ("s", "--", 0.6, "Monte Carlo mean"), ("^", "--", 0.6, "Monte Carlo, censored (lower bound)"))]
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("push strength (multiple of the paper's newtons)")
-    ax.set_ylabel("apexes to failure (o exact, x eigen, s Monte Carlo, ^ MC lower bound)")
-    ax.legend(fontsize=7)
+    ax.set_ylabel("apexes to failure")
+    if not agents:
+        ax.text(0.5, 0.5, "no agent has a finite value", ha="center", transform=ax.transAxes)
+    first = ax.legend(handles=agents, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), title="agent", title_fontsize=7)
+    ax.add_artist(first)
+    ax.legend(handles=markers, fontsize=7, loc="lower left", bbox_to_anchor=(1.02, 0), title="estimate", title_fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
 
 
@@ -197,7 +217,7 @@ FIGS = {"mfpt": mfpt, "pca": pca, "learning_curves": learning_curves}
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which == "learning_curves" or (which == "mfpt" and len(spec.get("strengths", {})) > 1)
+    wide = which in ("learning_curves", "robustness") or (which == "mfpt" and len(spec.get("strengths", {})) > 1)
     fig = plt.figure(figsize=(10 if wide else 6, 4.5))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

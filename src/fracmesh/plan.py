@@ -4,8 +4,8 @@
 prices what will really run (cached outputs cost nothing). Each command's policy steps come from
 its arguments and a size model; hours from the physics bound (``BOUND``, one core) times a
 measured efficiency per stage. The models' constants are measurements of the reference run
-(``reference/RESULTS.md``, "Cost"); where a number is unknown before the run (how long a Monte
-Carlo rollout survives), the estimate takes its upper bound and says so.
+(``reference/RESULTS.md``, "Cost"): mesh sizes by profile, push strength and box, and how long a
+hopping gait survives a push strength (Monte Carlo).
 """
 
 from __future__ import annotations
@@ -16,16 +16,28 @@ import shlex
 from collections import defaultdict
 from dataclasses import dataclass, field
 
+import numpy as np
+
 BOUND = 15_300.0  # policy steps/s of one core: a bare Hopper mj_step(nstep=4) loop (design notes)
 EFFICIENCY = {"train-ars": 0.95, "seeds": 0.5, "mesh": 0.9, "montecarlo": 0.9, "trajectory-dim": 0.8}
 SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
-STEPS_PER_HOP = 83.0  # policy steps per apex-to-apex transition of a hopping ARS gait (measured)
+STEPS_PER_HOP = 83.0  # policy steps per apex of a Monte Carlo rollout of a hopping ARS gait (measured)
+STEPS_PER_TRANSITION = 61.0  # policy steps per mesh transition (state x push; failures end early; measured)
 EPISODE_FILL = {"standard": 0.70, "fine-tune": 0.95}  # mean perturbed episode length / 1000 during ARS training
-# Mesh size of a hopping ARS gait at box 0.1 and the box-counting dimension that scales it to other
-# boxes, per profile kind, measured on the reference standard agent of seed 0 at the paper's strength
-# (linear 25 pushes: 247 states at 0.1, 24 at 0.2; random 100 pushes: 321 at 0.1, 35 at 0.2).
-MESH_AT_01 = {"linear": 250.0, "random_xz": 320.0}
-MESH_DIM = {"linear": 3.4, "random_xz": 3.2}
+# Mesh size of a hopping ARS gait: N(s, d) = max(MESH_FLOOR, MESH_AT_01 s^STRENGTH_EXP (0.1 / d)^MESH_DIM) at
+# push strength s (multiple of the paper's newtons) and box d, per profile kind. Fitted to the reference
+# run's seed-0 meshes (88 of them, reference/analysis): linear 25 pushes, mean of the four regimes 265
+# states at 0.1 and 25 at 0.2; random pushes at box 1.0: 4 / 12 / 50 / 122 at x5 / x10 / x20 / x40; 543 at
+# x20 and box 0.4; 222 at x1 and box 0.126. Agents differ 15-fold (a fractal noise agent meshes smaller):
+# the model prices the grid's sum, not one agent.
+MESH_AT_01 = {"linear": 265.0, "random_xz": 316.0}
+MESH_DIM = {"linear": 3.4, "random_xz": 2.5}
+STRENGTH_EXP = 1.3
+MESH_FLOOR = 3.0
+# Mean apexes to failure of a hopping ARS agent under random pushes, by strength (reference run: Monte Carlo
+# means 82 (capped at 100) / 15.5 / 5.0 at x10 / x20 / x40, the x10 value being the uncensored mean that
+# gives 82 under a cap of 100); log-log interpolation, extrapolated with the end slopes.
+APEXES_TO_FAILURE = {10.0: 300.0, 20.0: 15.5, 40.0: 5.0}
 
 
 @dataclass
@@ -34,7 +46,6 @@ class Stage:
     policy_steps: float = 0.0
     core_seconds: float = 0.0
     longest_s: float = 0.0  # the longest single job (core-seconds / its threads): no core count beats it
-    upper_bound: bool = False
     notes: set[str] = field(default_factory=set)
 
 
@@ -53,15 +64,29 @@ def _args(cmd: str) -> tuple[str, dict[str, str]]:
     return sub, opts
 
 
-def mesh_states(profile: dict, box: float) -> float:
-    """Expected mesh size of a hopping gait at ``box`` under ``profile``: N(0.1) (0.1 / box)^D, at least 6
-    (the seed states)."""
+def mesh_states(profile: dict, strength: float, box: float) -> float:
+    """Expected mesh size of a hopping gait at ``box`` under ``profile`` scaled by ``strength``."""
     kind = profile.get("kind", "linear")
-    return max(6.0, MESH_AT_01[kind] * (0.1 / box) ** MESH_DIM[kind])
+    return max(MESH_FLOOR, MESH_AT_01[kind] * strength**STRENGTH_EXP * (0.1 / box) ** MESH_DIM[kind])
 
 
-def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float, bool]:
-    """(stage, policy steps, core-seconds, upper bound?) of one planned fracmesh command."""
+def apexes_to_failure(strength: float) -> float:
+    """Expected apexes before a hopping gait falls at ``strength`` (uncapped; log-log in APEXES_TO_FAILURE)."""
+    s = np.log(sorted(APEXES_TO_FAILURE))
+    h = np.log([APEXES_TO_FAILURE[k] for k in sorted(APEXES_TO_FAILURE)])
+    x = np.log(strength)
+    i = int(np.clip(np.searchsorted(s, x) - 1, 0, len(s) - 2))  # the segment (end segments extrapolate)
+    return float(np.exp(h[i] + (h[i + 1] - h[i]) * (x - s[i]) / (s[i + 1] - s[i])))
+
+
+def capped_apexes(strength: float, cap: int) -> float:
+    """Mean of min(cap, K) for K geometric with mean ``apexes_to_failure(strength)``."""
+    mean = max(1.0, apexes_to_failure(strength))
+    return mean * (1.0 - (1.0 - 1.0 / mean) ** cap) if mean > 1.0 else 1.0
+
+
+def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
+    """(stage, policy steps, core-seconds) of one planned fracmesh command."""
     threads = max(1, int(o.get("threads", "1") or 1))
     if sub == "train-ars":
         hyper = json.loads(o.get("hyper", "{}"))
@@ -71,25 +96,26 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float, bool]:
             epochs = max(1, epochs - hyper.get("base_epochs", 200))
         per_epoch = 2 * hyper.get("n_directions", 50) + hyper.get("eval_episodes", 3)
         steps = epochs * per_epoch * 1000 * fill
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
     if sub == "train-sb3":
         steps = float(o["timesteps"])
-        return sub, steps, steps / SB3_RATE.get(o["algo"], 100.0), False
+        return sub, steps, steps / SB3_RATE.get(o["algo"], 100.0)
     if sub == "seeds":
         steps = int(o.get("n-initial", 10)) * (int(o.get("drop", 5)) + int(o.get("keep", 3))) * 120 + 10_000
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
     if sub == "mesh":  # a build stops at --max-states (then flagged incomplete)
         profile = json.loads(o["profile"])
-        states = min(mesh_states(profile, float(o["box"])), float(o.get("max-states") or "inf"))
-        steps = states * profile.get("n", 25) * STEPS_PER_HOP
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
-    if sub == "montecarlo":  # every rollout survives to the cap: an upper bound
-        steps = int(o["rollouts"]) * int(o["cap"]) * STEPS_PER_HOP
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), True
+        states = mesh_states(profile, float(o.get("strength", 1)), float(o["box"]))
+        states = min(states, float(o.get("max-states") or "inf"))
+        steps = states * profile.get("n", 25) * STEPS_PER_TRANSITION
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+    if sub == "montecarlo":
+        steps = int(o["rollouts"]) * capped_apexes(float(o.get("strength", 1)), int(o["cap"])) * STEPS_PER_HOP
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
     if sub == "trajectory-dim":
         steps = float(o.get("steps", 10000))
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub]), False
-    return sub, 0.0, 1.0 * threads, False  # analyse, tables, figures: seconds
+        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+    return sub, 0.0, 1.0 * threads  # analyse, tables, figures: seconds
 
 
 def estimate(dry_run: str) -> dict[str, Stage]:
@@ -104,13 +130,12 @@ def estimate(dry_run: str) -> dict[str, Stage]:
     for sub, o in parsed:
         if sub == "train-ars" and "init" in o:
             o = {**o, "hyper": json.dumps({**json.loads(o.get("hyper", "{}")), "base_epochs": base_epochs.get(o["seed"], 200)})}
-        stage, steps, secs, bound = job_cost(sub, o)
+        stage, steps, secs = job_cost(sub, o)
         st = stages[stage]
         st.jobs += 1
         st.policy_steps += steps
         st.core_seconds += secs
         st.longest_s = max(st.longest_s, secs / max(1, int(o.get("threads", "1") or 1)))
-        st.upper_bound |= bound
     return dict(stages)
 
 
@@ -121,8 +146,7 @@ def render(stages: dict[str, Stage], cores: list[int]) -> str:
     lines = [head, "|---|---|---|---|" + "---|" * len(cores)]
     total = Stage()
     for name, st in sorted(stages.items(), key=lambda kv: -kv[1].core_seconds):
-        mark = " (upper bound)" if st.upper_bound else ""
-        lines.append(f"| {name}{mark} | {st.jobs} | {st.policy_steps:.3g} | {st.longest_s / 3600:.2f} | "
+        lines.append(f"| {name} | {st.jobs} | {st.policy_steps:.3g} | {st.longest_s / 3600:.2f} | "
                      + " | ".join(f"{max(st.core_seconds / c, st.longest_s) / 3600:.2f}" for c in cores) + " |")
         total.jobs += st.jobs
         total.policy_steps += st.policy_steps

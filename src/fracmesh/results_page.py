@@ -83,5 +83,12 @@ def render(spec: dict, page_dir: str) -> str:
     return "\n".join(out)
 
 
-def main(spec: dict, out: str) -> None:
-    atomic.write_text(out, render(spec, os.path.dirname(os.path.abspath(out)) or "."))
+def main(spec: dict, out: str, front: str | None = None) -> None:
+    """Write the page to ``out``; with ``front``, also the HTML report's front page (``front_page.rst``)."""
+    page_dir = os.path.dirname(os.path.abspath(out)) or "."
+    md = render(spec, page_dir)
+    atomic.write_text(out, md)
+    if front:
+        from fracmesh import front_page
+
+        atomic.write_text(front, front_page.rst(md, page_dir))

@@ -29,6 +29,7 @@ def _num(x, digits=1) -> str:
 
 def main(spec: dict, out: str) -> None:
     lines = ["# fracmesh run summary", "", f"Config: `{spec.get('config', '')}`", ""]
+    total = 0.0
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         lines += [f"## {agent}", "", f"- evaluation return (10 episodes): {meta['eval_return']:.1f}",
@@ -51,7 +52,10 @@ def main(spec: dict, out: str) -> None:
                 lb = " (lower bound: censored)" if r["lower_bound"] else ""
                 lines.append(f"- Monte Carlo {label}: {r['mean']:.1f} ± {r['std']:.1f} (SE {r['stderr']:.2f}), "
                              f"{r['censored']}/{r['n']} censored at {r['cap']}{lb}")
-        lines.append(f"- wall time of this agent's jobs: {_wall(a.get('benchmarks', [])):.0f} s")
+        wall = _wall(a.get("benchmarks", []))
+        total += wall
+        lines.append(f"- wall time of this agent's seed-state and Table I mesh jobs: {wall:.0f} s")
         lines.append("")
-    lines.append(f"Total wall time of all jobs: {_wall(spec.get('benchmarks', [])):.0f} s")
+    lines.append(f"Total wall time of the seed-state and Table I mesh jobs above: {total:.0f} s "
+                 "(every stage, with policy steps against the physics bound: `results/cost.md`)")
     atomic.write_text(out, "\n".join(lines) + "\n")

@@ -171,8 +171,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
-            rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states"),
-                         "complete": r.get("complete"), "failure_fraction": r.get("failure_fraction"),
+            hops = r.get("status") == "ok"
+            rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
+                         "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"), "mfpt_eigen": r.get("mfpt_eigen"),
                          "mfpt_exact_seeds": r.get("mfpt_exact_seeds"), "never_fail": r.get("never_fail"),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
@@ -183,7 +184,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried).")
     detail = _markdown(df, "Per agent and strength",
-                       "MFPT in apexes (hops). n/a MFPT with never_fail > 0: some states never fail under this "
+                       "MFPT in apexes (hops). n_states and complete n/a: the agent falls before a steady hop, "
+                       "so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
                        "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
                        "so the Monte Carlo mean is a lower bound.")
     return df, onset + "\n#" + detail
@@ -225,12 +227,20 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
             r = atomic.read_json(path)
-            row[f"mesh_{box}"] = r["n_states"] if r["status"] == "ok" else None
+            row[f"mesh_{box}"] = mesh_cell(r)
         rows.append(row)
     df = pd.DataFrame(rows)
     return df, _markdown(df, "All agents through the same analysis",
                          "Mesh sizes under the Table I profile (n/a: the agent falls before a steady hop, so there "
-                         "are no apex states to mesh). eval_return: 10 noiseless episodes.")
+                         "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
+                         "is a lower bound). eval_return: 10 noiseless episodes.")
+
+
+def mesh_cell(r: dict) -> str:
+    """A mesh size for a table cell: "n/a" without a mesh, ">= n" for an incomplete one."""
+    if r["status"] != "ok":
+        return "n/a"
+    return str(r["n_states"]) if r["complete"] else f">= {r['n_states']}"
 
 
 def mfpt_validation(spec: dict) -> tuple[pd.DataFrame, str]:
