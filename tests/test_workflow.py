@@ -5,14 +5,12 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 
 import pandas as pd
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.dirname(sys.executable)
-SHARED = os.path.join(os.path.dirname(ROOT), "shared")
+from workflow_copy import BIN, ROOT, SHARED, copy_workflow, snakemake
+
 pytestmark = pytest.mark.slow
 
 
@@ -22,29 +20,10 @@ def job_counts(out):
             if len(line.split()) == 2 and line.split()[1].isdigit()}
 
 
-def snakemake(cwd, *args, check=True):
-    # PATH as the user has it: the workflow must find its own `fracmesh` command (README: `make smoke`)
-    env = {**os.environ, "PATH": os.pathsep.join(p for p in os.environ["PATH"].split(os.pathsep) if p != BIN)}
-    p = subprocess.run([os.path.join(BIN, "snakemake"), *args], cwd=cwd, env=env, capture_output=True, text=True)
-    if check and p.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
-    return p
-
-
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     """A copy of the workflow (not results/) so the test never touches the user's outputs."""
-    d = tmp_path_factory.mktemp("wf")
-    if os.path.isdir(SHARED) and not os.path.exists(os.path.join(os.path.dirname(d), "shared")):
-        os.symlink(SHARED, os.path.join(os.path.dirname(d), "shared"))  # configs name ../shared/agents/...
-    for item in ("Snakefile", "rules", "config", "report", "src", "envs", "tests/data", "reference"):
-        src = os.path.join(ROOT, item)
-        dst = os.path.join(d, item)
-        if os.path.isdir(src):
-            shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy(src, dst)
-    return str(d)
+    return copy_workflow(str(tmp_path_factory.mktemp("wf")))
 
 
 def test_lint(workdir):

@@ -13,6 +13,7 @@ from it. Knows nothing of the Hopper.
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -223,6 +224,8 @@ def build_mesh(
                 and _same(saved.center, center) and _same(saved.scale, scale)):
             raise ValueError(f"{checkpoint}: checkpoint is of a different mesh build; remove it to start afresh")
         builder = _Builder.resume(saved)
+        print(f"mesh: resuming from {checkpoint}: {saved.n_states} states, {saved.expanded} expanded",
+              file=sys.stderr)
     if builder is None:
         builder = _Builder(disturbances, float(box_size), center, scale, initial_states,
                            initial_states.shape[1], len(center), meta)
