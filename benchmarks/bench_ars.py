@@ -31,7 +31,7 @@ def fracmesh_run(seed: int, epochs: int, every: int, threads: int) -> dict:
 
     cfg = ars.ARSConfig()
     state = ars.initial_state(cfg, seed)
-    sim = ars.HopperBatch(2 * cfg.n_directions, threads)
+    sim = ars.RobotBatch(2 * cfg.n_directions, threads)
     walls, steps, evals = [], [], {}
     for e in range(1, epochs + 1):
         t0 = time.perf_counter()

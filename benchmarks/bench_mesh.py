@@ -24,7 +24,7 @@ from fracmesh.experiments import analyse_mesh, key_points, make_seeds, profile_f
 from fracmesh.mesh import build_mesh
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import ApexConfig, apex_map
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RANDOM = {"kind": "random_xz", "n": 100, "low": 5.0, "high": 15.0, "seed": 0}
@@ -68,7 +68,7 @@ def hopper_meshes(a) -> None:
     pol = LinearPolicy.load(a.policy)
     apex = ApexConfig()
     seeds = make_seeds(pol, apex, 10, 5, 3, 0)
-    sim = HopperBatch(64 * 25)
+    sim = RobotBatch(64 * 25)
     print("box   states  transitions/s  outside-sim  steps/transition  failing")
     for box in a.boxes:
         hop = apex_map(sim, pol, apex)
@@ -82,7 +82,7 @@ def hopper_meshes(a) -> None:
     print(f"peak RSS so far: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
     forces = profile_forces(RANDOM, a.strength)
-    sim2 = HopperBatch(16 * 100)
+    sim2 = RobotBatch(16 * 100)
     m = build_mesh(apex_map(sim2, pol, apex), seeds.states, forces, a.mc_box, center=pol.mu, scale=pol.sigma,
                    key_of=key_points, batch_states=16)
     r = analyse_mesh(m)

@@ -19,11 +19,11 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from fracmesh import hopper
+from fracmesh.robots import HOPPER
 from fracmesh.cost import physics_bound
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import ApexConfig, apex_step, run_episodes, seed_states
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -45,8 +45,8 @@ def gym_rate(pol, seconds):
 
 
 def batch_rate(pol, nsim):
-    sim = HopperBatch(nsim)
-    q, v = hopper.reset_states(sim.model, range(nsim))
+    sim = RobotBatch(nsim)
+    q, v = HOPPER.reset_states(sim.model, range(nsim))
     t0 = time.perf_counter()
     ep = run_episodes(sim, pol, q, v)
     return ep.steps / (time.perf_counter() - t0), sim.batch.nthread
@@ -67,7 +67,7 @@ def main() -> None:
     print(f"(c) fracmesh batched, {cores} threads:   {rc:9.0f} policy steps/s ({a.nsim} simulations)")
     print(f"(c)/(a) = {rc / ra:.2f} (target >= 2.7);  (c)/(cores x (b)) = {rc / (cores * rb):.2f} (target >= 0.9)")
 
-    sim = HopperBatch(2500)
+    sim = RobotBatch(2500)
     seeds = seed_states(sim, pol, n_initial=10, drop=5, keep=3)
     pushes = np.concatenate([np.linspace(-15, 15, 25)[:, None], np.zeros((25, 1))], 1)
     states = np.repeat(seeds, 25, 0)

@@ -119,7 +119,7 @@ ALL_AGENTS = list(dict.fromkeys(BEST_AGENTS + SB3_AGENTS + list(EXTERNAL)))
 
 # library modules each stage depends on: a change to them reruns the stage
 SRC = "src/fracmesh/"
-_SIM = [f"{SRC}{m}" for m in ("hopper.py", "simulator.py", "policies.py", "rollouts.py", "agents.py", "baselines.py")]
+_SIM = [f"{SRC}{m}" for m in ("robots.py", "simulator.py", "policies.py", "rollouts.py", "agents.py", "baselines.py")]
 CODE = {
     "train": _SIM + [f"{SRC}{x}" for x in ("ars.py", "dimension.py", "cli.py")],
     "sim": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py")],

@@ -88,7 +88,7 @@ rule results_page:
 rule physics_bound:
     input:
         policy="tests/data/hopper_ars_seed0.npz",
-        code=[f"{SRC}cost.py", f"{SRC}hopper.py"],
+        code=[f"{SRC}cost.py", f"{SRC}robots.py"],
     output:
         "results/cost/bound.json",
     conda:

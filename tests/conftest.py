@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fracmesh.policies import LinearPolicy
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 DATA = os.path.join(os.path.dirname(__file__), "data")
 
@@ -16,8 +16,8 @@ def hopping_policy() -> LinearPolicy:
 
 
 @pytest.fixture(scope="session")
-def sim() -> HopperBatch:
-    return HopperBatch(256, 2)
+def sim() -> RobotBatch:
+    return RobotBatch(256, 2)
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from fracmesh import ars, hopper
+from fracmesh import ars
+from fracmesh.robots import HOPPER
 from fracmesh.policies import LinearPolicy
 
 TINY = dict(n_directions=4, top_b=2, max_steps=120, eval_episodes=1)
@@ -72,7 +73,7 @@ def test_fractal_reward_penalises_higher_dimension_for_any_sign():
 def test_fractal_epoch_reports_dimension_of_full_rollouts(hopping_policy):
     cfg = ars.ARSConfig.for_regime("fractal", n_directions=4, top_b=2, max_steps=400, eval_episodes=0)
     st = ars.initial_state(cfg, 0, hopping_policy)
-    row = ars.epoch(st, cfg, ars.HopperBatch(8, 1))
+    row = ars.epoch(st, cfg, ars.RobotBatch(8, 1))
     assert 1.0 <= row["full_dim"] < 5.5  # a hopping gait after the transient: its own D_m
     assert row["mean_dim"] >= row["full_dim"]  # the mean also counts early ends at n/2 = 5.5
 
@@ -125,17 +126,20 @@ def test_policy_file_is_safe_and_checked(tmp_path, hopping_policy):
     from fracmesh.atomic import save_npz
 
     save_npz(tmp_path / "bad.npz", {"kind": "linear_policy"}, W=np.zeros((3, 12)), mu=np.zeros(11), sigma=np.ones(11))
-    with pytest.raises(ValueError, match="W must have shape"):
+    with pytest.raises(ValueError, match=r"mu must have shape \(12,\)"):  # W and its statistics disagree
         LinearPolicy.load(tmp_path / "bad.npz")
+    save_npz(tmp_path / "flat.npz", {"kind": "linear_policy"}, W=np.zeros(11), mu=np.zeros(11), sigma=np.ones(11))
+    with pytest.raises(ValueError, match="W must have shape"):
+        LinearPolicy.load(tmp_path / "flat.npz")
 
 
 def test_alive_shift_is_applied_to_training_returns_only():
     from fracmesh.rollouts import run_episodes
-    from fracmesh.simulator import HopperBatch
+    from fracmesh.simulator import RobotBatch
 
-    sim = HopperBatch(2, 1)
+    sim = RobotBatch(2, 1)
     pol = LinearPolicy(np.zeros((3, 11)), np.zeros(11), np.ones(11))
-    q, v = hopper.reset_states(sim.model, [0, 1])
+    q, v = HOPPER.reset_states(sim.model, [0, 1])
     plain = run_episodes(sim, pol, q, v, max_steps=50)
     shifted = run_episodes(sim, pol, q, v, max_steps=50, alive_shift=1.0)
     np.testing.assert_allclose(shifted.returns, plain.returns - plain.lengths)

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from fracmesh import hopper
+from fracmesh.robots import HOPPER
 from fracmesh.baselines import SB3Policy, train_sb3
 from fracmesh.rollouts import run_episodes
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 TINY = {
     "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1},
@@ -25,8 +25,8 @@ def test_wrapped_sb3_policy_matches_predict(tmp_path, algo):
         np.testing.assert_allclose(pol.mu, pol.norm.mean)
     else:  # from its own rollouts
         assert pol.norm is None and pol.sigma.shape == (11,) and np.all(pol.sigma > 0)
-    sim = HopperBatch(3, 1)
-    q, v = hopper.reset_states(sim.model, [0, 1, 2])
+    sim = RobotBatch(3, 1)
+    q, v = HOPPER.reset_states(sim.model, [0, 1, 2])
     ep = run_episodes(sim, pol, q, v, max_steps=20)
     assert ep.lengths.min() >= 1
 

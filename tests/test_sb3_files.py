@@ -11,11 +11,12 @@ import zipfile
 import numpy as np
 import pytest
 
-from fracmesh import hopper, safe_pickle, sb3_files
+from fracmesh import safe_pickle, sb3_files
+from fracmesh.robots import HOPPER
 from fracmesh.agents import load_agent
 from fracmesh.baselines import SB3Policy
 from fracmesh.rollouts import run_episodes
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 ZOO = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "..", "shared", "agents", "rl-zoo")
 needs_zoo = pytest.mark.skipif(not os.path.isdir(ZOO), reason=f"rl-zoo agents not found at {ZOO} (shared/ absent)")
@@ -26,8 +27,8 @@ def zoo(algo):
 
 
 def episode_return(policy, steps=1000):
-    sim = HopperBatch(1, 1)
-    q, v = hopper.reset_states(sim.model, [0])
+    sim = RobotBatch(1, 1)
+    q, v = HOPPER.reset_states(sim.model, [0])
     ep = run_episodes(sim, policy, q, v, max_steps=steps)
     return float(ep.returns[0]), int(ep.lengths[0])
 

@@ -3,14 +3,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from fracmesh import hopper
+from fracmesh import robots
+from fracmesh.robots import HOPPER, WALKER2D
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import ApexConfig, apex_step, run_episodes, seed_states
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 
-def _gym_episode(seed, act):
-    env = gym.make("Hopper-v5")
+def _gym_episode(env_id, seed, act):
+    env = gym.make(env_id)
     o, _ = env.reset(seed=seed)
     obs, ret, n = [o], 0.0, 0
     while True:
@@ -22,17 +23,26 @@ def _gym_episode(seed, act):
             return np.array(obs[:-1]), ret, n
 
 
+def _linear_policy(robot, hopping_policy):
+    """The Hopper's trained fixture; for another robot a fixed random linear policy (closed loop all the same)."""
+    if robot is HOPPER:
+        return hopping_policy
+    rng = np.random.default_rng(3)
+    return LinearPolicy(rng.normal(0, 0.3, (robot.act_dim, robot.obs_dim)), np.zeros(robot.obs_dim), np.ones(robot.obs_dim))
+
+
+@pytest.mark.parametrize("robot", [HOPPER, WALKER2D], ids=lambda r: r.env_id)
 @pytest.mark.parametrize("kind", ["linear", "open_loop"])
-def test_episodes_match_gymnasium(kind, hopping_policy):
+def test_episodes_match_gymnasium(kind, robot, hopping_policy):
     seeds = [0, 3, 11]
     rng = np.random.default_rng(5)
-    actions = rng.uniform(-1, 1, (1000, 3))
+    actions = rng.uniform(-1, 1, (1000, robot.act_dim))
     if kind == "linear":
-        pol = hopping_policy
+        pol = _linear_policy(robot, hopping_policy)
         act = lambda o, n: np.clip(pol.act(o[None], np.zeros(1, int))[0], -1, 1)
     else:
         class OpenLoop:
-            mu, sigma = np.zeros(11), np.ones(11)
+            mu, sigma = np.zeros(robot.obs_dim), np.ones(robot.obs_dim)
             t = 0
 
             def act(self, obs, rows):
@@ -40,9 +50,9 @@ def test_episodes_match_gymnasium(kind, hopping_policy):
 
         pol = OpenLoop()
         act = lambda o, n: actions[n]
-    expected = [_gym_episode(s, act) for s in seeds]
-    sim = HopperBatch(len(seeds), 2)
-    qpos, qvel = hopper.reset_states(sim.model, seeds)
+    expected = [_gym_episode(robot.env_id, s, act) for s in seeds]
+    sim = RobotBatch(len(seeds), 2, robot)
+    qpos, qvel = robot.reset_states(sim.model, seeds)
     if kind == "open_loop":
         # step the shared open-loop policy's clock once per policy call
         orig = pol.act
@@ -60,26 +70,41 @@ def test_episodes_match_gymnasium(kind, hopping_policy):
         assert ep.lengths[i] == n
         assert abs(ep.returns[i] - ret) < 1e-9
         np.testing.assert_allclose(ep.observations[i, :n], obs, rtol=0, atol=1e-9)
-    if kind == "linear":
+    if kind == "linear" and robot is HOPPER:
         assert ep.lengths.min() == 1000  # the fixture policy survives the whole episode
 
 
-def test_reset_states_match_gymnasium():
-    env = gym.make("Hopper-v5")
-    model = hopper.load_model()
+@pytest.mark.parametrize("robot", [HOPPER, WALKER2D], ids=lambda r: r.env_id)
+def test_reset_states_match_gymnasium(robot):
+    env = gym.make(robot.env_id)
+    model = robot.load_model()
     for s in (0, 1, 12345):
         o, _ = env.reset(seed=s)
-        qpos, qvel = hopper.reset_states(model, [s])
-        np.testing.assert_array_equal(hopper.observation(qpos, qvel)[0], o)
+        qpos, qvel = robot.reset_states(model, [s])
+        np.testing.assert_array_equal(robot.observation(qpos, qvel)[0], o)
+
+
+def test_unknown_env_is_one_line_naming_the_choices():
+    with pytest.raises(ValueError, match=r"unknown env 'Ant-v5': one of Hopper-v5, Walker2d-v5"):
+        robots.get("Ant-v5")
+
+
+def test_a_policy_of_another_robot_is_refused(hopping_policy, tmp_path):
+    from fracmesh.agents import load_agent
+
+    path = tmp_path / "p.npz"
+    hopping_policy.save(str(path))
+    with pytest.raises(ValueError, match=r"Walker2d-v5 needs \(6, 17\)"):
+        load_agent(str(path), robot=WALKER2D)
 
 
 def test_restore_is_bit_identical_across_batch_size_position_threads(hopping_policy, hop_seeds):
     pushes = np.array([[10.0, 0.0], [-10.0, 5.0]])
     states = np.repeat(hop_seeds[:2], 2, axis=0)
     pushes = np.tile(pushes, (2, 1))
-    ref = apex_step(HopperBatch(4, 1), hopping_policy, states, pushes)
+    ref = apex_step(RobotBatch(4, 1), hopping_policy, states, pushes)
     for nsim, nthread, shift in ((4, 2, 0), (9, 2, 5), (64, 1, 60), (1, 1, 0)):
-        sim = HopperBatch(nsim, nthread)
+        sim = RobotBatch(nsim, nthread)
         if shift:
             # park other simulations in other states, then put ours at the end of the batch
             filler = np.repeat(hop_seeds[-1:], shift, 0)
@@ -96,7 +121,7 @@ def test_restore_is_bit_identical_across_batch_size_position_threads(hopping_pol
 
 def test_push_is_exact_at_physics_step_resolution(hopping_policy, hop_seeds):
     """The step map's first 2 policy steps under a 0.01 s push equal a hand-written mj_step loop."""
-    model = hopper.load_model()
+    model = HOPPER.load_model()
     data = mujoco.MjData(model)
     s = hop_seeds[0]
     mujoco.mj_resetData(model, data)
@@ -104,14 +129,14 @@ def test_push_is_exact_at_physics_step_resolution(hopping_policy, hop_seeds):
     mujoco.mj_forward(model, data)
     force = np.array([30.0, -20.0])
     for t in range(2):
-        o = hopper.observation(data.qpos[None], data.qvel[None])
+        o = HOPPER.observation(data.qpos[None], data.qvel[None])
         data.ctrl[:] = np.clip(hopping_policy.act(o, np.zeros(1, int))[0], -1, 1)
         for k in range(4):
             phys = 4 * t + k
             data.xfrc_applied[1] = [force[0], 0, force[1], 0, 0, 0] if phys < 5 else 0.0
             mujoco.mj_step(model, data)
     cfg = ApexConfig(min_steps=1, max_steps=2)  # stops after 2 policy steps (as a failure: no apex)
-    sim = HopperBatch(1, 1)
+    sim = RobotBatch(1, 1)
     apex_step(sim, hopping_policy, s[None], force[None], cfg=cfg)
     np.testing.assert_array_equal(sim.qpos[0], data.qpos)
     np.testing.assert_array_equal(sim.qvel[0], data.qvel)
@@ -166,8 +191,11 @@ def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):
         apex_step(sim, wrong, hop_seeds, np.zeros((len(hop_seeds), 2)))
     with pytest.raises(ValueError, match="multiple of the timestep"):
         apex_step(sim, hopping_policy, hop_seeds, np.zeros((len(hop_seeds), 2)), cfg=ApexConfig(push_duration=0.003))
-    with pytest.raises(ValueError, match="W must have shape"):
+    with pytest.raises(ValueError, match=r"mu must have shape \(12,\)"):
         LinearPolicy(np.zeros((3, 12)), np.zeros(11), np.ones(11))
+    walker_shaped = LinearPolicy(np.zeros((6, 17)), np.zeros(17), np.ones(17))
+    with pytest.raises(ValueError, match=r"the policy observes \(17,\), Hopper-v5 gives \(11,\)"):
+        apex_step(sim, walker_shaped, hop_seeds, np.zeros((len(hop_seeds), 2)))
     standing = LinearPolicy(np.zeros((3, 11)), np.zeros(11), np.ones(11))
     with pytest.raises(ValueError, match="never reaches a steady hop"):
         seed_states(sim, standing, n_initial=2, drop=1, keep=1, cfg=ApexConfig(max_steps=30))

@@ -22,11 +22,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
-from fracmesh import atomic, hopper
+from fracmesh import atomic
 from fracmesh.dimension import mesh_dimension
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import run_episodes
-from fracmesh.simulator import HopperBatch
+from fracmesh.robots import HOPPER, Robot
+from fracmesh.simulator import RobotBatch
 
 METRIC_FIELDS = ("epoch", "steps", "mean_return", "max_return", "eval_return", "mean_dim", "full_dim", "wall_s")
 REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise")
@@ -55,7 +56,7 @@ class ARSConfig:
     mesh_factor: float = 1.5
     restart_stats: bool = False
     eval_episodes: int = 3
-    max_steps: int = hopper.MAX_EPISODE_STEPS
+    max_steps: int = 1000  # both walkers' episode length
 
     def __post_init__(self) -> None:
         if not 1 <= self.top_b <= self.n_directions:
@@ -85,9 +86,9 @@ def _sigma(rms: RunningMeanStd) -> np.ndarray:
 
 
 def fractal_divisor(obs: np.ndarray, length: int, cfg: ARSConfig, mu: np.ndarray, sigma: np.ndarray) -> float:
-    """clip(D_m, 1, n/2) of one rollout's normalised observations (T, 11) after the transient;
-    n/2 for a rollout that ended before ``cfg.max_steps``."""
-    top = hopper.OBS_DIM / 2
+    """clip(D_m, 1, n/2) of one rollout's normalised observations (T, n) after the transient (n = 11 for the
+    Hopper, 17 for Walker2d); n/2 for a rollout that ended before ``cfg.max_steps``."""
+    top = obs.shape[1] / 2
     if length < cfg.max_steps or length <= cfg.fractal_transient:
         return top
     z = (obs[cfg.fractal_transient : length] - mu) / sigma
@@ -107,7 +108,7 @@ def fractal_reward(returns: np.ndarray, divisors: np.ndarray) -> np.ndarray:
 
 @dataclass
 class ARSState:
-    """Everything an epoch depends on: weights (3, 11[+1]), statistics, counters, rng."""
+    """Everything an epoch depends on: weights (act_dim, obs_dim[+1]), statistics, counters, rng."""
 
     theta: np.ndarray
     rms: RunningMeanStd
@@ -129,7 +130,7 @@ class ARSState:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "ARSState":
         meta, arrays = atomic.load_npz(path, "ars_checkpoint", ("theta", "mean", "var"))
-        rms = RunningMeanStd(shape=(hopper.OBS_DIM,))
+        rms = RunningMeanStd(shape=arrays["mean"].shape)
         rms.mean, rms.var, rms.count = arrays["mean"], arrays["var"], float(meta.pop("count"))
         rng = np.random.default_rng()
         rng.bit_generator.state = meta.pop("rng")
@@ -138,15 +139,17 @@ class ARSState:
         return cls(arrays["theta"], rms, rng, epoch, steps, meta)
 
 
-def initial_state(cfg: ARSConfig, seed: int, init: LinearPolicy | None = None) -> ARSState:
-    """Zero weights and fresh statistics, or a copy of ``init`` (weights and statistics,
+def initial_state(cfg: ARSConfig, seed: int, init: LinearPolicy | None = None, robot: Robot = HOPPER) -> ARSState:
+    """Zero weights and fresh statistics for ``robot``, or a copy of ``init`` (weights and statistics,
     and its epoch and step counts: a fine-tuning run counts on from its base agent)."""
     rng = np.random.default_rng(seed)
-    rms = RunningMeanStd(shape=(hopper.OBS_DIM,))
-    ncol = hopper.OBS_DIM + int(cfg.bias)
-    theta = np.zeros((hopper.ACT_DIM, ncol))
+    rms = RunningMeanStd(shape=(robot.obs_dim,))
+    theta = np.zeros((robot.act_dim, robot.obs_dim + int(cfg.bias)))
     if init is not None:
-        theta[:, : hopper.OBS_DIM] = init.W
+        if init.W.shape != (robot.act_dim, robot.obs_dim):
+            raise ValueError(f"initial policy of shape {init.W.shape}, {robot.env_id} needs "
+                             f"({robot.act_dim}, {robot.obs_dim})")
+        theta[:, : robot.obs_dim] = init.W
         if cfg.bias and init.bias is not None:
             theta[:, -1] = init.bias
         if not cfg.restart_stats:
@@ -164,9 +167,9 @@ def _policies(theta: np.ndarray, cfg: ARSConfig, mu: np.ndarray, sigma: np.ndarr
     return LinearPolicy(theta, mu, sigma)
 
 
-def evaluate(sim: HopperBatch, policy: LinearPolicy, episodes: int, seeds: np.ndarray) -> float:
+def evaluate(sim: RobotBatch, policy: LinearPolicy, episodes: int, seeds: np.ndarray) -> float:
     """Mean true return of the unperturbed, noiseless policy over seeded reset states."""
-    qpos, qvel = hopper.reset_states(sim.model, seeds[:episodes])
+    qpos, qvel = sim.robot.reset_states(sim.model, seeds[:episodes])
     return float(run_episodes(sim, policy, qpos, qvel).returns.mean())
 
 
@@ -184,14 +187,14 @@ def update(theta: np.ndarray, deltas: np.ndarray, r_plus: np.ndarray, r_minus: n
     return theta + cfg.alpha / (divisor * sigma_r) * np.tensordot(r_plus[top] - r_minus[top], deltas[top], axes=1)
 
 
-def epoch(state: ARSState, cfg: ARSConfig, sim: HopperBatch) -> dict:
+def epoch(state: ARSState, cfg: ARSConfig, sim: RobotBatch) -> dict:
     """One ARS V2-t epoch, in place on ``state``; returns its metrics row (no wall time)."""
     n = cfg.n_directions
     rng = state.rng
     deltas = rng.standard_normal((n,) + state.theta.shape)
     thetas = np.concatenate([state.theta + cfg.nu * deltas, state.theta - cfg.nu * deltas])
     reset_seeds = rng.integers(0, 2**31 - 1, size=n)
-    qpos, qvel = hopper.reset_states(sim.model, np.concatenate([reset_seeds, reset_seeds]))
+    qpos, qvel = sim.robot.reset_states(sim.model, np.concatenate([reset_seeds, reset_seeds]))
     mu, sigma = state.rms.mean.copy(), _sigma(state.rms)
     ep = run_episodes(
         sim, _policies(thetas, cfg, mu, sigma), qpos, qvel, np.arange(2 * n),
@@ -259,8 +262,9 @@ def train(
     progress: bool = True,
     stop_after: int | None = None,
     meta: dict | None = None,
+    robot: Robot = HOPPER,
 ) -> LinearPolicy:
-    """Train for ``epochs`` epochs (total, counting a resumed checkpoint's) and return the policy.
+    """Train a linear policy for ``robot`` for ``epochs`` epochs (total, counting a resumed checkpoint's) and return the policy.
 
     With ``checkpoint`` the state is saved every ``checkpoint_every`` epochs and a run
     restarted with the same arguments resumes from it, ending bit-identical to an
@@ -272,12 +276,14 @@ def train(
     if checkpoint and os.path.exists(checkpoint):
         state = ARSState.load(checkpoint)
     else:
-        state = initial_state(cfg, seed, init)
+        state = initial_state(cfg, seed, init, robot)
         state.meta.update({"config": asdict(cfg), **(meta or {})})
     if metrics:
         os.makedirs(os.path.dirname(metrics) or ".", exist_ok=True)
         _truncate_metrics(metrics, state.epoch)
-    sim = HopperBatch(2 * cfg.n_directions, nthread)
+    sim = RobotBatch(2 * cfg.n_directions, nthread, robot)
+    if state.theta.shape[0] != robot.act_dim:
+        raise ValueError(f"{checkpoint}: a checkpoint of {state.theta.shape[0]} actions, {robot.env_id} has {robot.act_dim}")
     bar = tqdm(total=epochs, initial=state.epoch, desc=f"ARS seed {seed}", disable=not progress, mininterval=2.0)
     done_here = 0
     while state.epoch < epochs and (stop_after is None or done_here < stop_after):

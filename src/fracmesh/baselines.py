@@ -1,4 +1,5 @@
-"""Stable-Baselines3 baseline policies: training (PPO, SAC) on Hopper-v5, and any SB3 model as a batched policy.
+"""Stable-Baselines3 baseline policies: training (PPO, SAC) on a walker (Hopper-v5 by default), and any SB3
+model as a batched policy.
 
 Defaults are rl-baselines3-zoo's tuned ``Hopper-v4`` hyperparameters (config,
 not code: ``ZOO_DEFAULTS`` is only the fallback). A trained model is saved as
@@ -14,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from fracmesh import atomic, hopper, sb3_files
+from fracmesh import atomic, sb3_files
+from fracmesh.robots import HOPPER, Robot
 from fracmesh.sb3_files import ObsNorm
 
 ALGOS = ("ppo", "sac")
@@ -41,8 +43,8 @@ def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
 
 
 def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | None = None,
-              n_timesteps: int | None = None, progress: bool = False) -> dict[str, Any]:
-    """Train ``algo`` on Hopper-v5 from ``seed``; write ``out_zip`` (+ ``<stem>_norm.npz`` if normalised).
+              n_timesteps: int | None = None, progress: bool = False, env_id: str = "Hopper-v5") -> dict[str, Any]:
+    """Train ``algo`` on ``env_id`` from ``seed``; write ``out_zip`` (+ ``<stem>_norm.npz`` if normalised).
 
     Returns a summary: hyperparameters, timesteps and the final mean evaluation return.
     """
@@ -60,7 +62,7 @@ def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | 
     if "policy_kwargs" in hp:
         hp["policy_kwargs"] = _policy_kwargs(hp["policy_kwargs"])
     torch.set_num_threads(1)
-    env = make_vec_env("Hopper-v5", n_envs=1, seed=seed)
+    env = make_vec_env(env_id, n_envs=1, seed=seed)
     if normalize:
         env = VecNormalize(env, norm_obs=True, norm_reward=True)
     cls = {"ppo": PPO, "sac": SAC}[algo]
@@ -120,11 +122,11 @@ class SB3Policy:
 
     def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
         actions, _ = self.model.policy.predict(self.normalize(obs).astype(np.float32), deterministic=True)
-        return np.asarray(actions, dtype=np.float64).reshape(len(obs), hopper.ACT_DIM)
+        return np.asarray(actions, dtype=np.float64).reshape(len(obs), -1)
 
     @classmethod
-    def load(cls, model_zip: str, normalization: str | None = None) -> "SB3Policy":
-        """Load ``model_zip`` (any SB3 / sb3-contrib algorithm, read safely) and its observation
+    def load(cls, model_zip: str, normalization: str | None = None, robot: Robot = HOPPER) -> "SB3Policy":
+        """Load ``model_zip`` (any SB3 / sb3-contrib algorithm for ``robot``, read safely) and its observation
         statistics: ``normalization`` (``.npz`` or ``vecnormalize.pkl``), else found beside the model.
 
         The mesh statistics are VecNormalize's where the model has them, else measured from the
@@ -133,26 +135,26 @@ class SB3Policy:
         import torch
 
         torch.set_num_threads(1)
-        model, algo = sb3_files.load_model(model_zip, hopper.OBS_DIM, hopper.ACT_DIM)
+        model, algo = sb3_files.load_model(model_zip, robot.obs_dim, robot.act_dim)
         path = normalization or find_normalization(model_zip)
         norm = read_normalization(path) if path else None
-        if norm is not None and norm.mean.shape != (hopper.OBS_DIM,):
-            raise ValueError(f"{path}: statistics of shape {norm.mean.shape}, the robot observes ({hopper.OBS_DIM},)")
-        pol = cls(model, algo, norm, np.zeros(hopper.OBS_DIM), np.ones(hopper.OBS_DIM))
+        if norm is not None and norm.mean.shape != (robot.obs_dim,):
+            raise ValueError(f"{path}: statistics of shape {norm.mean.shape}, {robot.env_id} observes ({robot.obs_dim},)")
+        pol = cls(model, algo, norm, np.zeros(robot.obs_dim), np.ones(robot.obs_dim))
         if norm is not None:
             pol.mu, pol.sigma = norm.mean.copy(), np.sqrt(norm.var + norm.epsilon)
         else:
-            pol.mu, pol.sigma = rollout_statistics(pol)
+            pol.mu, pol.sigma = rollout_statistics(pol, robot)
         return pol
 
 
-def rollout_statistics(policy, episodes: int = 10, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and std (11,) of the observations of ``episodes`` seeded noiseless episodes."""
+def rollout_statistics(policy, robot: Robot = HOPPER, episodes: int = 10, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (obs_dim,) of the observations of ``episodes`` seeded noiseless episodes of ``robot``."""
     from fracmesh.rollouts import run_episodes
-    from fracmesh.simulator import HopperBatch
+    from fracmesh.simulator import RobotBatch
 
-    sim = HopperBatch(episodes)
-    qpos, qvel = hopper.reset_states(sim.model, np.random.SeedSequence(seed).generate_state(episodes))
+    sim = RobotBatch(episodes, robot=robot)
+    qpos, qvel = robot.reset_states(sim.model, np.random.SeedSequence(seed).generate_state(episodes))
     ep = run_episodes(sim, policy, qpos, qvel, record=True)
     obs = np.concatenate([ep.observations[i, : ep.lengths[i]] for i in range(episodes)])
     std = obs.std(axis=0)

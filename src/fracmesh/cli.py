@@ -40,6 +40,16 @@ def _steps() -> float:
     return policy_steps_taken()
 
 
+def _robot(a):
+    """The robot of ``--env`` (a gymnasium id; one line naming the choices where unknown)."""
+    from fracmesh import robots
+
+    try:
+        return robots.get(a.env)
+    except ValueError as exc:
+        raise SystemExit(f"fracmesh: {exc}") from None
+
+
 def _save_seeds(path: str, s) -> None:
     atomic.save_npz(path, {"kind": "seeds", "eval_return": s.eval_return, "status": s.status, "policy_steps": _steps()},
                     states=s.states, mu=s.mu, sigma=s.sigma)
@@ -59,20 +69,21 @@ def cmd_train_ars(a) -> None:
 
     cfg = ars.ARSConfig.for_regime(a.regime, **_json(a.hyper))
     init = LinearPolicy.load(a.init) if a.init else None
+    robot = _robot(a)
     meta = {"regime": a.regime, "seed": a.seed, "versions": _versions(),
             "init": os.path.basename(os.path.dirname(a.init)) if a.init else None}
     pol = ars.train(cfg, a.seed, a.epochs, init=init, checkpoint=a.checkpoint, metrics=a.metrics,
-                    nthread=a.threads, meta=meta)
+                    nthread=a.threads, meta={**meta, "env": robot.env_id}, robot=robot)
     pol.save(a.out)
     if a.checkpoint and os.path.exists(a.checkpoint):
         os.remove(a.checkpoint)
 
 
 def cmd_train_sb3(a) -> None:
-    """Train a Stable-Baselines3 baseline (PPO or SAC) on Hopper-v5."""
+    """Train a Stable-Baselines3 baseline (PPO or SAC) on the robot (--env, default Hopper-v5)."""
     from fracmesh.baselines import train_sb3
 
-    info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps)
+    info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps, env_id=_robot(a).env_id)
     atomic.write_json(a.summary, {**info, "versions": _versions()})
 
 
@@ -82,7 +93,9 @@ def cmd_seeds(a) -> None:
     from fracmesh.experiments import apex_config, make_seeds
 
     apex = apex_config(_json(a.apex))
-    s = make_seeds(load_agent(a.agent, a.normalization), apex, a.n_initial, a.drop, a.keep, a.seed, nthread=a.threads)
+    robot = _robot(a)
+    s = make_seeds(load_agent(a.agent, a.normalization, robot), apex, a.n_initial, a.drop, a.keep, a.seed,
+                   nthread=a.threads, robot=robot)
     print(f"seeds: {len(s.states)} states, eval return {s.eval_return:.1f}, status {s.status}", file=sys.stderr)
     _save_seeds(a.out, s)
 
@@ -95,10 +108,11 @@ def cmd_mesh(a) -> None:
     profile = _json(a.profile)
     forces = profile_forces(profile, a.strength)
     apex = apex_config(_json(a.apex))
-    mesh = make_mesh(load_agent(a.agent, a.normalization), _load_seeds(a.seeds), forces, a.box, apex,
+    robot = _robot(a)
+    mesh = make_mesh(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), forces, a.box, apex,
                      batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
                      checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
-                     meta={"profile": profile, "strength": a.strength, "agent": a.agent})
+                     meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
     print(f"mesh: {mesh.n_states} states, complete {mesh.complete}, failing transitions "
           f"{mesh.failure_fraction:.4f}", file=sys.stderr)
     mesh.save(a.out)
@@ -119,8 +133,9 @@ def cmd_montecarlo(a) -> None:
     from fracmesh.experiments import apex_config, run_montecarlo
 
     profile, apex = _json(a.profile), apex_config(_json(a.apex))
-    mc = run_montecarlo(load_agent(a.agent, a.normalization), _load_seeds(a.seeds), profile, a.strength, apex, a.rollouts, a.cap,
-                        a.seed, nthread=a.threads)
+    robot = _robot(a)
+    mc = run_montecarlo(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), profile, a.strength, apex,
+                        a.rollouts, a.cap, a.seed, nthread=a.threads, robot=robot)
     if mc is None:
         atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
         atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
@@ -134,7 +149,9 @@ def cmd_trajectory_dim(a) -> None:
     from fracmesh.agents import load_agent
     from fracmesh.experiments import trajectory_dimension
 
-    out = trajectory_dimension(load_agent(a.agent, a.normalization), a.steps, a.transient, a.seed, a.threads)
+    robot = _robot(a)
+    out = trajectory_dimension(load_agent(a.agent, a.normalization, robot), a.steps, a.transient, a.seed, a.threads,
+                               robot)
     atomic.write_json(a.out, {**out, "policy_steps": _steps()})
 
 
@@ -287,20 +304,21 @@ def parser() -> argparse.ArgumentParser:
     opt = lambda t, d: {"type": t, "default": d}
     threads = opt(int, 0)
     norm = opt(str, None)  # an SB3 agent's observation statistics (.npz or vecnormalize.pkl), if not beside it
+    env = opt(str, "Hopper-v5")  # the robot: a gymnasium id (fracmesh.robots)
     cmd("train-ars", cmd_train_ars, regime=req(), seed=req(int), epochs=req(int), init=opt(str, None),
-        hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads)
+        hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads, env=env)
     cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(int), timesteps=req(int), hyperparams=opt(str, "{}"),
-        out=req(), summary=req())
-    cmd("seeds", cmd_seeds, agent=req(), normalization=norm, apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
+        out=req(), summary=req(), env=env)
+    cmd("seeds", cmd_seeds, agent=req(), normalization=norm, env=env, apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
         keep=opt(int, 3), seed=opt(int, 0), out=req(), threads=threads)
-    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
+    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
         apex=opt(str, "{}"), batch_states=opt(int, 64), max_states=opt(int, None), max_seconds=opt(float, None),
         checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
     cmd("analyse", cmd_analyse, mesh=req(), out=req())
-    cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, seeds=req(), profile=req(), strength=opt(float, 1.0),
+    cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0),
         apex=opt(str, "{}"), rollouts=req(int), cap=req(int), seed=opt(int, 0), out=req(), out_dist=req(),
         threads=threads)
-    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, steps=opt(int, 10000), transient=opt(int, 200),
+    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, env=env, steps=opt(int, 10000), transient=opt(int, 200),
         seed=opt(int, 0), out=req(), threads=threads)
     cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},
         analyses={"nargs": "+", "required": True}, policies={"nargs": "+", "required": True}, out=req(),

@@ -15,25 +15,27 @@ import time
 
 import numpy as np
 
-from fracmesh import atomic, hopper
+from fracmesh import atomic
+from fracmesh.robots import HOPPER, Robot
 
 
-def physics_bound(policy, seconds: float = 5.0) -> float:
-    """Policy steps/s of a bare ``mj_step(nstep=4)`` loop on one thread, closed loop with a linear ``policy``."""
+def physics_bound(policy, seconds: float = 5.0, robot: Robot = HOPPER) -> float:
+    """Policy steps/s of a bare ``mj_step(nstep=frame_skip)`` loop of ``robot`` on one thread, closed loop with
+    a linear ``policy``."""
     import mujoco
 
-    model = hopper.load_model()
+    model = robot.load_model()
     data = mujoco.MjData(model)
-    q, v = hopper.reset_states(model, [0])
+    q, v = robot.reset_states(model, [0])
     data.qpos[:], data.qvel[:] = q[0], v[0]
     mujoco.mj_forward(model, data)
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         o = np.concatenate([data.qpos[1:], np.clip(data.qvel, -10, 10)])
         data.ctrl[:] = np.clip(policy.W @ ((o - policy.mu) / policy.sigma), -1, 1)
-        mujoco.mj_step(model, data, nstep=4)
+        mujoco.mj_step(model, data, nstep=robot.frame_skip)
         n += 1
-        if data.qpos[1] < 0.7 or n % 1000 == 0:
+        if data.qpos[1] < robot.failure_height or n % 1000 == 0:
             mujoco.mj_resetData(model, data)
             data.qpos[:], data.qvel[:] = q[0], v[0]
             mujoco.mj_forward(model, data)

@@ -10,13 +10,14 @@ from typing import Any
 
 import numpy as np
 
-from fracmesh import disturbances, hopper, markov
+from fracmesh import disturbances, markov, robots
 from fracmesh.dimension import mesh_dimension_fit
 from fracmesh.mesh import Mesh, build_mesh
 from fracmesh.montecarlo import MonteCarlo, steps_to_failure
 from fracmesh.policies import Policy
 from fracmesh.rollouts import ApexConfig, apex_map, run_episodes, seed_states
-from fracmesh.simulator import HopperBatch
+from fracmesh.robots import HOPPER, Robot
+from fracmesh.simulator import RobotBatch
 
 
 def apex_config(cfg: dict[str, Any]) -> ApexConfig:
@@ -59,14 +60,19 @@ def profile_sampler(profile: dict[str, Any], strength: float):
     return disturbances.set_sampler(profile_forces(profile, strength))
 
 
-def key_points(states: np.ndarray) -> np.ndarray:
-    """Apex observation (n, 11) of mesh states (n, 12): what the Hopper's boxes are keyed on."""
-    return hopper.observation(states[:, : hopper.NQ], states[:, hopper.NQ :])
+def key_points(states: np.ndarray, robot: Robot = HOPPER) -> np.ndarray:
+    """Apex observation (n, obs_dim) of mesh states (n, state_dim): what the boxes are keyed on."""
+    return robot.observation(*robot.split_state(states))
+
+
+def robot_of(mesh: Mesh) -> Robot:
+    """The robot a mesh was built for (its ``env`` meta; meshes from before it are the Hopper's)."""
+    return robots.get(mesh.meta.get("env", HOPPER.env_id))
 
 
 @dataclass
 class Seeds:
-    """Seed states (m, 12) (empty if the agent does not hop), the key statistics and
+    """Seed states (m, state_dim) (empty if the agent does not hop), the key statistics and
     the agent's evaluation return."""
 
     states: np.ndarray
@@ -77,31 +83,32 @@ class Seeds:
 
 
 def make_seeds(policy: Policy, apex: ApexConfig, n_initial: int, drop: int, keep: int, seed: int,
-               eval_episodes: int = 10, nthread: int = 0) -> Seeds:
-    sim = HopperBatch(max(n_initial, eval_episodes), nthread)
-    qpos, qvel = hopper.reset_states(sim.model, np.random.SeedSequence(seed + 7).generate_state(eval_episodes))
+               eval_episodes: int = 10, nthread: int = 0, robot: Robot = HOPPER) -> Seeds:
+    sim = RobotBatch(max(n_initial, eval_episodes), nthread, robot)
+    qpos, qvel = robot.reset_states(sim.model, np.random.SeedSequence(seed + 7).generate_state(eval_episodes))
     ret = float(run_episodes(sim, policy, qpos, qvel).returns.mean())
     try:
         states = seed_states(sim, policy, n_initial, seed, drop, keep, apex)
         status = "ok"
     except ValueError as exc:
-        states, status = np.zeros((0, hopper.STATE_DIM)), f"no_hop: {exc}"
+        states, status = np.zeros((0, robot.state_dim)), f"no_hop: {exc}"
     return Seeds(states, np.asarray(policy.mu, float), np.asarray(policy.sigma, float), ret, status)
 
 
 def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex: ApexConfig, *,
               batch_states: int, max_states: int | None, max_seconds: float | None,
               checkpoint: str | None, checkpoint_seconds: float, nthread: int = 0, progress: bool = True,
-              meta: dict | None = None) -> Mesh:
-    """Algorithm 1 for the Hopper; an empty mesh (status no_hop) for an agent without seeds."""
-    meta = {**(meta or {}), "status": seeds.status}
+              meta: dict | None = None, robot: Robot = HOPPER) -> Mesh:
+    """Algorithm 1 for ``robot``; an empty mesh (status no_hop) for an agent without seeds."""
+    meta = {**(meta or {}), "status": seeds.status, "env": robot.env_id}
     if len(seeds.states) == 0:
-        return Mesh(np.zeros((0, hopper.STATE_DIM)), np.zeros((0, hopper.OBS_DIM), np.int32),
+        return Mesh(np.zeros((0, robot.state_dim)), np.zeros((0, robot.obs_dim), np.int32),
                     np.zeros((0, len(forces)), np.int32), seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
-    sim = HopperBatch(min(batch_states * len(forces), 4096), nthread)
+    sim = RobotBatch(min(batch_states * len(forces), 4096), nthread, robot)
     step = apex_map(sim, policy, apex)
     t0 = time.perf_counter()
-    mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma, key_of=key_points,
+    mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma,
+                      key_of=lambda states: key_points(states, robot),
                       batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
                       checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, progress=progress, meta=meta)
     wall = time.perf_counter() - t0
@@ -141,21 +148,23 @@ def analyse_mesh(mesh: Mesh) -> dict[str, Any]:
 
 
 def run_montecarlo(policy: Policy, seeds: Seeds, profile: dict, strength: float, apex: ApexConfig, rollouts: int,
-                   cap: int, seed: int, nthread: int = 0, progress: bool = True) -> MonteCarlo | None:
+                   cap: int, seed: int, nthread: int = 0, progress: bool = True,
+                   robot: Robot = HOPPER) -> MonteCarlo | None:
     """Steps to failure from the seed states (round robin), a fresh push at every apex."""
     if len(seeds.states) == 0:
         return None
-    sim = HopperBatch(min(rollouts, 4096), nthread)
+    sim = RobotBatch(min(rollouts, 4096), nthread, robot)
     starts = seeds.states[np.arange(rollouts) % len(seeds.states)]
     step = apex_map(sim, policy, apex)
     return steps_to_failure(step, starts, profile_sampler(profile, strength), np.random.default_rng(seed), cap,
                             progress=progress)
 
 
-def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, nthread: int = 0) -> dict[str, Any]:
+def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, nthread: int = 0,
+                         robot: Robot = HOPPER) -> dict[str, Any]:
     """D_m of the raw observations of one long undisturbed rollout (Table II, left column)."""
-    sim = HopperBatch(1, nthread)
-    qpos, qvel = hopper.reset_states(sim.model, [seed])
+    sim = RobotBatch(1, nthread, robot)
+    qpos, qvel = robot.reset_states(sim.model, [seed])
     ep = run_episodes(sim, policy, qpos, qvel, max_steps=steps, record=True)
     n = int(ep.lengths[0])
     obs = ep.observations[0, transient:n]

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fracmesh import atomic, markov  # noqa: E402
-from fracmesh.experiments import key_points  # noqa: E402
+from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 
 
@@ -115,7 +115,7 @@ def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
 def principal_components(m: Mesh, k: int = 3) -> tuple[np.ndarray, float]:
     """The mesh states' normalised key points on their top ``k`` principal components (S, k), and the
     fraction of the variance those components carry."""
-    z = (key_points(m.representatives) - m.center) / m.scale
+    z = (key_points(m.representatives, robot_of(m)) - m.center) / m.scale
     z = z - z.mean(axis=0)
     _, s, vt = np.linalg.svd(z, full_matrices=False)
     return z @ vt[:k].T, float((s[:k] ** 2).sum() / (s**2).sum())

@@ -1,8 +1,9 @@
-"""Policies: maps from a (n, 11) observation batch to a (n, 3) action batch.
+"""Policies: maps from a (n, obs_dim) observation batch to a (n, act_dim) action batch (Hopper 11 -> 3,
+Walker2d 17 -> 6; the rollouts check a policy against its robot).
 
 ``act(obs, rows)``: ``rows`` (n,) int picks each simulation's parameter set (a
 batch of perturbed policies, as ARS needs); a shared policy ignores it. ``mu``
-and ``sigma`` (11,) are the state statistics used both to normalise the policy
+and ``sigma`` (obs_dim,) are the state statistics used both to normalise the policy
 input and to key mesh boxes.
 """
 
@@ -14,7 +15,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from fracmesh import atomic, hopper
+from fracmesh import atomic
 
 
 class Policy(Protocol):
@@ -22,7 +23,7 @@ class Policy(Protocol):
     sigma: np.ndarray
 
     def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """(n, 11) observations, (n,) parameter rows -> (n, 3) actions before clipping.
+        """(n, obs_dim) observations, (n,) parameter rows -> (n, act_dim) actions before clipping.
 
         The rollouts add any action noise and then clip to [-1, 1].
         """
@@ -40,11 +41,11 @@ def _check_vector(name: str, v: np.ndarray, n: int) -> np.ndarray:
 
 @dataclass
 class LinearPolicy:
-    """``a = clip(W (o - mu) / sigma + b, -1, 1)``; W (3, 11) or a batch (P, 3, 11).
+    """``a = clip(W (o - mu) / sigma + b, -1, 1)``; W (act_dim, obs_dim) or a batch (P, act_dim, obs_dim).
 
     ``act`` returns the output before the clip (the rollouts clip, after any action noise).
 
-    ``bias`` (3,) or (P, 3) is the original code's optional bias term (zeros by default).
+    ``bias`` (act_dim,) or (P, act_dim) is the original code's optional bias term (zeros by default).
     """
 
     W: np.ndarray
@@ -55,12 +56,12 @@ class LinearPolicy:
 
     def __post_init__(self) -> None:
         self.W = np.asarray(self.W, dtype=np.float64)
-        if self.W.shape[-2:] != (hopper.ACT_DIM, hopper.OBS_DIM) or self.W.ndim not in (2, 3):
-            raise ValueError(f"W must have shape (3, 11) or (P, 3, 11), got {self.W.shape}")
+        if self.W.ndim not in (2, 3):
+            raise ValueError(f"W must have shape (act_dim, obs_dim) or (P, act_dim, obs_dim), got {self.W.shape}")
         if not np.all(np.isfinite(self.W)):
             raise ValueError("W has non-finite entries")
-        self.mu = _check_vector("mu", self.mu, hopper.OBS_DIM)
-        self.sigma = _check_vector("sigma", self.sigma, hopper.OBS_DIM)
+        self.mu = _check_vector("mu", self.mu, self.W.shape[-1])
+        self.sigma = _check_vector("sigma", self.sigma, self.W.shape[-1])
         if np.any(self.sigma <= 0):
             raise ValueError("sigma must be positive")
         if self.bias is not None:

@@ -1,9 +1,9 @@
-"""What is done with the batched Hopper and a policy: episodes, the apex step map,
+"""What is done with a batched walker (``RobotBatch``) and a policy: episodes, the apex step map,
 seed states and steps-to-failure runs.
 
-Shapes: B simulations; observations (B, 11); mesh states (B, 12) =
-``[qpos with x = 0, qvel]``; pushes (B, 2) = (Fx, Fz) in newtons on the torso.
-Time: one policy step = 4 physics steps = 0.008 s.
+Shapes: B simulations; observations (B, obs_dim) (Hopper 11, Walker2d 17); mesh states
+(B, state_dim) = ``[qpos with x = 0, qvel]`` (12, 18); pushes (B, 2) = (Fx, Fz) in newtons on the
+torso. Time: one policy step = 4 physics steps = 0.008 s for both.
 """
 
 from __future__ import annotations
@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fracmesh import hopper
 from fracmesh.policies import Policy
-from fracmesh.simulator import HopperBatch
+from fracmesh.simulator import RobotBatch
 
 FAILURE_RULES = ("height", "unhealthy")
 
@@ -23,21 +22,24 @@ def _rows(rows: np.ndarray | None, n: int) -> np.ndarray:
     return np.zeros(n, dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
 
 
-def _check_batch(sim: HopperBatch, n: int) -> None:
+def _check_batch(sim: RobotBatch, n: int) -> None:
     if n > sim.nsim:
         raise ValueError(f"{n} simulations requested but the batch holds {sim.nsim}")
 
 
-def _check_policy(policy: Policy) -> None:
-    probe = policy.act(np.zeros((1, hopper.OBS_DIM)), np.zeros(1, dtype=np.int64))
-    if probe.shape != (1, hopper.ACT_DIM):
-        raise ValueError(f"policy returns actions of shape {probe.shape[1:]} for one observation, expected (3,)")
+def _check_policy(policy: Policy, robot) -> None:
+    if np.shape(policy.mu) != (robot.obs_dim,):
+        raise ValueError(f"the policy observes {np.shape(policy.mu)}, {robot.env_id} gives ({robot.obs_dim},)")
+    probe = policy.act(np.zeros((1, robot.obs_dim)), np.zeros(1, dtype=np.int64))
+    if probe.shape != (1, robot.act_dim):
+        raise ValueError(f"policy returns actions of shape {probe.shape[1:]} for one observation, "
+                         f"{robot.env_id} expects ({robot.act_dim},)")
 
 
 @dataclass
 class Episodes:
-    """Per simulation: ``returns`` (B,) true Hopper-v5 return minus ``alive_shift`` x length,
-    ``lengths`` (B,) policy steps, ``observations`` (B, T, 11) or None (rows past a
+    """Per simulation: ``returns`` (B,) the environment's true return minus ``alive_shift`` x length,
+    ``lengths`` (B,) policy steps, ``observations`` (B, T, obs_dim) or None (rows past a
     simulation's length are zero)."""
 
     returns: np.ndarray
@@ -50,28 +52,30 @@ class Episodes:
 
 
 def run_episodes(
-    sim: HopperBatch,
+    sim: RobotBatch,
     policy: Policy,
     qpos0: np.ndarray,
     qvel0: np.ndarray,
     rows: np.ndarray | None = None,
     *,
-    max_steps: int = hopper.MAX_EPISODE_STEPS,
+    max_steps: int | None = None,
     action_noise: float = 0.0,
     obs_noise: float = 0.0,
     rng: np.random.Generator | None = None,
     alive_shift: float = 0.0,
     record: bool = False,
 ) -> Episodes:
-    """Closed-loop Hopper-v5 episodes from (qpos0, qvel0), each (B, 6), B <= sim.nsim.
+    """Closed-loop episodes of ``sim.robot`` from (qpos0 (B, nq), qvel0 (B, nv)), B <= sim.nsim.
 
     Each step: o (+ N(0, obs_noise)) -> policy -> + N(0, action_noise) -> clip to
-    [-1, 1] -> 4 physics steps; terminates when unhealthy, truncates at max_steps.
+    [-1, 1] -> frame-skip physics steps; terminates when unhealthy, truncates at max_steps
+    (default: the environment's 1000).
     ``record`` keeps the (noisy) observations the policy saw.
     """
-    n = len(qpos0)
+    n, robot = len(qpos0), sim.robot
+    max_steps = robot.max_episode_steps if max_steps is None else max_steps
     _check_batch(sim, n)
-    _check_policy(policy)
+    _check_policy(policy, robot)
     if (action_noise or obs_noise) and rng is None:
         raise ValueError("action or observation noise needs an rng")
     rows = _rows(rows, n)
@@ -79,7 +83,7 @@ def run_episodes(
     sim.restore(ids, np.asarray(qpos0, dtype=np.float64), np.asarray(qvel0, dtype=np.float64))
     returns = np.zeros(n)
     lengths = np.zeros(n, dtype=np.int64)
-    obs_buf = np.zeros((n, max_steps, hopper.OBS_DIM)) if record else None
+    obs_buf = np.zeros((n, max_steps, robot.obs_dim)) if record else None
     active = ids
     for t in range(max_steps):
         if len(active) == 0:
@@ -96,8 +100,8 @@ def run_episodes(
         x_before = sim.qpos[active, 0].copy()
         errored = sim.step(active, action)
         qpos, qvel = sim.qpos[active], sim.qvel[active]
-        healthy = hopper.is_healthy(qpos, qvel) & ~errored
-        returns[active] += hopper.reward(x_before, qpos[:, 0], action, healthy, sim.dt) - alive_shift
+        healthy = robot.is_healthy(qpos, qvel) & ~errored
+        returns[active] += robot.reward(x_before, qpos[:, 0], action, healthy, sim.dt) - alive_shift
         lengths[active] += 1
         active = active[healthy]
     return Episodes(returns, lengths, obs_buf)
@@ -110,7 +114,8 @@ class ApexConfig:
     push_duration: seconds the push is held from the start (a multiple of the 0.002 s timestep).
     min_steps: an apex counts only this many policy steps after the start or later.
     max_steps: no apex within this many policy steps is a failure (the original code: 100).
-    failure: "height" (torso z < 0.7, the paper) or "unhealthy" (Hopper-v5's full test).
+    failure: "height" (torso z below the robot's failure height, 0.7 m for the Hopper: the paper) or
+        "unhealthy" (the environment's full health test).
     require_flight: the apex must be in flight (no contact), the paper's "ballistic phase".
     """
 
@@ -137,7 +142,7 @@ class ApexConfig:
 
 @dataclass
 class Transitions:
-    """Apex step map output: ``states`` (B, 12) next apex states, ``obs`` (B, 11) the
+    """Apex step map output: ``states`` (B, state_dim) next apex states, ``obs`` (B, obs_dim) the
     observation there, ``failed`` (B,) bool, ``steps`` (B,) policy steps simulated."""
 
     states: np.ndarray
@@ -146,12 +151,12 @@ class Transitions:
     steps: np.ndarray
 
 
-def _failing(qpos: np.ndarray, qvel: np.ndarray, rule: str) -> np.ndarray:
+def _failing(robot, qpos: np.ndarray, qvel: np.ndarray, rule: str) -> np.ndarray:
     finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
     if rule == "height":
-        ok = qpos[:, 1] >= hopper.HEALTHY_Z_RANGE[0]
+        ok = qpos[:, 1] >= robot.failure_height
     else:
-        ok = hopper.is_healthy(qpos, qvel)
+        ok = robot.is_healthy(qpos, qvel)
     return ~(finite & ok)
 
 
@@ -159,7 +164,8 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     n = len(states)
     ids = np.arange(n, dtype=np.int32)
     sim.restore_states(ids, states)
-    out_states = np.zeros((n, hopper.STATE_DIM))
+    robot = sim.robot
+    out_states = np.zeros((n, robot.state_dim))
     failed = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     prev_state = states.copy()
@@ -167,7 +173,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     prev2_z = np.full(n, np.inf)  # the start is an apex: no rise into it
     prev_flight = np.zeros(n, dtype=bool)
     active = ids
-    sub = hopper.FRAME_SKIP
+    sub = robot.frame_skip
     for t in range(cfg.max_steps):
         if len(active) == 0:
             break
@@ -187,32 +193,32 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
         apex = (t >= cfg.min_steps) & (prev_z[active] > prev2_z[active]) & (prev_z[active] >= z) & ~errored
         if cfg.require_flight:
             apex &= prev_flight[active]
-        fail = ~apex & (errored | _failing(qpos, qvel, cfg.failure) | (t + 1 == cfg.max_steps))
+        fail = ~apex & (errored | _failing(robot, qpos, qvel, cfg.failure) | (t + 1 == cfg.max_steps))
         done_apex = active[apex]
         out_states[done_apex] = prev_state[done_apex]
         failed[active[fail]] = True
-        cur = hopper.pack_state(qpos, qvel)
+        cur = robot.pack_state(qpos, qvel)
         prev2_z[active] = prev_z[active]
         prev_z[active] = z
         prev_state[active] = cur
         if cfg.require_flight:
             prev_flight[active] = sim.ncon[active] == 0
         active = active[~(apex | fail)]
-    out_obs = hopper.observation(out_states[:, : hopper.NQ], out_states[:, hopper.NQ :])
+    out_obs = robot.observation(*robot.split_state(out_states))
     out_states[failed] = np.nan
     out_obs[failed] = np.nan
     return Transitions(out_states, out_obs, failed, steps)
 
 
 def apex_step(
-    sim: HopperBatch,
+    sim: RobotBatch,
     policy: Policy,
     states: np.ndarray,
     pushes: np.ndarray,
     rows: np.ndarray | None = None,
     cfg: ApexConfig = ApexConfig(),
 ) -> Transitions:
-    """The apex-to-apex map: from apex states (B, 12), push (B, 2) newtons, run to the next apex.
+    """The apex-to-apex map: from apex states (B, state_dim), push (B, 2) newtons, run to the next apex.
 
     The push is a world-frame force on the torso for ``cfg.push_duration`` seconds
     (exact at physics-step resolution). The next apex is the policy step at which
@@ -221,15 +227,15 @@ def apex_step(
     """
     states = np.asarray(states, dtype=np.float64)
     pushes = np.asarray(pushes, dtype=np.float64)
-    if states.ndim != 2 or states.shape[1] != hopper.STATE_DIM:
-        raise ValueError(f"states must have shape (B, {hopper.STATE_DIM}), got {states.shape}")
+    if states.ndim != 2 or states.shape[1] != sim.robot.state_dim:
+        raise ValueError(f"states must have shape (B, {sim.robot.state_dim}) for {sim.robot.env_id}, got {states.shape}")
     if pushes.shape != (len(states), 2):
         raise ValueError(f"pushes must have shape ({len(states)}, 2), got {pushes.shape}")
     if not np.all(np.isfinite(states)):
         raise ValueError("states has non-finite values")
     if not np.all(np.isfinite(pushes)):
         raise ValueError("pushes has non-finite values")
-    _check_policy(policy)
+    _check_policy(policy, sim.robot)
     push_sub = cfg.push_substeps(sim.timestep)
     rows = _rows(rows, len(states))
     parts = []
@@ -242,7 +248,7 @@ def apex_step(
 
 
 def seed_states(
-    sim: HopperBatch,
+    sim: RobotBatch,
     policy: Policy,
     n_initial: int = 10,
     seed: int = 0,
@@ -250,15 +256,15 @@ def seed_states(
     keep: int = 3,
     cfg: ApexConfig = ApexConfig(),
 ) -> np.ndarray:
-    """Mesh seeds: from ``n_initial`` seeded Hopper-v5 reset states run the undisturbed
+    """Mesh seeds: from ``n_initial`` seeded reset states of ``sim.robot`` run the undisturbed
     policy apex to apex, drop the first ``drop`` apexes, keep the next ``keep``.
 
-    Returns (m, 12) states (m <= n_initial x keep, trajectories that fell are left out);
+    Returns (m, state_dim) states (m <= n_initial x keep, trajectories that fell are left out);
     ValueError if no trajectory reaches a steady hop.
     """
     seeds = np.random.SeedSequence(seed).generate_state(n_initial)
-    qpos, qvel = hopper.reset_states(sim.model, seeds)
-    states = hopper.pack_state(qpos, qvel)
+    qpos, qvel = sim.robot.reset_states(sim.model, seeds)
+    states = sim.robot.pack_state(qpos, qvel)
     alive = np.ones(n_initial, dtype=bool)
     kept = []
     zero = np.zeros((n_initial, 2))
@@ -279,9 +285,9 @@ def seed_states(
     return np.concatenate(kept)
 
 
-def apex_map(sim: HopperBatch, policy: Policy, cfg: ApexConfig = ApexConfig()):
-    """The Hopper's step function in the mesh contract: (states (B, 12), pushes (B, 2))
-    -> (next states (B, 12), apex observations (B, 11), failed (B,))."""
+def apex_map(sim: RobotBatch, policy: Policy, cfg: ApexConfig = ApexConfig()):
+    """The robot's step function in the mesh contract: (states (B, state_dim), pushes (B, 2))
+    -> (next states, apex observations (B, obs_dim), failed (B,))."""
 
     def step(states: np.ndarray, pushes: np.ndarray):
         tr = apex_step(sim, policy, states, pushes, cfg=cfg)

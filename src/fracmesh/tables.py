@@ -13,6 +13,7 @@ import pandas as pd
 
 from fracmesh import atomic
 from fracmesh.dimension import fit_dimension
+from fracmesh.robots import HOPPER, Robot
 
 PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
     "standard": {0.4: 64.9, 0.3: 129.0, 0.2: 289.2, 0.1: 2975.2},
@@ -205,13 +206,13 @@ def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def algorithm_of(path: str) -> str:
+def algorithm_of(path: str, robot: Robot = HOPPER) -> str:
     """The algorithm behind an agent file: "ARS (linear)" for a fracmesh .npz, else what the SB3 zip says."""
     if path.endswith(".npz"):
         return "ARS (linear)"
-    from fracmesh import hopper, sb3_files
+    from fracmesh import sb3_files
 
-    return sb3_files.read_model_file(path, hopper.OBS_DIM, hopper.ACT_DIM).algo
+    return sb3_files.read_model_file(path, robot.obs_dim, robot.act_dim).algo
 
 
 def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
