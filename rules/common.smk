@@ -345,6 +345,9 @@ def spec_cost():
     import re
 
     paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
+    # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
+    paths |= {f"results/seeds/{m.group(1)}.npz" for p in paths
+              if (m := re.fullmatch(r"results/(?:analysis|montecarlo)/([^/]+)/.+\.json", p))}
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "montecarlo": [], "trajectory_dim": []}
     for p in sorted(paths):
         if m := re.fullmatch(r"results/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
