@@ -41,13 +41,11 @@ def _steps() -> float:
 
 
 def _robot(a):
-    """The robot of ``--env`` (a gymnasium id; one line naming the choices where unknown)."""
+    """The robot of ``--env`` (a gymnasium id; an unknown one is a ValueError naming the choices, which
+    ``main`` turns into one line)."""
     from fracmesh import robots
 
-    try:
-        return robots.get(a.env)
-    except ValueError as exc:
-        raise SystemExit(f"fracmesh: {exc}") from None
+    return robots.get(a.env)
 
 
 def _save_seeds(path: str, s) -> None:
@@ -224,7 +222,7 @@ def cmd_compare(a) -> None:
 
 def cmd_slurm_profile(a) -> None:
     """Write a SLURM profile whose per-rule memory comes from the benchmark files' measured peaks."""
-    from fracmesh import atomic, slurm_profile
+    from fracmesh import slurm_profile
 
     peaks = slurm_profile.peak_rss(a.benchmarks)
     if not peaks:
