@@ -1,5 +1,6 @@
 # The paper's grid (Gillen & Byl). Every key is documented in config/README.md.
 threads: 2
+env: Hopper-v5          # the robot: Hopper-v5 or Walker2d-v5 (its results go to results/<env>/)
 
 ars:
   regimes: [standard, standard_noise, fractal, fractal_noise]

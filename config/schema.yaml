@@ -10,7 +10,8 @@ definitions:
   profile_name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*$"}
 properties:
   threads: {type: integer, minimum: 1, default: 2}
-  trained_agents: {type: string, minLength: 1, default: results/train}
+  env: {enum: [Hopper-v5, Walker2d-v5], default: Hopper-v5}  # the robot (fracmesh.robots); first = default
+  trained_agents: {type: string, minLength: 1}  # default: the workflow's own results/train (of this env)
   ars:
     type: object
     additionalProperties: false

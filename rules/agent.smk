@@ -6,12 +6,12 @@ rule agent_report:
         lambda w: paths_in({k: v for k, v in spec_agent_report(w.agent).items() if k != "page"}),
         code=CODE["tables"] + CODE["figures"] + [f"{SRC}results_page.py"],
     output:
-        page="results/agents/{agent}/REPORT.md",
+        page=res("agents/{agent}/REPORT.md"),
     params:
         spec=lambda w: as_json(spec_agent_report(w.agent)),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/agent_report/{agent}.log",
+        logs("agent_report/{agent}.log"),
     shell:
         "fracmesh agent-report --spec '{params.spec}' --out {output.page} 2> {log}"

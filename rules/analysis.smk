@@ -3,16 +3,16 @@
 
 rule analyse_mesh:
     input:
-        mesh="results/mesh/{agent}/{profile}/x{strength}/box{box}.npz",
+        mesh=res("mesh/{agent}/{profile}/x{strength}/box{box}.npz"),
         code=CODE["markov"],
     output:
-        "results/analysis/{agent}/{profile}/x{strength}/box{box}.json",
+        res("analysis/{agent}/{profile}/x{strength}/box{box}.json"),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/analyse_mesh/{agent}/{profile}_x{strength}_box{box}.log",
+        logs("analyse_mesh/{agent}/{profile}_x{strength}_box{box}.log"),
     benchmark:
-        "benchmarks/rules/analyse_mesh/{agent}/{profile}_x{strength}_box{box}.tsv"
+        bench("analyse_mesh/{agent}/{profile}_x{strength}_box{box}.tsv")
     shell:
         "fracmesh analyse --mesh {input.mesh} --out {output} 2> {log}"
 
@@ -20,12 +20,13 @@ rule analyse_mesh:
 rule montecarlo:
     input:
         unpack(agent_inputs),
-        seeds="results/seeds/{agent}.npz",
+        seeds=res("seeds/{agent}.npz"),
         code=CODE["montecarlo"],
     output:
-        summary="results/montecarlo/{agent}/{profile}/x{strength}.json",
-        dist="results/montecarlo/{agent}/{profile}/x{strength}.npz",
+        summary=res("montecarlo/{agent}/{profile}/x{strength}.json"),
+        dist=res("montecarlo/{agent}/{profile}/x{strength}.npz"),
     params:
+        env=ENV,
         agent=agent_options,
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
@@ -35,11 +36,11 @@ rule montecarlo:
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/montecarlo/{agent}/{profile}_x{strength}.log",
+        logs("montecarlo/{agent}/{profile}_x{strength}.log"),
     benchmark:
-        "benchmarks/rules/montecarlo/{agent}/{profile}_x{strength}.tsv"
+        bench("montecarlo/{agent}/{profile}_x{strength}.tsv")
     shell:
-        "fracmesh montecarlo --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
+        "fracmesh montecarlo --env {params.env} --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
         "--strength {wildcards.strength} --apex '{params.apex}' --rollouts {params.mc[rollouts]} "
         "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary} --out-dist {output.dist} "
         "--threads {threads} 2> {log}"

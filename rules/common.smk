@@ -11,7 +11,33 @@ _BIN = os.path.dirname(sys.executable)
 if os.path.exists(os.path.join(_BIN, "fracmesh")):
     os.environ.update(PATH=os.pathsep.join([_BIN, os.getenv("PATH", "")]))
 
+# The robot first: an unknown env is one line naming the choices (the schema's enum lists them).
+_ENVS = __import__("yaml").safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))["properties"]["env"]["enum"]
+if config.get("env", _ENVS[0]) not in _ENVS:
+    raise ValueError(f"config: env {config['env']!r} is not a robot fracmesh knows: one of {', '.join(_ENVS)}")
 validate(config, "../config/schema.yaml")
+
+# Each robot's outputs, logs and rule benchmarks have their own root, so two robots never overwrite
+# each other: the default robot (Hopper-v5) keeps results/, logs/, benchmarks/rules/; any other robot
+# gets a folder named by its env id inside each (results/Walker2d-v5/...).
+ENV = config["env"]
+RES, LOGS, BENCH = (d if ENV == _ENVS[0] else f"{d}/{ENV}" for d in ("results", "logs", "benchmarks/rules"))
+
+
+def res(path):
+    """An output path under this robot's results root."""
+    return f"{RES}/{path}"
+
+
+def logs(path):
+    return f"{LOGS}/{path}"
+
+
+def bench(path):
+    return f"{BENCH}/{path}"
+
+# The physics bound's yardstick (the cost table): a committed agent that walks, closed loop.
+BOUND_POLICY = {"Hopper-v5": "tests/data/hopper_ars_seed0.npz", "Walker2d-v5": "tests/data/walker2d_ars_seed0.npz"}[ENV]
 
 # Checks the schema cannot express; each names the offending key.
 _profiles = config["profiles"]
@@ -59,9 +85,9 @@ def fmt(x):
     return f"{float(x):g}"
 
 
-# Where the trained agents are read from: results/train (trained by this workflow), or a folder of
+# Where the trained agents are read from: RES/train (trained by this workflow), or a folder of
 # published agents in the same layout (reference/agents): then the DAG has no training job.
-TRAINED = config["trained_agents"].rstrip("/")
+TRAINED = (config.get("trained_agents") or f"{RES}/train").rstrip("/")
 
 
 def trained_path(kind, name, seed, file):
@@ -74,7 +100,7 @@ def policy_path(agent):
     if agent in EXTERNAL:
         return EXTERNAL[agent]
     if agent.startswith("best_"):
-        return f"results/train/best/{agent[5:]}/policy.npz"
+        return f"{RES}/train/best/{agent[5:]}/policy.npz"
     name, _, seed = agent.rpartition("_s")
     if name in ("ppo", "sac"):
         return trained_path("sb3", name, seed, "model.zip")
@@ -96,7 +122,7 @@ def agent_source(agent):
     """Where an agent came from, for the tables."""
     if agent in EXTERNAL:
         return f"external file {EXTERNAL[agent]}"
-    where = "trained here" if TRAINED == "results/train" else f"published ({TRAINED})"
+    where = "trained here" if TRAINED == res("train") else f"published ({TRAINED})"
     return f"{where}, best seed of {agent[5:]}" if agent.startswith("best_") else where
 
 
@@ -135,15 +161,15 @@ CODE = {
 
 
 def analysis_path(agent, profile, strength, box):
-    return f"results/analysis/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.json"
+    return f"{RES}/analysis/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.json"
 
 
 def mesh_path(agent, profile, strength, box):
-    return f"results/mesh/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.npz"
+    return f"{RES}/mesh/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.npz"
 
 
 def mc_path(agent, profile, strength):
-    return f"results/montecarlo/{agent}/{profile}/x{fmt(strength)}.json"
+    return f"{RES}/montecarlo/{agent}/{profile}/x{fmt(strength)}.json"
 
 
 def as_json(obj):
@@ -171,11 +197,11 @@ if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
 MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
 
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation")
-TABLE_TARGETS = [f"results/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
+TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
-FIGURE_TARGETS = [f"results/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
-FRONT_PAGE = "results/report/front.rst"  # the HTML report's front page, written beside the results page
-ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + ["results/summary.md", "results/cost.md", "results/RESULTS.md", FRONT_PAGE]
+FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
+FRONT_PAGE = res("report/front.rst")  # the HTML report's front page, written beside the results page
+ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + [res("summary.md"), res("cost.md"), res("RESULTS.md"), FRONT_PAGE]
 
 
 def ars_hyper(regime):
@@ -187,7 +213,7 @@ def ars_hyper(regime):
 
 def ars_inputs(w):
     base = BASE_REGIME.get(w.regime)
-    return {"init": f"results/train/ars/{base}/seed{w.seed}/policy.npz"} if base else {}
+    return {"init": f"{RES}/train/ars/{base}/seed{w.seed}/policy.npz"} if base else {}
 
 
 def ars_epochs(w):
@@ -218,7 +244,7 @@ def paths_in(obj):
         return [p for v in obj.values() for p in paths_in(v)]
     if isinstance(obj, list):
         return [p for v in obj for p in paths_in(v)]
-    return [obj] if isinstance(obj, str) and obj.startswith(("results/", f"{TRAINED}/")) else []
+    return [obj] if isinstance(obj, str) and obj.startswith((res(""), f"{TRAINED}/")) else []
 
 
 def spec_mesh_sizes():
@@ -238,7 +264,7 @@ def spec_larger():
         "agents": {
             a["agent"]: {
                 "regime": a["agent"][5:] if a["agent"].startswith("best_") else "",
-                "trajectory": f"results/dims/{a['agent']}.json",
+                "trajectory": f"{RES}/dims/{a['agent']}.json",
                 "analyses": {fmt(b): analysis_path(a["agent"], LM["profile"], LM["strength"], b) for b in a["boxes"]},
             }
             for a in LM["agents"]
@@ -262,10 +288,10 @@ def spec_baselines(agents=None):
     return {
         "agents": {
             a: {
-                "seeds": f"results/seeds/{a}.npz",
+                "seeds": f"{RES}/seeds/{a}.npz",
                 "policy": policy_path(a),
                 "source": agent_source(a),
-                "trajectory": f"results/dims/{a}.json",
+                "trajectory": f"{RES}/dims/{a}.json",
                 "analyses": {fmt(b): analysis_path(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]},
             }
             for a in (ALL_AGENTS if agents is None else agents)
@@ -282,10 +308,10 @@ def spec_summary():
             for s in RB["strengths"]:
                 analyses[f"{RB['profile']} x{fmt(s)} box {fmt(RB['box'])}"] = analysis_path(a, RB["profile"], s, RB["box"])
                 mc[f"{RB['profile']} x{fmt(s)}"] = mc_path(a, RB["profile"], s)
-        agents[a] = {"seeds": f"results/seeds/{a}.npz", "analyses": analyses, "montecarlo": mc,
-                     "trajectory": f"results/dims/{a}.json" if a in ALL_AGENTS else None,
-                     "benchmarks": [f"benchmarks/rules/seed_states/{a}.tsv"]
-                     + [f"benchmarks/rules/mesh/{a}/{TM['profile']}_x{fmt(TM['strength'])}_box{fmt(b)}.tsv" for b in TM["boxes"]]}
+        agents[a] = {"seeds": f"{RES}/seeds/{a}.npz", "analyses": analyses, "montecarlo": mc,
+                     "trajectory": f"{RES}/dims/{a}.json" if a in ALL_AGENTS else None,
+                     "benchmarks": [f"{BENCH}/seed_states/{a}.tsv"]
+                     + [f"{BENCH}/mesh/{a}/{TM['profile']}_x{fmt(TM['strength'])}_box{fmt(b)}.tsv" for b in TM["boxes"]]}
     return {"agents": agents, "config": config_files()}
 
 
@@ -317,16 +343,16 @@ def spec_results_page():
         "notes": config["results_page"]["notes"],
         "config": config_files(),
         "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
-        "tables": {t: f"results/tables/{t}.md" for t in TABLE_NAMES},
-        "figures": {f: f"results/figures/{f}.png" for f in FIGURE_NAMES},
+        "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES},
+        "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES},
         "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])},
-        "cost": "results/cost.md",
+        "cost": res("cost.md"),
     }
 
 
 def spec_agent_report(agent):
     """One agent's report (`fracmesh analyse-policy`): its Table I meshes, MFPT validation, robustness sweep."""
-    d = f"results/agents/{agent}"
+    d = f"{RES}/agents/{agent}"
     tables = {"baselines": spec_baselines([agent]), "mfpt_validation": spec_mfpt(agent), "robustness": spec_robustness([agent])}
     figures = {"mfpt": spec_mfpt(agent), "robustness": spec_robustness([agent])}
     return {
@@ -344,26 +370,27 @@ def spec_cost():
     (wall), the ARS runs' metrics (a fine-tuning run's base agent's metrics beside it)."""
     import re
 
+    _RES = re.escape(RES)
     paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
     # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
-    paths |= {f"results/seeds/{m.group(1)}.npz" for p in paths
-              if (m := re.fullmatch(r"results/(?:analysis|montecarlo)/([^/]+)/.+\.json", p))}
+    paths |= {f"{RES}/seeds/{m.group(1)}.npz" for p in paths
+              if (m := re.fullmatch(rf"{_RES}/(?:analysis|montecarlo)/([^/]+)/.+\.json", p))}
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "montecarlo": [], "trajectory_dim": []}
     for p in sorted(paths):
-        if m := re.fullmatch(r"results/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
-            stages["mesh"].append({"output": p, "benchmark": "benchmarks/rules/mesh/{}/{}_x{}_box{}.tsv".format(*m.groups())})
-        elif m := re.fullmatch(r"results/montecarlo/(.+)/(.+)/x(.+)\.json", p):
-            stages["montecarlo"].append({"output": p, "benchmark": "benchmarks/rules/montecarlo/{}/{}_x{}.tsv".format(*m.groups())})
-        elif m := re.fullmatch(r"results/seeds/(.+)\.npz", p):
-            stages["seed_states"].append({"output": p, "benchmark": f"benchmarks/rules/seed_states/{m.group(1)}.tsv"})
-        elif m := re.fullmatch(r"results/dims/(.+)\.json", p):
-            stages["trajectory_dim"].append({"output": p, "benchmark": f"benchmarks/rules/trajectory_dim/{m.group(1)}.tsv"})
+        if m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
+            stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}_x{}_box{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/montecarlo/(.+)/(.+)/x(.+)\.json", p):
+            stages["montecarlo"].append({"output": p, "benchmark": bench("montecarlo/{}/{}_x{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/seeds/(.+)\.npz", p):
+            stages["seed_states"].append({"output": p, "benchmark": f"{BENCH}/seed_states/{m.group(1)}.tsv"})
+        elif m := re.fullmatch(rf"{_RES}/dims/(.+)\.json", p):
+            stages["trajectory_dim"].append({"output": p, "benchmark": f"{BENCH}/trajectory_dim/{m.group(1)}.tsv"})
     for r in REGIMES:
         for s in SEEDS:
             base = BASE_REGIME.get(r)
             stages["train_ars"].append({"metrics": trained_path("ars", r, s, "metrics.csv"),
                                         "base_metrics": trained_path("ars", base, s, "metrics.csv") if base else None})
-    return {"bound": "results/cost/bound.json", "threads": config["threads"], "stages": stages}
+    return {"bound": res("cost/bound.json"), "threads": config["threads"], "stages": stages}
 
 
 def spec_high_res():

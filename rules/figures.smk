@@ -6,8 +6,8 @@ rule figure:
         lambda w: paths_in(FIGURE_SPECS[w.figure]()),
         code=CODE["figures"],
     output:
-        png=report("results/figures/{figure}.png", caption="../report/figure.rst", category="Figures"),
-        pdf="results/figures/{figure}.pdf",
+        png=report(res("figures/{figure}.png"), caption="../report/figure.rst", category="Figures"),
+        pdf=res("figures/{figure}.pdf"),
     wildcard_constraints:
         figure="|".join(FIGURE_SPECS),
     params:
@@ -15,7 +15,7 @@ rule figure:
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/figure/{figure}.log",
+        logs("figure/{figure}.log"),
     shell:
         "fracmesh figure --which {wildcards.figure} --spec '{params.spec}' --out-png {output.png} --out-pdf {output.pdf} 2> {log}"
 
@@ -26,5 +26,5 @@ for _f in FIGURE_SPECS:
         name:
             f"figure_{_f}"
         input:
-            f"results/figures/{_f}.png",
-            f"results/figures/{_f}.pdf",
+            f"{RES}/figures/{_f}.png",
+            f"{RES}/figures/{_f}.pdf",

@@ -4,11 +4,12 @@
 rule mesh:
     input:
         unpack(agent_inputs),
-        seeds="results/seeds/{agent}.npz",
+        seeds=res("seeds/{agent}.npz"),
         code=CODE["mesh"],
     output:
-        "results/mesh/{agent}/{profile}/x{strength}/box{box}.npz",
+        res("mesh/{agent}/{profile}/x{strength}/box{box}.npz"),
     params:
+        env=ENV,
         agent=agent_options,
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
@@ -20,11 +21,11 @@ rule mesh:
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/mesh/{agent}/{profile}_x{strength}_box{box}.log",
+        logs("mesh/{agent}/{profile}_x{strength}_box{box}.log"),
     benchmark:
-        "benchmarks/rules/mesh/{agent}/{profile}_x{strength}_box{box}.tsv"
+        bench("mesh/{agent}/{profile}_x{strength}_box{box}.tsv")
     shell:
-        "fracmesh mesh --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
+        "fracmesh mesh --env {params.env} --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
         "--strength {wildcards.strength} --box {wildcards.box} --apex '{params.apex}' "
         "--batch-states {params.m[batch_states]} {params.limits} --checkpoint-seconds {params.m[checkpoint_seconds]} "
         "--out {output} --threads {threads} 2> {log}"

@@ -6,8 +6,9 @@ rule seed_states:
         unpack(agent_inputs),
         code=CODE["sim"],
     output:
-        "results/seeds/{agent}.npz",
+        res("seeds/{agent}.npz"),
     params:
+        env=ENV,
         agent=agent_options,
         apex=as_json(config["apex"]),
         s=config["seed_states"],
@@ -15,11 +16,11 @@ rule seed_states:
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/seed_states/{agent}.log",
+        logs("seed_states/{agent}.log"),
     benchmark:
-        "benchmarks/rules/seed_states/{agent}.tsv"
+        bench("seed_states/{agent}.tsv")
     shell:
-        "fracmesh seeds --agent {input.policy} {params.agent} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
+        "fracmesh seeds --env {params.env} --agent {input.policy} {params.agent} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
         "--drop {params.s[drop]} --keep {params.s[keep]} --seed {params.s[seed]} --out {output} "
         "--threads {threads} 2> {log}"
 
@@ -29,16 +30,17 @@ rule trajectory_dim:
         unpack(agent_inputs),
         code=CODE["dims"],
     output:
-        "results/dims/{agent}.json",
+        res("dims/{agent}.json"),
     params:
+        env=ENV,
         agent=agent_options,
         t=config["trajectory"],
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/trajectory_dim/{agent}.log",
+        logs("trajectory_dim/{agent}.log"),
     benchmark:
-        "benchmarks/rules/trajectory_dim/{agent}.tsv"
+        bench("trajectory_dim/{agent}.tsv")
     shell:
-        "fracmesh trajectory-dim --agent {input.policy} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
+        "fracmesh trajectory-dim --env {params.env} --agent {input.policy} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
         "--seed {params.t[seed]} --out {output} --threads 1 2> {log}"

@@ -6,8 +6,8 @@ rule table:
         lambda w: paths_in(TABLE_SPECS[w.table]()),
         code=CODE["tables"],
     output:
-        csv="results/tables/{table}.csv",
-        md="results/tables/{table}.md",
+        csv=res("tables/{table}.csv"),
+        md=res("tables/{table}.md"),
     wildcard_constraints:
         table="|".join(TABLE_SPECS),
     params:
@@ -15,7 +15,7 @@ rule table:
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/table/{table}.log",
+        logs("table/{table}.log"),
     shell:
         "fracmesh table --which {wildcards.table} --spec '{params.spec}' --out-csv {output.csv} --out-md {output.md} 2> {log}"
 
@@ -27,45 +27,45 @@ rule summary:
         FIGURE_TARGETS,
         code=CODE["summary"],
     output:
-        "results/summary.md",
+        res("summary.md"),
     params:
         spec=lambda w: as_json(spec_summary()),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/summary.log",
+        logs("summary.log"),
     shell:
         "fracmesh summary --spec '{params.spec}' --out {output} 2> {log}"
 
 
 rule table_mesh_sizes:
     input:
-        "results/tables/mesh_sizes.csv",
-        "results/tables/mesh_sizes.md",
+        res("tables/mesh_sizes.csv"),
+        res("tables/mesh_sizes.md"),
 
 
 rule table_mesh_dims:
     input:
-        "results/tables/mesh_dims.csv",
-        "results/tables/mesh_dims.md",
+        res("tables/mesh_dims.csv"),
+        res("tables/mesh_dims.md"),
 
 
 rule table_robustness:
     input:
-        "results/tables/robustness.csv",
-        "results/tables/robustness.md",
+        res("tables/robustness.csv"),
+        res("tables/robustness.md"),
 
 
 rule baselines:
     input:
-        "results/tables/baselines.csv",
-        "results/tables/baselines.md",
+        res("tables/baselines.csv"),
+        res("tables/baselines.md"),
 
 
 rule table_mfpt_validation:
     input:
-        "results/tables/mfpt_validation.csv",
-        "results/tables/mfpt_validation.md",
+        res("tables/mfpt_validation.csv"),
+        res("tables/mfpt_validation.md"),
 
 
 rule results_page:
@@ -73,30 +73,32 @@ rule results_page:
         lambda w: paths_in(spec_results_page()),
         code=CODE["summary"] + [f"{SRC}results_page.py", f"{SRC}figures.py", f"{SRC}front_page.py"],
     output:
-        page="results/RESULTS.md",
+        page=res("RESULTS.md"),
         front=FRONT_PAGE,
     params:
         spec=lambda w: as_json(spec_results_page()),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/results_page.log",
+        logs("results_page.log"),
     shell:
         "fracmesh results-page --spec '{params.spec}' --out {output.page} --front {output.front} 2> {log}"
 
 
 rule physics_bound:
     input:
-        policy="tests/data/hopper_ars_seed0.npz",
+        policy=BOUND_POLICY,
         code=[f"{SRC}cost.py", f"{SRC}robots.py"],
     output:
-        "results/cost/bound.json",
+        res("cost/bound.json"),
+    params:
+        env=ENV,
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/physics_bound.log",
+        logs("physics_bound.log"),
     shell:
-        "fracmesh physics-bound --policy {input.policy} --out {output} 2> {log}"
+        "fracmesh physics-bound --env {params.env} --policy {input.policy} --out {output} 2> {log}"
 
 
 rule cost:
@@ -104,13 +106,13 @@ rule cost:
         lambda w: paths_in(spec_cost()),
         code=[f"{SRC}cost.py", f"{SRC}cli.py"],
     output:
-        csv="results/cost.csv",
-        md="results/cost.md",
+        csv=res("cost.csv"),
+        md=res("cost.md"),
     params:
         spec=lambda w: as_json(spec_cost()),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/cost.log",
+        logs("cost.log"),
     shell:
         "fracmesh cost --spec '{params.spec}' --out-csv {output.csv} --out-md {output.md} 2> {log}"

@@ -6,22 +6,23 @@ rule train_ars:
         unpack(ars_inputs),
         code=CODE["train"],
     output:
-        policy="results/train/ars/{regime}/seed{seed}/policy.npz",
-        metrics="results/train/ars/{regime}/seed{seed}/metrics.csv",
+        policy=res("train/ars/{regime}/seed{seed}/policy.npz"),
+        metrics=res("train/ars/{regime}/seed{seed}/metrics.csv"),
     params:
+        env=ENV,
         hyper=lambda w: as_json(ars_hyper(w.regime)),
         epochs=ars_epochs,
         init=lambda w, input: f"--init {input.init}" if "init" in input.keys() else "",
-        work="results/work/train/ars/{regime}/seed{seed}",
+        work=res("work/train/ars/{regime}/seed{seed}"),
     threads: config["threads"]
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/train_ars/{regime}_seed{seed}.log",
+        logs("train_ars/{regime}_seed{seed}.log"),
     benchmark:
-        "benchmarks/rules/train_ars/{regime}_seed{seed}.tsv"
+        bench("train_ars/{regime}_seed{seed}.tsv")
     shell:
-        "mkdir -p {params.work} && fracmesh train-ars --regime {wildcards.regime} --seed {wildcards.seed} "
+        "mkdir -p {params.work} && fracmesh train-ars --env {params.env} --regime {wildcards.regime} --seed {wildcards.seed} "
         "--epochs {params.epochs} {params.init} --hyper '{params.hyper}' --out {output.policy} "
         "--metrics {params.work}/metrics.csv --checkpoint {params.work}/checkpoint.npz --threads {threads} "
         "2> {log} && cp {params.work}/metrics.csv {output.metrics}"
@@ -33,14 +34,14 @@ rule select_best:
         policies=lambda w: [policy_path(f"{w.regime}_s{s}") for s in SEEDS],
         code=CODE["select"],
     output:
-        choice="results/select/best_{regime}.json",
-        policy="results/train/best/{regime}/policy.npz",
+        choice=res("select/best_{regime}.json"),
+        policy=res("train/best/{regime}/policy.npz"),
     params:
         agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/select_best/{regime}.log",
+        logs("select_best/{regime}.log"),
     shell:
         "fracmesh select-best --agents {params.agents} --analyses {input.analyses} --policies {input.policies} "
         "--out {output.choice} --out-policy {output.policy} 2> {log}"
@@ -50,24 +51,25 @@ rule train_sb3:
     input:
         code=CODE["train"],
     output:
-        model="results/train/sb3/{algo}/seed{seed}/model.zip",
-        summary="results/train/sb3/{algo}/seed{seed}/summary.json",
+        model=res("train/sb3/{algo}/seed{seed}/model.zip"),
+        summary=res("train/sb3/{algo}/seed{seed}/summary.json"),
     params:
+        env=ENV,
         timesteps=lambda w: config["sb3"]["timesteps"][w.algo],
         hyper=lambda w: as_json(config["sb3"]["hyperparams"].get(w.algo, {})),
     threads: 1
     conda:
         "../envs/fracmesh.yaml"
     log:
-        "logs/train_sb3/{algo}_seed{seed}.log",
+        logs("train_sb3/{algo}_seed{seed}.log"),
     benchmark:
-        "benchmarks/rules/train_sb3/{algo}_seed{seed}.tsv"
+        bench("train_sb3/{algo}_seed{seed}.tsv")
     shell:
-        "fracmesh train-sb3 --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
+        "fracmesh train-sb3 --env {params.env} --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
         "--hyperparams '{params.hyper}' --out {output.model} --summary {output.summary} 2> {log}"
 
 
 rule train_all:
     input:
-        [f"results/train/ars/{r}/seed{s}/{f}" for r in REGIMES for s in SEEDS for f in ("policy.npz", "metrics.csv")],
-        [f"results/train/sb3/{a}/seed{s}/model.zip" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]],
+        [f"{RES}/train/ars/{r}/seed{s}/{f}" for r in REGIMES for s in SEEDS for f in ("policy.npz", "metrics.csv")],
+        [f"{RES}/train/sb3/{a}/seed{s}/model.zip" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]],

@@ -28,6 +28,7 @@ def dry(tmp_path, overlay):
     ({"best": {"box": 0.33}}, "best.box"),
     ({"external_agents": {"mine": "missing.npz"}}, "external_agents.mine"),
     ({"high_res": {"agent": "nobody"}}, "high_res.agent"),
+    ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
 def test_bad_config_fails_before_any_job(tmp_path, overlay, named):
     p = dry(tmp_path, overlay)
@@ -37,6 +38,25 @@ def test_bad_config_fails_before_any_job(tmp_path, overlay, named):
     assert "Job stats" not in text
 
 
-def test_smoke_overlay_is_valid(tmp_path):
-    p = dry(tmp_path, yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml"))))
+@pytest.mark.parametrize("name", ["smoke.yaml", "walker2d-smoke.yaml", "walker2d.yaml"])
+def test_overlay_is_valid(tmp_path, name):
+    p = dry(tmp_path, yaml.safe_load(open(os.path.join(ROOT, "config", name))))
     assert p.returncode == 0, p.stderr[-2000:]
+
+
+def test_the_schema_offers_exactly_the_robots_of_fracmesh_robots():
+    from fracmesh import robots
+
+    schema = yaml.safe_load(open(os.path.join(ROOT, "config", "schema.yaml")))
+    assert schema["properties"]["env"]["enum"] == list(robots.ROBOTS)
+    assert schema["properties"]["env"]["default"] == robots.HOPPER.env_id
+
+
+def test_each_robot_writes_under_its_own_root(tmp_path):
+    """Hopper paths stay results/..., Walker2d's are results/Walker2d-v5/..., logs and benchmarks too."""
+    from fracmesh.analyse_policy import results_root
+
+    p = dry(tmp_path, {**yaml.safe_load(open(os.path.join(ROOT, "config", "walker2d-smoke.yaml")))})
+    planned = [line.split(": ", 1)[1] for line in p.stdout.splitlines() if line.strip().startswith(("output:", "log:"))]
+    assert planned and all(x.startswith(("results/Walker2d-v5/", "logs/Walker2d-v5/")) for x in planned), planned[:5]
+    assert results_root("Walker2d-v5") == "results/Walker2d-v5" and results_root("Hopper-v5") == "results"

@@ -1,6 +1,7 @@
 """`fracmesh analyse-policy PATH`: one policy file through the workflow, without learning its config.
 
-It writes a config overlay naming the file as an external agent (``results/agents/<name>/config.yaml``),
+It writes a config overlay naming the file as an external agent of a robot (``results/agents/<name>/config.yaml``;
+``results/<env>/agents/...`` for a robot other than the Hopper),
 on top of ``config/policy.yaml`` (a lighter analysis) or the user's own config files, and asks
 Snakemake for that agent's report: the same rules and cache as ``snakemake all``, no second code path.
 """
@@ -40,30 +41,39 @@ def agent_name(path: str) -> str:
     return stem if stem[:1].isalpha() else f"agent-{stem}"
 
 
-def overlay(path: str, name: str, strengths: list[float] | None, normalization: str | None) -> dict:
-    """The config that adds ``path`` as agent ``name`` to the MFPT validation and the robustness sweep."""
+def results_root(env_id: str) -> str:
+    """Where the workflow writes a robot's results (rules/common.smk's RES): ``results`` for the default
+    robot (Hopper-v5), ``results/<env_id>`` for any other."""
+    return "results" if env_id == "Hopper-v5" else f"results/{env_id}"
+
+
+def overlay(path: str, name: str, strengths: list[float] | None, normalization: str | None, env_id: str) -> dict:
+    """The config that adds ``path`` as agent ``name`` of robot ``env_id`` to the MFPT validation and the
+    robustness sweep."""
     agent = {"model": os.path.abspath(path), "normalization": os.path.abspath(normalization)} if normalization \
         else os.path.abspath(path)
-    cfg = {"external_agents": {name: agent}, "mfpt": {"agent": name}, "robustness": {"agents": [name]}}
+    cfg = {"env": env_id, "external_agents": {name: agent}, "mfpt": {"agent": name}, "robustness": {"agents": [name]}}
     if strengths:
         cfg["mfpt"]["strengths"] = sorted(set(strengths))
     return cfg
 
 
 def run(path: str, name: str | None = None, strengths: list[float] | None = None, normalization: str | None = None,
-        cores: int = 2, configfiles: list[str] | None = None, out: str | None = None, dry_run: bool = False) -> str:
-    """Build ``results/agents/<name>/REPORT.md`` for ``path``; returns the report's folder."""
+        cores: int = 2, configfiles: list[str] | None = None, out: str | None = None, dry_run: bool = False,
+        env_id: str = "Hopper-v5") -> str:
+    """Build ``<results root>/agents/<name>/REPORT.md`` for ``path`` on robot ``env_id``; returns the report's folder."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"policy file {path} does not exist")
     if not path.endswith((".npz", ".zip")):
         raise ValueError(f"{path}: a policy is a fracmesh .npz or a Stable-Baselines3 .zip")
     root = workflow_root()
     name = name or agent_name(path)
-    report_dir = os.path.join(root, "results", "agents", name)
+    target = f"{results_root(env_id)}/agents/{name}/REPORT.md"
+    report_dir = os.path.join(root, os.path.dirname(target))
     cfg_path = os.path.join(report_dir, "config.yaml")
-    atomic.write_text(cfg_path, yaml.safe_dump(overlay(path, name, strengths, normalization), sort_keys=False))
+    atomic.write_text(cfg_path, yaml.safe_dump(overlay(path, name, strengths, normalization, env_id), sort_keys=False))
     configs = [os.path.abspath(c) for c in (configfiles or [])] or [os.path.join(root, "config", "policy.yaml")]
-    cmd = [snakemake_exe(), f"results/agents/{name}/REPORT.md",
+    cmd = [snakemake_exe(), target,
            "--cores", str(cores), "--configfile", *configs, cfg_path] + (["-n"] if dry_run else [])
     print("fracmesh analyse-policy: " + " ".join(cmd), file=sys.stderr)
     if subprocess.run(cmd, cwd=root).returncode != 0:

@@ -48,8 +48,9 @@ def _robot(a):
     return robots.get(a.env)
 
 
-def _save_seeds(path: str, s) -> None:
-    atomic.save_npz(path, {"kind": "seeds", "eval_return": s.eval_return, "status": s.status, "policy_steps": _steps()},
+def _save_seeds(path: str, s, robot) -> None:
+    atomic.save_npz(path, {"kind": "seeds", "env": robot.env_id, "eval_return": s.eval_return, "status": s.status,
+                           "policy_steps": _steps()},
                     states=s.states, mu=s.mu, sigma=s.sigma)
 
 
@@ -95,7 +96,7 @@ def cmd_seeds(a) -> None:
     s = make_seeds(load_agent(a.agent, a.normalization, robot), apex, a.n_initial, a.drop, a.keep, a.seed,
                    nthread=a.threads, robot=robot)
     print(f"seeds: {len(s.states)} states, eval return {s.eval_return:.1f}, status {s.status}", file=sys.stderr)
-    _save_seeds(a.out, s)
+    _save_seeds(a.out, s, robot)
 
 
 def cmd_mesh(a) -> None:
@@ -250,7 +251,7 @@ def cmd_analyse_policy(a) -> None:
     from fracmesh import analyse_policy
 
     analyse_policy.run(a.path, name=a.name, strengths=a.strengths, normalization=a.normalization, cores=a.cores,
-                       configfiles=a.configfile, out=a.out, dry_run=a.dry_run)
+                       configfiles=a.configfile, out=a.out, dry_run=a.dry_run, env_id=_robot(a).env_id)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -276,8 +277,9 @@ def cmd_physics_bound(a) -> None:
     from fracmesh.cost import physics_bound
     from fracmesh.policies import LinearPolicy
 
-    atomic.write_json(a.out, {"policy_steps_per_s": physics_bound(LinearPolicy.load(a.policy), a.seconds),
-                              "seconds": a.seconds, "versions": _versions()})
+    robot = _robot(a)
+    atomic.write_json(a.out, {"policy_steps_per_s": physics_bound(LinearPolicy.load(a.policy), a.seconds, robot),
+                              "env": robot.env_id, "seconds": a.seconds, "versions": _versions()})
 
 
 def cmd_cost(a) -> None:
@@ -330,12 +332,12 @@ def parser() -> argparse.ArgumentParser:
     cmd("slurm-profile", cmd_slurm_profile, benchmarks=opt(str, "benchmarks/rules"), partition=opt(str, "compute"),
         account=opt(str, None), out=opt(str, "profiles/slurm/config.yaml"))
     cmd("agent-report", cmd_agent_report, spec=req(), out=req())
-    cmd("physics-bound", cmd_physics_bound, policy=req(), seconds=opt(float, 5.0), out=req())
+    cmd("physics-bound", cmd_physics_bound, policy=req(), env=env, seconds=opt(float, 5.0), out=req())
     cmd("cost", cmd_cost, spec=req(), out_csv=req(), out_md=req())
     cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
         cores={"type": int, "nargs": "+", "default": [2, 16, 64]})
     ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},
-             normalization=norm, cores=opt(int, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
+             normalization=norm, env=env, cores=opt(int, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
              dry_run={"action": "store_true"})
     ap.add_argument("path", help="the policy file: a fracmesh .npz or an SB3 / rl-zoo .zip")
     return p

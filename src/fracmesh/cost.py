@@ -1,8 +1,8 @@
 """What a run cost, per stage: jobs, policy steps, wall time, and steps/s against the physics bound.
 
 The bound is measured in the same run (``physics_bound``: a bare single-thread
-``mj_step(nstep=4)`` loop of the Hopper with a linear policy, the per-core ceiling of any
-simulator here). Policy steps come from each job's own output (mesh and Monte Carlo JSONs,
+``mj_step(nstep=frame_skip)`` loop of the run's robot with a linear policy, the per-core ceiling
+of any simulator here). Policy steps come from each job's own output (mesh and Monte Carlo JSONs,
 seed files, trajectory JSONs, ARS metrics); wall time from Snakemake's ``benchmark:`` files
 (ARS: the metrics' per-epoch wall). A stage's efficiency is steps/s / (threads x bound).
 """
@@ -71,7 +71,8 @@ def _ars_wall(metrics: str) -> float | None:
 def table(spec: dict) -> tuple[list[dict], str]:
     """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, and per stage a list
     of jobs {output, benchmark} (ARS: {metrics, base_metrics})."""
-    bound = atomic.read_json(spec["bound"])["policy_steps_per_s"]
+    measured = atomic.read_json(spec["bound"])
+    bound = measured["policy_steps_per_s"]
     rows = []
     for stage, jobs in spec["stages"].items():
         steps = wall = 0.0
@@ -92,7 +93,8 @@ def table(spec: dict) -> tuple[list[dict], str]:
         rows.append({"stage": stage, "jobs": counted, "policy_steps": steps, "wall_s": wall, "steps_per_s": rate,
                      "of_bound": rate / (spec["threads"] * bound) if rate else None})
     md = ["# Cost of this run", "",
-          f"Physics bound measured in this run: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop); "
+          f"Physics bound measured in this run: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop of "
+          f"{measured.get('env', 'Hopper-v5')}); "
           f"jobs ran on {spec['threads']} threads, so the ceiling is {spec['threads'] * bound:.0f} steps/s.", "",
           "| stage | jobs | policy steps | wall (min) | steps/s | of the bound |", "|---|---|---|---|---|---|"]
     for r in rows:

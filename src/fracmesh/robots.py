@@ -42,6 +42,8 @@ class Robot:
     healthy_reward: float = 1.0
     reset_noise_scale: float = 5e-3
     torso_body: int = 1
+    moves: str = "hops"  # its gait, in words (tables)
+    cycle: str = "hop"  # one apex-to-apex transition of the step map, in words
 
     @property
     def obs_dim(self) -> int:
@@ -108,7 +110,8 @@ class Robot:
 HOPPER = Robot("Hopper-v5", "hopper.xml", nq=6, nv=6, act_dim=3, healthy_z_range=(0.7, float("inf")),
                healthy_angle_range=(-0.2, 0.2), healthy_state_range=(-100.0, 100.0), failure_height=0.7)
 WALKER2D = Robot("Walker2d-v5", "walker2d_v5.xml", nq=9, nv=9, act_dim=6, healthy_z_range=(0.8, 2.0),
-                 healthy_angle_range=(-1.0, 1.0), healthy_state_range=None, failure_height=0.8)
+                 healthy_angle_range=(-1.0, 1.0), healthy_state_range=None, failure_height=0.8,
+                 moves="walks", cycle="stride")
 ROBOTS = {r.env_id: r for r in (HOPPER, WALKER2D)}
 
 

@@ -260,7 +260,7 @@ def seed_states(
     policy apex to apex, drop the first ``drop`` apexes, keep the next ``keep``.
 
     Returns (m, state_dim) states (m <= n_initial x keep, trajectories that fell are left out);
-    ValueError if no trajectory reaches a steady hop.
+    ValueError if no trajectory reaches a steady gait.
     """
     seeds = np.random.SeedSequence(seed).generate_state(n_initial)
     qpos, qvel = sim.robot.reset_states(sim.model, seeds)
@@ -280,7 +280,8 @@ def seed_states(
             kept.append(states[ok].copy())
     if not kept or sum(len(k) for k in kept) == 0:
         raise ValueError(
-            f"the policy never reaches a steady hop: all {n_initial} trajectories failed within {drop + keep} apexes"
+            f"the policy never reaches a steady {sim.robot.cycle}: all {n_initial} trajectories failed within "
+            f"{drop + keep} apexes"
         )
     return np.concatenate(kept)
 

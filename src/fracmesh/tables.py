@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic
+from fracmesh import atomic, robots
 from fracmesh.dimension import fit_dimension
 from fracmesh.robots import HOPPER, Robot
 
@@ -221,10 +221,10 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     rows = []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
-        hops = meta["status"] == "ok"
-        row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"]),
+        robot = robots.get(meta.get("env", HOPPER.env_id))
+        row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
                "eval_return": meta["eval_return"],
-               "gait": "hops" if hops else "falls before a steady hop",
+               "gait": robot.moves if meta["status"] == "ok" else f"falls before a steady {robot.cycle}",
                "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
             r = atomic.read_json(path)
