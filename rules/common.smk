@@ -249,6 +249,7 @@ def paths_in(obj):
 
 def spec_mesh_sizes():
     return {
+        "env": ENV,
         "boxes": TM["boxes"],
         "order": REGIMES,
         "regimes": {
@@ -261,6 +262,7 @@ def spec_mesh_sizes():
 def spec_larger():
     """The larger meshes (random pushes, many box sizes) of the best agents."""
     return {
+        "env": ENV,
         "agents": {
             a["agent"]: {
                 "regime": a["agent"][5:] if a["agent"].startswith("best_") else "",

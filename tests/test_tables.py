@@ -50,6 +50,14 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "| standard vs fractal | 0.1 |" in md and "| standard | 0.4 | 100 | 120 | 140 |" in md
 
 
+@pytest.mark.parametrize("env, paper", [("Hopper-v5", 64.9), ("Walker2d-v5", None)])
+def test_the_papers_values_stand_beside_the_hoppers_only(tmp_path, env, paper):
+    spec = {"env": env, "boxes": [0.4], "regimes": {"standard": {"0": {"0.4": write(tmp_path, "s.json", analysis(50))}}}}
+    df, md = tables.mesh_sizes(spec)
+    assert (df.paper.iloc[0] == paper) if paper else pd.isna(df.paper.iloc[0])
+    assert ("(64.9)" in md) == bool(paper)
+
+
 def test_failure_onset_per_agent():
     df = pd.DataFrame({"agent": ["a"] * 3 + ["b"] * 2, "strength": [1.0, 10.0, 30.0, 1.0, 10.0],
                        "failure_fraction": [0.0, 0.0, 0.2, 0.0, 0.0], "mc_mean": [50.0, 50.0, 20.0, 50.0, 50.0],

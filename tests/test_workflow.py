@@ -177,7 +177,7 @@ def test_walker2d_smoke_runs_beside_the_hopper_and_overwrites_none_of_its_result
         assert _digests(os.path.join(smoke, d)) == digests, d
     res = os.path.join(smoke, "results", "Walker2d-v5")
     sizes = pd.read_csv(os.path.join(res, "tables", "mesh_sizes.csv"))
-    assert set(sizes.regime) == {"standard", "fractal"}
+    assert set(sizes.regime) == {"standard", "fractal"} and sizes.paper.isna().all()  # the paper's numbers are the Hopper's
     base = pd.read_csv(os.path.join(res, "tables", "baselines.csv")).set_index("agent")
     assert base.loc["fixture", "gait"] == "walks" and base.loc["fixture", "eval_return"] > 1000
     from fracmesh.mesh import Mesh

@@ -24,6 +24,11 @@ PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
 PAPER_MESH_DIMS = {"standard_noise": (1.38, 3.83), "fractal_noise": (1.16, 3.16)}  # Table II
 
 
+def paper_values(spec: dict, table: dict) -> dict:
+    """The paper's values of a table, for a spec of its robot (Hopper); none for any other robot (``spec['env']``)."""
+    return table if spec.get("env", HOPPER.env_id) == HOPPER.env_id else {}
+
+
 def _fmt(x: Any, digits: int = 1) -> str:
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "n/a"
@@ -84,7 +89,7 @@ def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, i
 
 def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     """Table I: mesh size per regime and box: mean, std, n, per-seed values; Mann-Whitney U between regimes."""
-    rows, per = [], {}
+    rows, per, paper = [], {}, paper_values(spec, PAPER_MESH_SIZES)
     spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
     for regime, seeds in spec["regimes"].items():
         for box in spec["boxes"]:
@@ -94,7 +99,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
                          "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
                          "max": max(v) if v else None, "seeds": len(v), "incomplete": incomplete,
-                         "no_hop": no_hop, "paper": PAPER_MESH_SIZES.get(regime, {}).get(float(box)),
+                         "no_hop": no_hop, "paper": paper.get(regime, {}).get(float(box)),
                          "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
     tests = [{"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b),
@@ -155,7 +160,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     for label, a in spec["agents"].items():
         traj = atomic.read_json(a["trajectory"])
         dim, se, n = reachable_dimension(a["analyses"])
-        paper = PAPER_MESH_DIMS.get(a.get("regime", ""), (None, None))
+        paper = paper_values(spec, PAPER_MESH_DIMS).get(a.get("regime", ""), (None, None))
         rows.append({"agent": label, "trajectory_dim": traj.get("trajectory_dim"),
                      "trajectory_dim_se": traj.get("trajectory_dim_se"), "paper_trajectory_dim": paper[0],
                      "reachable_dim": dim, "reachable_dim_se": se, "meshes": n, "paper_reachable_dim": paper[1]})
