@@ -2,11 +2,11 @@
 # under reference/, and analysed by `make reference` from the committed agents.
 # Overlaid on config.yaml: only the keys named here change.
 ars:
-  seeds: [0, 1, 2, 3]    # the seeds published so far (reference/agents); the plan is 0-4
+  seeds: [0, 1]          # the seeds of the published tables; agents of seeds 0-3 are in reference/agents, the plan is 0-4
   epochs: 200            # standard / standard_noise from zero weights
   fractal_epochs: 250    # fractal / fractal_noise: the paper's 250 more, from the same seed's standard agent
 sb3:
-  algos: [ppo]           # published so far; the plan: [ppo, sac]
+  algos: []              # the published tables have none; PPO is in reference/agents/sb3, the plan: [ppo, sac]
   seeds: [0]
   timesteps: {ppo: 1000000, sac: 100000}
 trained_agents: reference/agents   # the committed agents: `make reference` plans no training job
