@@ -3,6 +3,7 @@ import json
 import os
 import sys
 
+import yaml
 from snakemake.utils import validate
 
 # The rules call the `fracmesh` command: prefer the one installed beside the Python running
@@ -12,7 +13,7 @@ if os.path.exists(os.path.join(_BIN, "fracmesh")):
     os.environ.update(PATH=os.pathsep.join([_BIN, os.getenv("PATH", "")]))
 
 # The robot first: an unknown env is one line naming the choices (the schema's enum lists them).
-_ENVS = __import__("yaml").safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))["properties"]["env"]["enum"]
+_ENVS = yaml.safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))["properties"]["env"]["enum"]
 if config.get("env", _ENVS[0]) not in _ENVS:
     raise ValueError(f"config: env {config['env']!r} is not a robot fracmesh knows: one of {', '.join(_ENVS)}")
 validate(config, "../config/schema.yaml")
@@ -35,6 +36,7 @@ def logs(path):
 
 def bench(path):
     return f"{BENCH}/{path}"
+
 
 # The physics bound's yardstick (the cost table): a committed agent that walks, closed loop.
 BOUND_POLICY = {"Hopper-v5": "tests/data/hopper_ars_seed0.npz", "Walker2d-v5": "tests/data/walker2d_ars_seed0.npz"}[ENV]
