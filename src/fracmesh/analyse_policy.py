@@ -17,6 +17,7 @@ import sys
 import yaml
 
 from fracmesh import atomic
+from fracmesh.robots import HOPPER
 
 
 def workflow_root() -> str:
@@ -44,7 +45,7 @@ def agent_name(path: str) -> str:
 def results_root(env_id: str) -> str:
     """Where the workflow writes a robot's results (rules/common.smk's RES): ``results`` for the default
     robot (Hopper-v5), ``results/<env_id>`` for any other."""
-    return "results" if env_id == "Hopper-v5" else f"results/{env_id}"
+    return "results" if env_id == HOPPER.env_id else f"results/{env_id}"
 
 
 def overlay(path: str, name: str, strengths: list[float] | None, normalization: str | None, env_id: str) -> dict:
@@ -60,7 +61,7 @@ def overlay(path: str, name: str, strengths: list[float] | None, normalization: 
 
 def run(path: str, name: str | None = None, strengths: list[float] | None = None, normalization: str | None = None,
         cores: int = 2, configfiles: list[str] | None = None, out: str | None = None, dry_run: bool = False,
-        env_id: str = "Hopper-v5") -> str:
+        env_id: str = HOPPER.env_id) -> str:
     """Build ``<results root>/agents/<name>/REPORT.md`` for ``path`` on robot ``env_id``; returns the report's folder."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"policy file {path} does not exist")

@@ -94,7 +94,7 @@ def table(spec: dict) -> tuple[list[dict], str]:
                      "of_bound": rate / (spec["threads"] * bound) if rate else None})
     md = ["# Cost of this run", "",
           f"Physics bound measured in this run: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop of "
-          f"{measured.get('env', 'Hopper-v5')}); "
+          f"{measured.get('env', HOPPER.env_id)}); "
           f"jobs ran on {spec['threads']} threads, so the ceiling is {spec['threads'] * bound:.0f} steps/s.", "",
           "| stage | jobs | policy steps | wall (min) | steps/s | of the bound |", "|---|---|---|---|---|---|"]
     for r in rows:
