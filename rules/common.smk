@@ -278,6 +278,7 @@ def spec_larger():
 
 def spec_robustness(agents=None):
     return {
+        "env": ENV,
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s)}
@@ -290,6 +291,7 @@ def spec_robustness(agents=None):
 
 def spec_baselines(agents=None):
     return {
+        "env": ENV,
         "agents": {
             a: {
                 "seeds": f"{RES}/seeds/{a}.npz",

@@ -90,3 +90,12 @@ def test_mesh_cell_flags_incomplete_meshes():
     assert tables.mesh_cell(analysis(2500, complete=False)) == ">= 2500"
     assert tables.mesh_cell(analysis(12)) == "12"
     assert tables.mesh_cell(analysis(0, status="no_hop: fell")) == "n/a"
+
+
+@pytest.mark.parametrize("env, cycle", [("Hopper-v5", "hop"), ("Walker2d-v5", "stride")])
+def test_robustness_caption_names_the_robots_cycle(tmp_path, env, cycle):
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 1.0, "n": 10, "censored": 0})
+    spec = {"env": env, "agents": {"a": {"1": {"analysis": write(tmp_path, "a.json", analysis(7)), "montecarlo": mc}}}}
+    _, md = tables.robustness(spec)
+    other = {"hop": "stride", "stride": "hop"}[cycle]
+    assert f"apexes ({cycle}s)" in md and f"steady {cycle}," in md and f"steady {other}" not in md

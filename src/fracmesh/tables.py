@@ -173,7 +173,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
-    rows = []
+    robot, rows = robots.get(spec.get("env", HOPPER.env_id)), []
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
@@ -190,8 +190,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried).")
     detail = _markdown(df, "Per agent and strength",
-                       "MFPT in apexes (hops). n_states and complete n/a: the agent falls before a steady hop, "
-                       "so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
+                       f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent falls before a "
+                       f"steady {robot.cycle}, so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
                        "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
                        "so the Monte Carlo mean is a lower bound.")
     return df, onset + "\n#" + detail
@@ -223,10 +223,9 @@ def algorithm_of(path: str, robot: Robot = HOPPER) -> str:
 def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every analysed agent (ARS best agents, SB3 baselines, external): where it came from, its algorithm,
     return, whether it hops, Table I sizes, trajectory dim."""
-    rows = []
+    robot, rows = robots.get(spec.get("env", HOPPER.env_id)), []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
-        robot = robots.get(meta.get("env", HOPPER.env_id))
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
                "eval_return": meta["eval_return"],
                "gait": robot.moves if meta["status"] == "ok" else f"falls before a steady {robot.cycle}",
@@ -237,7 +236,7 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         rows.append(row)
     df = pd.DataFrame(rows)
     return df, _markdown(df, "All agents through the same analysis",
-                         "Mesh sizes under the Table I profile (n/a: the agent falls before a steady hop, so there "
+                         f"Mesh sizes under the Table I profile (n/a: the agent falls before a steady {robot.cycle}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
                          "is a lower bound). eval_return: 10 noiseless episodes.")
 
