@@ -2,11 +2,11 @@
 # under reference/, and analysed by `make reference` from the committed agents.
 # Overlaid on config.yaml: only the keys named here change.
 ars:
-  seeds: [0, 1]          # the seeds of the published tables; agents of seeds 0-3 are in reference/agents, the plan is 0-4
+  seeds: [0, 1, 2, 3, 4]
   epochs: 200            # standard / standard_noise from zero weights
   fractal_epochs: 250    # fractal / fractal_noise: the paper's 250 more, from the same seed's standard agent
 sb3:
-  algos: []              # the published tables have none; PPO is in reference/agents/sb3, the plan: [ppo, sac]
+  algos: [ppo, sac]
   seeds: [0]
   timesteps: {ppo: 1000000, sac: 100000}
 trained_agents: reference/agents   # the committed agents: `make reference` plans no training job
@@ -16,19 +16,19 @@ external_agents:       # rl-zoo's published Hopper-v3 agents, read from shared/ 
 # Analysis: the paper's protocol, with caps chosen so `make reference` fits 90 min on 2 cores.
 table_mesh_sizes: {profile: linear25, strength: 1, boxes: [0.4, 0.3, 0.2, 0.1]}
 best: {box: 0.1}
-larger_meshes:         # Table II: 100 random pushes, five boxes 2^(-1/3) apart per agent, each agent's as small as
-  profile: random100   # its meshes allow (a fractal noise mesh has < 10 states down to 0.126)
+larger_meshes:         # Table II: 100 random pushes, the same five boxes 2^(-1/3) apart for both agents, as small
+  profile: random100   # as fits the budget (the best standard noise agent's mesh has ~100 states at 0.1)
   strength: 1
   agents:
-    - {agent: best_standard_noise, boxes: [0.25, 0.2, 0.1587, 0.126, 0.1]}
+    - {agent: best_standard_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
     - {agent: best_fractal_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
 high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.05}
-mfpt:                  # the paper's strength, and x20, where the standard agent falls after ~10 hops (x10: ~75,
-  agent: best_fractal_noise   # but 94 % of the fractal noise agent's rollouts still hop after 100 apexes)
+mfpt:                  # the paper's strength, and x30, where the best fractal noise agent falls after ~50 hops
+  agent: best_fractal_noise   # (at x20 none of 1000 rollouts fell within 500 apexes; at x40 ~13)
   profile: random100
-  strengths: [1, 20]
+  strengths: [1, 30]
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
-  boxes: [0.8, 0.7, 0.6, 0.5, 0.4, 0.3]
+  boxes: [0.9, 0.8, 0.7, 0.6, 0.5]   # x30 at 0.5: ~1700 states; 0.4 would pass the 2500-state cap
 montecarlo: {rollouts: 1000, cap: 500, seed: 0}
 mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
 profiles:              # the robustness sweep's meshes: 25 of the same random pushes (its Monte Carlo draws afresh)
@@ -37,7 +37,7 @@ robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3, zoo_ppo, zoo_sac]
   profile: random25
   box: 1.0
-  strengths: [1, 5, 10, 20, 40]
+  strengths: [1, 5, 10, 20, 30, 40]
   rollouts: 100
   cap: 100
 results_page:
