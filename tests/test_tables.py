@@ -99,3 +99,16 @@ def test_robustness_caption_names_the_robots_cycle(tmp_path, env, cycle):
     _, md = tables.robustness(spec)
     other = {"hop": "stride", "stride": "hop"}[cycle]
     assert f"apexes ({cycle}s)" in md and f"steady {cycle}," in md and f"steady {other}" not in md
+
+
+def test_table_csv_is_equal_across_last_bit_noise(tmp_path):
+    """Two runs whose eigen solves differ in the last bits (BLAS threads) write the same CSV."""
+    def write_with(lam, name):
+        a = write(tmp_path, f"{name}.json", analysis(7, lambda2=lam, mfpt_eigen=1 / (1 - lam)))
+        mc = write(tmp_path, f"{name}_mc.json", {"status": "ok", "mean": 1.0, "n": 10, "censored": 0})
+        spec = {"agents": {"a": {"1": {"analysis": a, "montecarlo": mc}}}}
+        tables.main("robustness", spec, str(tmp_path / f"{name}.csv"), str(tmp_path / f"{name}.md"))
+        return (tmp_path / f"{name}.csv").read_text()
+
+    one, two = write_with(0.9962974215534038, "one"), write_with(0.9962974215534033, "two")
+    assert one == two and "0.9962974216" in one

@@ -285,10 +285,13 @@ TABLES = {"mesh_sizes": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robust
           "mfpt_validation": mfpt_validation}
 
 
+CSV_FLOAT = "%.10g"  # 10 significant digits: an eigen solve's last bits vary with the BLAS thread count
+
+
 def main(which: str, spec: dict, out_csv: str, out_md: str) -> None:
     if which not in TABLES:
         raise ValueError(f"unknown table {which!r}; one of {sorted(TABLES)}")
     df, md = TABLES[which](spec)
     with atomic.atomic_path(out_csv) as tmp:
-        df.to_csv(tmp, index=False)
+        df.to_csv(tmp, index=False, float_format=CSV_FLOAT)
     atomic.write_text(out_md, md)
