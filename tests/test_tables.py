@@ -84,6 +84,7 @@ def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):
                        "hopper": {"1": {"analysis": write(tmp_path, "b.json", analysis(7)), "montecarlo": mc}}}}
     df, md = tables.robustness(spec)
     assert "| faller | 1 | n/a | n/a |" in md and "| hopper | 1 | 7 | yes |" in md
+    assert "| faller | no | n/a |" in md and "| hopper | yes |" in md
 
 
 def test_mesh_cell_flags_incomplete_meshes():

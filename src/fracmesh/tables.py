@@ -188,7 +188,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     df = pd.DataFrame(rows)
     onset = _markdown(failure_onset(df), "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
-                      "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried).")
+                      "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
+                      f"the agent falls before a steady {robot.cycle} at every strength, so it has neither).")
     detail = _markdown(df, "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent falls before a "
                        f"steady {robot.cycle}, so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
@@ -205,7 +206,8 @@ def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
         mesh_fails = g[g.failure_fraction.fillna(0) > 0].strength
         mc = g[g.mc_mean.notna()]
         mc_fails = mc[mc.mc_censored < mc.mc_n].strength
-        rows.append({"agent": agent, "mesh_fails_from": mesh_fails.min() if len(mesh_fails) else None,
+        rows.append({"agent": agent, "hops": bool(g.n_states.notna().any()) if "n_states" in g else True,
+                     "mesh_fails_from": mesh_fails.min() if len(mesh_fails) else None,
                      "rollouts_fall_from": mc_fails.min() if len(mc_fails) else None,
                      "strongest_tried": g.strength.max()})
     return pd.DataFrame(rows)
