@@ -339,6 +339,11 @@ def config_files():
     return ", ".join(["config/config.yaml"] + [os.path.relpath(str(f)) for f in workflow.overwrite_configfiles or []])
 
 
+def page_texts(wildcards=None):
+    """The results page's hand-written Markdown (intro, notes) that exists: inputs, so an edit reruns the page."""
+    return [p for p in (config["results_page"]["intro"], config["results_page"]["notes"]) if p and os.path.exists(p)]
+
+
 def spec_results_page():
     """The results page: every table and figure, the high-resolution mesh and the notes on it."""
     ars = ", ".join(f"{r} seeds {', '.join(map(str, SEEDS))}" for r in REGIMES)

@@ -71,6 +71,7 @@ rule table_mfpt_validation:
 rule results_page:
     input:
         lambda w: paths_in(spec_results_page()),
+        text=page_texts,
         code=CODE["summary"] + [f"{SRC}results_page.py", f"{SRC}figures.py", f"{SRC}front_page.py"],
     output:
         page=res("RESULTS.md"),
