@@ -401,7 +401,8 @@ def spec_cost():
             base = BASE_REGIME.get(r)
             stages["train_ars"].append({"metrics": trained_path("ars", r, s, "metrics.csv"),
                                         "base_metrics": trained_path("ars", base, s, "metrics.csv") if base else None})
-    return {"bound": res("cost/bound.json"), "threads": config["threads"], "stages": stages}
+    earlier = [] if TRAINED == res("train") else ["train_ars"]  # published agents: their training is not this run's
+    return {"bound": res("cost/bound.json"), "threads": config["threads"], "stages": stages, "earlier": earlier}
 
 
 def spec_high_res():

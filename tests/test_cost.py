@@ -59,3 +59,17 @@ def test_cost_table_rates_against_the_bound(tmp_path):
     assert mesh["jobs"] == 1 and mesh["steps_per_s"] == 1500 and mesh["of_bound"] == pytest.approx(0.75)
     assert ars["policy_steps"] == 600 and ars["wall_s"] == 4.0  # fine-tuning counts on from its base agent
     assert "| mesh | 1 | 3e+03 | 0.0 | 1500 | 75 % |" in md
+    assert "Total wall time of these jobs: 0.1 min" in md  # 2 s mesh + 4 s training
+
+
+def test_cost_table_leaves_the_training_of_published_agents_out_of_the_total(tmp_path):
+    (tmp_path / "bound.json").write_text(json.dumps({"policy_steps_per_s": 1000.0}))
+    (tmp_path / "a.json").write_text(json.dumps({"policy_steps": 3000}))
+    (tmp_path / "a.tsv").write_text("s\th:m:s\n60.0\t0:01:00\n")
+    (tmp_path / "m.csv").write_text("epoch,steps,wall_s\n1,100,600.0\n")
+    spec = {"bound": str(tmp_path / "bound.json"), "threads": 2, "earlier": ["train_ars"],
+            "stages": {"mesh": [{"output": str(tmp_path / "a.json"), "benchmark": str(tmp_path / "a.tsv")}],
+                       "train_ars": [{"metrics": str(tmp_path / "m.csv"), "base_metrics": None}]}}
+    _, md = cost.table(spec)
+    assert "| train_ars (published agents, trained before this run) | 1 |" in md
+    assert "Total wall time of these jobs: 1.0 min" in md and "nor the training before this run" in md

@@ -69,8 +69,9 @@ def _ars_wall(metrics: str) -> float | None:
 
 
 def table(spec: dict) -> tuple[list[dict], str]:
-    """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, and per stage a list
-    of jobs {output, benchmark} (ARS: {metrics, base_metrics})."""
+    """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, per stage a list of jobs
+    {output, benchmark} (ARS: {metrics, base_metrics}), and ``earlier``: the stages that ran before this run
+    (the training of published agents), shown as such and left out of its total."""
     measured = atomic.read_json(spec["bound"])
     bound = measured["policy_steps_per_s"]
     rows = []
@@ -97,12 +98,15 @@ def table(spec: dict) -> tuple[list[dict], str]:
           f"{measured.get('env', HOPPER.env_id)}); "
           f"jobs ran on {spec['threads']} threads, so the ceiling is {spec['threads'] * bound:.0f} steps/s.", "",
           "| stage | jobs | policy steps | wall (min) | steps/s | of the bound |", "|---|---|---|---|---|---|"]
+    earlier = set(spec.get("earlier", ()))
     for r in rows:
-        md.append(f"| {r['stage']} | {r['jobs']} | {r['policy_steps']:.3g} | {r['wall_s'] / 60:.1f} | "
+        label = f"{r['stage']} (published agents, trained before this run)" if r["stage"] in earlier else r["stage"]
+        md.append(f"| {label} | {r['jobs']} | {r['policy_steps']:.3g} | {r['wall_s'] / 60:.1f} | "
                   + (f"{r['steps_per_s']:.0f} | {100 * r['of_bound']:.0f} % |" if r["steps_per_s"] else "n/a | n/a |"))
-    total_w = sum(r["wall_s"] for r in rows)
+    total_w = sum(r["wall_s"] for r in rows if r["stage"] not in earlier)
     md += ["", f"Total wall time of these jobs: {total_w / 60:.1f} min (jobs run one after another on "
-           f"{spec['threads']} threads; Snakemake's own overhead between jobs is not included)."]
+           f"{spec['threads']} threads; Snakemake's own overhead between jobs is not included"
+           + (", nor the training before this run)." if earlier else ").")]
     return rows, "\n".join(md) + "\n"
 
 
