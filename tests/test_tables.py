@@ -60,6 +60,7 @@ def test_the_papers_values_stand_beside_the_hoppers_only(tmp_path, env, paper):
 
 def test_failure_onset_per_agent():
     df = pd.DataFrame({"agent": ["a"] * 3 + ["b"] * 2, "strength": [1.0, 10.0, 30.0, 1.0, 10.0],
+                       "n_states": [2.0, 5.0, 9.0, 3.0, 4.0],
                        "failure_fraction": [0.0, 0.0, 0.2, 0.0, 0.0], "mc_mean": [50.0, 50.0, 20.0, 50.0, 50.0],
                        "mc_n": [10] * 5, "mc_censored": [10, 9, 0, 10, 10]})
     onset = tables.failure_onset(df).set_index("agent")

@@ -24,9 +24,14 @@ PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
 PAPER_MESH_DIMS = {"standard_noise": (1.38, 3.83), "fractal_noise": (1.16, 3.16)}  # Table II
 
 
+def spec_robot(spec: dict) -> Robot:
+    """The robot a table's spec is for (``spec['env']``; the Hopper when absent)."""
+    return robots.get(spec.get("env", HOPPER.env_id))
+
+
 def paper_values(spec: dict, table: dict) -> dict:
     """The paper's values of a table, for a spec of its robot (Hopper); none for any other robot (``spec['env']``)."""
-    return table if spec.get("env", HOPPER.env_id) == HOPPER.env_id else {}
+    return table if spec_robot(spec) == HOPPER else {}
 
 
 def _fmt(x: Any, digits: int = 1) -> str:
@@ -173,7 +178,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
-    robot, rows = robots.get(spec.get("env", HOPPER.env_id)), []
+    robot, rows = spec_robot(spec), []
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
@@ -206,7 +211,7 @@ def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
         mesh_fails = g[g.failure_fraction.fillna(0) > 0].strength
         mc = g[g.mc_mean.notna()]
         mc_fails = mc[mc.mc_censored < mc.mc_n].strength
-        rows.append({"agent": agent, "hops": bool(g.n_states.notna().any()) if "n_states" in g else True,
+        rows.append({"agent": agent, "hops": bool(g.n_states.notna().any()),
                      "mesh_fails_from": mesh_fails.min() if len(mesh_fails) else None,
                      "rollouts_fall_from": mc_fails.min() if len(mc_fails) else None,
                      "strongest_tried": g.strength.max()})
@@ -225,7 +230,7 @@ def algorithm_of(path: str, robot: Robot = HOPPER) -> str:
 def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every analysed agent (ARS best agents, SB3 baselines, external): where it came from, its algorithm,
     return, whether it hops, Table I sizes, trajectory dim."""
-    robot, rows = robots.get(spec.get("env", HOPPER.env_id)), []
+    robot, rows = spec_robot(spec), []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
