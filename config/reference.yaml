@@ -8,7 +8,7 @@ ars:
 sb3:
   algos: [ppo, sac]
   seeds: [0]
-  timesteps: {ppo: 1000000, sac: 100000}
+  timesteps: {ppo: 1000000, sac: 200000}
 trained_agents: reference/agents   # the committed agents: `make reference` plans no training job
 external_agents:       # rl-zoo's published Hopper-v3 agents, read from shared/ beside the checkout
   zoo_ppo: ../shared/agents/rl-zoo/ppo/Hopper-v3_1/Hopper-v3.zip

@@ -2,9 +2,12 @@
 model as a batched policy.
 
 Defaults are rl-baselines3-zoo's tuned ``Hopper-v4`` hyperparameters (config,
-not code: ``ZOO_DEFAULTS`` is only the fallback). A trained model is saved as
-SB3's ``.zip`` plus, for VecNormalize, its observation statistics as a
-fracmesh ``.npz`` (no pickle).
+not code: ``ZOO_DEFAULTS`` is only the fallback), trained as the zoo trains them:
+VecNormalize discounts returns with the agent's own ``gamma``, and an evaluation
+every ``EVAL_EVERY`` steps (``EVAL_EPISODES`` deterministic episodes, the zoo's
+``EvalCallback``) keeps the best checkpoint, which is the model saved. A model is
+SB3's ``.zip`` plus, for VecNormalize, its observation statistics as a fracmesh
+``.npz`` (no pickle).
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ ZOO_DEFAULTS: dict[str, dict[str, Any]] = {
     },
     "sac": {"normalize": False, "n_timesteps": 1_000_000, "learning_starts": 10_000},
 }
+EVAL_EVERY = 25_000  # policy steps between evaluations (rl-zoo's eval_freq)
+EVAL_EPISODES = 5  # deterministic episodes per evaluation (rl-zoo's n_eval_episodes)
 
 
 def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -43,13 +48,17 @@ def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
 
 
 def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | None = None,
-              n_timesteps: int | None = None, progress: bool = False, env_id: str = "Hopper-v5") -> dict[str, Any]:
+              n_timesteps: int | None = None, progress: bool = False, env_id: str = "Hopper-v5",
+              eval_every: int = EVAL_EVERY) -> dict[str, Any]:
     """Train ``algo`` on ``env_id`` from ``seed``; write ``out_zip`` (+ ``<stem>_norm.npz`` if normalised).
 
-    Returns a summary: hyperparameters, timesteps and the final mean evaluation return.
+    Every ``eval_every`` steps the policy is evaluated on a separate environment; the best
+    evaluation's weights (and observation statistics) are the model written, the final ones if no
+    evaluation ran. Returns a summary: timesteps, the evaluation curve and the step kept.
     """
     import torch
     from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -63,21 +72,63 @@ def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | 
         hp["policy_kwargs"] = _policy_kwargs(hp["policy_kwargs"])
     torch.set_num_threads(1)
     env = make_vec_env(env_id, n_envs=1, seed=seed)
+    eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000)
     if normalize:
-        env = VecNormalize(env, norm_obs=True, norm_reward=True)
+        gamma = float(hp.get("gamma", 0.99))
+        env = VecNormalize(env, norm_obs=True, norm_reward=True, gamma=gamma)
+        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False, gamma=gamma)
     cls = {"ppo": PPO, "sac": SAC}[algo]
     model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hp)
-    model.learn(total_timesteps=steps, progress_bar=progress)
+    keep = _keep_best(env if normalize else None)
+    evaluator = EvalCallback(eval_env, callback_after_eval=keep, n_eval_episodes=EVAL_EPISODES,
+                             eval_freq=eval_every, deterministic=True, verbose=0)
+    model.learn(total_timesteps=steps, progress_bar=progress, callback=evaluator)
+    kept = {"timestep": steps, "eval_return": None}
+    if keep.policy is not None:
+        model.policy.load_state_dict(keep.policy)
+        kept = {"timestep": keep.best[0], "eval_return": keep.best[1]}
     with atomic.atomic_path(out_zip) as tmp:
         model.save(tmp)
     norm = norm_path(out_zip)
     if normalize:
-        rms = env.obs_rms
+        mean, var = keep.obs_stats if keep.obs_stats is not None else (env.obs_rms.mean, env.obs_rms.var)
         atomic.save_npz(norm, {"kind": "obs_norm", "clip_obs": env.clip_obs, "epsilon": env.epsilon},
-                        mean=rms.mean, var=rms.var)
+                        mean=mean, var=var)
     elif os.path.exists(norm):
         os.remove(norm)
-    return {"algo": algo, "seed": seed, "timesteps": steps, "normalize": normalize}
+    return {"algo": algo, "seed": seed, "timesteps": steps, "normalize": normalize,
+            "evaluations": {"timesteps": [t for t, _ in keep.curve], "mean_return": [r for _, r in keep.curve],
+                            "episodes": EVAL_EPISODES},
+            "kept": kept}
+
+
+def _keep_best(env):
+    """A ``callback_after_eval`` for SB3's EvalCallback: records (timestep, mean return) of every
+    evaluation in ``curve`` and, at each new best, copies the policy's weights and, when training
+    under VecNormalize (``env``), its observation statistics."""
+    import copy
+
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class KeepBest(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.curve: list[tuple[int, float]] = []
+            self.best: tuple[int, float] | None = None
+            self.policy: dict | None = None
+            self.obs_stats: tuple[np.ndarray, np.ndarray] | None = None
+
+        def _on_step(self) -> bool:
+            point = (int(self.parent.num_timesteps), float(self.parent.last_mean_reward))
+            self.curve.append(point)
+            if self.best is None or point[1] > self.best[1]:
+                self.best = point
+                self.policy = copy.deepcopy(self.model.policy.state_dict())
+                if env is not None:
+                    self.obs_stats = (env.obs_rms.mean.copy(), env.obs_rms.var.copy())
+            return True
+
+    return KeepBest()
 
 
 def norm_path(model_zip: str) -> str:

@@ -82,7 +82,11 @@ def cmd_train_sb3(a) -> None:
     """Train a Stable-Baselines3 baseline (PPO or SAC) on the robot (--env, default Hopper-v5)."""
     from fracmesh.baselines import train_sb3
 
-    info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps, env_id=_robot(a).env_id)
+    info = train_sb3(a.algo, a.seed, a.out, _json(a.hyperparams), n_timesteps=a.timesteps, env_id=_robot(a).env_id,
+                     eval_every=a.eval_every)
+    kept = info["kept"]
+    if kept["eval_return"] is not None:
+        print(f"kept the best evaluation: step {kept['timestep']}, return {kept['eval_return']:.1f}", file=sys.stderr)
     atomic.write_json(a.summary, {**info, "versions": _versions()})
 
 
@@ -290,6 +294,8 @@ def cmd_cost(a) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
+    from fracmesh.baselines import EVAL_EVERY
+
     p = _Parser(prog="fracmesh", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -308,7 +314,7 @@ def parser() -> argparse.ArgumentParser:
     cmd("train-ars", cmd_train_ars, regime=req(), seed=req(int), epochs=req(int), init=opt(str, None),
         hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads, env=env)
     cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(int), timesteps=req(int), hyperparams=opt(str, "{}"),
-        out=req(), summary=req(), env=env)
+        eval_every=opt(int, EVAL_EVERY), out=req(), summary=req(), env=env)
     cmd("seeds", cmd_seeds, agent=req(), normalization=norm, env=env, apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
         keep=opt(int, 3), seed=opt(int, 0), out=req(), threads=threads)
     cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
