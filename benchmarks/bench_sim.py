@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 
 from fracmesh import robots
-from fracmesh.cost import physics_bound
+from fracmesh.physics_bound import physics_bound
 from fracmesh.policies import LinearPolicy
 from fracmesh.rollouts import ApexConfig, apex_step, run_episodes, seed_states
 from fracmesh.simulator import RobotBatch

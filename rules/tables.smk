@@ -89,7 +89,7 @@ rule results_page:
 rule physics_bound:
     input:
         policy=BOUND_POLICY,
-        code=[f"{SRC}cost.py", f"{SRC}robots.py"],
+        code=[f"{SRC}physics_bound.py", f"{SRC}robots.py"],
     output:
         res("cost/bound.json"),
     params:

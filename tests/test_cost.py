@@ -9,12 +9,13 @@ from fracmesh import cost, plan
 
 def test_plan_prices_each_planned_command():
     profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
+    seeds = "--seeds results/seeds/standard_s0.npz"
     text = "\n".join([
         "    fracmesh train-ars --regime standard --seed 0 --epochs 200 --hyper '{\"n_directions\": 50}' --out x 2> log",
         "    fracmesh train-ars --regime fractal --seed 0 --epochs 450 --init p.npz --hyper '{}' --out y 2> log",
-        f"    fracmesh mesh --agent a.npz --seeds s.npz --profile '{profile}' --box 0.1 --out m.npz --threads 2 2> log",
-        "    fracmesh montecarlo --agent a.npz --rollouts 10 --cap 50 --out mc.json 2> log",
-        f"    fracmesh mesh --agent a.npz --seeds s.npz --profile '{profile}' --box 0.01 --max-states 7 --out n.npz 2> log",
+        f"    fracmesh mesh --agent a.npz {seeds} --profile '{profile}' --box 0.1 --out m.npz --threads 2 2> log",
+        "    fracmesh montecarlo --agent a.npz --seeds results/seeds/best_fractal.npz --rollouts 10 --cap 50 --out mc.json 2> log",
+        f"    fracmesh mesh --agent a.npz {seeds} --profile '{profile}' --box 0.01 --max-states 7 --out n.npz 2> log",
         "    fracmesh train-sb3 --algo sac --seed 0 --timesteps 6000 --out m.zip --summary s.json 2> log",
         "rule all:",
     ])
@@ -23,25 +24,66 @@ def test_plan_prices_each_planned_command():
     assert st["train-ars"].jobs == 2 and st["train-sb3"].core_seconds == pytest.approx(6000 / plan.SB3_RATE["sac"])
     assert st["train-ars"].policy_steps == pytest.approx(200 * per_epoch * 0.70 + 250 * per_epoch * 0.95)
     capped = 7 * 25 * plan.STEPS_PER_TRANSITION  # the box 0.01 mesh stops at its --max-states
-    assert st["mesh"].policy_steps == pytest.approx(plan.mesh_states({"kind": "linear"}, 1, 0.1) * 25 * plan.STEPS_PER_TRANSITION + capped)
-    # a strength-1 gait survives far beyond a cap of 50: every rollout runs to the cap
-    assert st["montecarlo"].policy_steps == pytest.approx(10 * 50 * plan.STEPS_PER_HOP, rel=1e-3)
-    assert plan.mesh_states({"kind": "linear"}, 1, 0.05) == pytest.approx(2 ** plan.MESH_DIM["linear"] * 265.0)
+    free = plan.mesh_states({"kind": "linear"}, 1, 0.1, "standard") * 25 * plan.STEPS_PER_TRANSITION
+    assert st["mesh"].policy_steps == pytest.approx(free + capped)
+    rate = plan.BOUND * plan.EFFICIENCY["mesh"]
+    assert st["mesh"].core_seconds == pytest.approx(2 * plan.JOB_OVERHEAD_S["mesh"] + (free + capped) / rate)
+    # a fractal gait at strength 1 survives far beyond a cap of 50: every rollout runs to the cap
+    assert st["montecarlo"].policy_steps == pytest.approx(10 * 50 * plan.STEPS_PER_HOP, rel=5e-3)
+    halved = plan.mesh_states({"kind": "linear"}, 1, 0.05, "standard") / plan.mesh_states({"kind": "linear"}, 1, 0.1, "standard")
+    assert halved == pytest.approx(2 ** plan.MESH_DIM["linear"])
     md = plan.render(st, [2, 16])
     assert "| montecarlo | 1 |" in md and "hours on 16 cores" in md
 
 
+def test_plan_prices_an_agent_by_its_group():
+    assert [plan.agent_group(a) for a in ("fractal_noise_s3", "best_fractal_noise", "ppo_s0", "zoo_sac", "standard_s12")] == \
+        ["fractal_noise", "fractal_noise", "ppo", "sac", "standard"]
+    linear = {"kind": "linear"}
+    # the paper's result, as the reference run measured it: fractal noise agents mesh smaller than standard ones
+    assert plan.mesh_states(linear, 1, 0.1, "fractal_noise") < plan.mesh_states(linear, 1, 0.1, "standard")
+    # an agent of no known group is priced as the groups' mean
+    mean = sum(plan.mesh_states(linear, 1, 0.1, g) for g in plan.GROUP_MESH) / len(plan.GROUP_MESH)
+    assert plan.mesh_states(linear, 1, 0.1, "my_agent") == pytest.approx(mean)
+    groups = list(plan.APEXES_TO_FAILURE)
+    assert plan.capped_apexes(20, 100, None) == pytest.approx(sum(plan.capped_apexes(20, 100, g) for g in groups) / len(groups))
+
+
 def test_plan_models_push_strength():
     random = {"kind": "random_xz"}
-    # stronger pushes spread the reachable set: 2^1.3 more states per doubling, never below the floor
-    assert plan.mesh_states(random, 40, 1.0) / plan.mesh_states(random, 20, 1.0) == pytest.approx(2**plan.STRENGTH_EXP)
-    assert plan.mesh_states(random, 1, 1.0) == plan.MESH_FLOOR
-    # apexes to failure: the table's values at its strengths, monotone between and beyond
-    assert plan.apexes_to_failure(20) == pytest.approx(15.5)
-    assert plan.apexes_to_failure(10) > plan.apexes_to_failure(14) > plan.apexes_to_failure(20) > plan.apexes_to_failure(80)
+    # stronger pushes spread the reachable set: 2^STRENGTH_EXP more states per doubling, never below the floor
+    ratio = plan.mesh_states(random, 40, 1.0, "ppo") / plan.mesh_states(random, 20, 1.0, "ppo")
+    assert ratio == pytest.approx(2**plan.STRENGTH_EXP)
+    assert plan.mesh_states(random, 1, 1.0, "sac") == plan.MESH_FLOOR
+    # apexes to failure: the table's values at its strengths, monotone between them
+    assert plan.apexes_to_failure(20, "standard") == pytest.approx(plan.APEXES_TO_FAILURE["standard"][20])
+    assert plan.apexes_to_failure(10, "standard") > plan.apexes_to_failure(14, "standard") > plan.apexes_to_failure(20, "standard")
     # capped geometric mean: the cap binds for a robust gait, not for a fragile one
-    assert plan.capped_apexes(10, 100) == pytest.approx(300 * (1 - (1 - 1 / 300) ** 100))
-    assert plan.capped_apexes(40, 500) == pytest.approx(5.0, rel=1e-6)
+    m = plan.APEXES_TO_FAILURE["ppo"][10]
+    assert plan.capped_apexes(10, 100, "ppo") == pytest.approx(m * (1 - (1 - 1 / m) ** 100))
+    assert plan.capped_apexes(40, 500, "fractal") == pytest.approx(plan.APEXES_TO_FAILURE["fractal"][40], rel=1e-6)
+
+
+def test_plan_model_fit_recovers_known_constants():
+    """benchmarks/fit_plan_model.py on meshes drawn from known exponents and group factors (no noise)."""
+    import importlib.util
+    import os
+
+    path = os.path.join(os.path.dirname(__file__), "..", "benchmarks", "fit_plan_model.py")
+    spec = importlib.util.spec_from_file_location("fit_plan_model", path)
+    fit = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fit)
+    rows = [{"kind": k, "group": g, "strength": s, "box": d, "complete": True,
+             "states": A * f * s**1.5 * (0.1 / d) ** D}
+            for k, A, D in (("linear", 200.0, 2.0), ("random_xz", 100.0, 2.5))
+            for g, f in (("fractal", 1.0), ("standard", 4.0)) for s in (1, 10, 30) for d in (0.4, 0.2, 0.1)]
+    out = fit.fit_mesh(rows)
+    assert out["STRENGTH_EXP"] == pytest.approx(1.5) and out["MESH_DIM"] == {"linear": 2.0, "random_xz": 2.5}
+    assert out["MESH_AT_01"] == pytest.approx({"linear": 200.0, "random_xz": 100.0}) and out["smearing"] == 1.0
+    assert out["GROUP_MESH"] == {"fractal": 1.0, "standard": 4.0}
+    # survival: 100 rollouts, 20 censored at the cap 50 -> sum(apexes) / falls
+    mc = [{"group": "fractal", "strength": 20.0, "n": 100, "mean": 30.0, "censored": 20}]
+    assert fit.fit_survival(mc) == {"fractal": {20.0: 37.5}}
 
 
 def test_cost_table_rates_against_the_bound(tmp_path):

@@ -278,7 +278,7 @@ def cmd_plan(a) -> None:
 
 def cmd_physics_bound(a) -> None:
     """Measure the physics bound: policy steps/s of a bare single-thread mj_step loop (the cost table's yardstick)."""
-    from fracmesh.cost import physics_bound
+    from fracmesh.physics_bound import physics_bound
     from fracmesh.policies import LinearPolicy
 
     robot = _robot(a)

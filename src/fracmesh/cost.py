@@ -1,8 +1,7 @@
 """What a run cost, per stage: jobs, policy steps, wall time, and steps/s against the physics bound.
 
-The bound is measured in the same run (``physics_bound``: a bare single-thread
-``mj_step(nstep=frame_skip)`` loop of the run's robot with a linear policy, the per-core ceiling
-of any simulator here). Policy steps come from each job's own output (mesh and Monte Carlo JSONs,
+The bound is measured in the same run (``fracmesh.physics_bound``, its own module so that an edit
+to this table's code does not re-measure it). Policy steps come from each job's own output (mesh and Monte Carlo JSONs,
 seed files, trajectory JSONs, ARS metrics); wall time from Snakemake's ``benchmark:`` files
 (ARS: the metrics' per-epoch wall). A stage's efficiency is steps/s / (threads x bound).
 """
@@ -11,35 +10,9 @@ from __future__ import annotations
 
 import csv
 import os
-import time
-
-import numpy as np
 
 from fracmesh import atomic
-from fracmesh.robots import HOPPER, Robot
-
-
-def physics_bound(policy, seconds: float = 5.0, robot: Robot = HOPPER) -> float:
-    """Policy steps/s of a bare ``mj_step(nstep=frame_skip)`` loop of ``robot`` on one thread, closed loop with
-    a linear ``policy``."""
-    import mujoco
-
-    model = robot.load_model()
-    data = mujoco.MjData(model)
-    q, v = robot.reset_states(model, [0])
-    data.qpos[:], data.qvel[:] = q[0], v[0]
-    mujoco.mj_forward(model, data)
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        o = np.concatenate([data.qpos[1:], np.clip(data.qvel, -10, 10)])
-        data.ctrl[:] = np.clip(policy.W @ ((o - policy.mu) / policy.sigma), -1, 1)
-        mujoco.mj_step(model, data, nstep=robot.frame_skip)
-        n += 1
-        if data.qpos[1] < robot.failure_height or n % 1000 == 0:
-            mujoco.mj_resetData(model, data)
-            data.qpos[:], data.qvel[:] = q[0], v[0]
-            mujoco.mj_forward(model, data)
-    return n / (time.perf_counter() - t0)
+from fracmesh.robots import HOPPER
 
 
 def _wall(path: str) -> float | None:

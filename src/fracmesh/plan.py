@@ -11,6 +11,7 @@ hopping gait survives a push strength (Monte Carlo).
 from __future__ import annotations
 
 import json
+import os
 import re
 import shlex
 from collections import defaultdict
@@ -19,25 +20,43 @@ from dataclasses import dataclass, field
 import numpy as np
 
 BOUND = 15_300.0  # policy steps/s of one core: a bare Hopper mj_step(nstep=4) loop (design notes)
-EFFICIENCY = {"train-ars": 0.95, "seeds": 0.5, "mesh": 0.9, "montecarlo": 0.9, "trajectory-dim": 0.8}
+# Core-seconds of a job = overhead + policy steps / (BOUND x efficiency). Mesh and Monte Carlo: least squares
+# over the reference run's timed jobs (benchmarks/fit_plan_model.py); the others from the design notes.
+EFFICIENCY = {"train-ars": 0.95, "seeds": 0.5, "mesh": 0.87, "montecarlo": 0.81, "trajectory-dim": 0.8}
+JOB_OVERHEAD_S = {"mesh": 3.6, "montecarlo": 9.8}
+LIGHT_JOB_S = 1.6  # a job without simulation (analyse, table, figure: 0.6 s measured) + Snakemake's 0.5 s between jobs x 2 cores
 SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
-STEPS_PER_HOP = 83.0  # policy steps per apex of a Monte Carlo rollout of a hopping ARS gait (measured)
-STEPS_PER_TRANSITION = 61.0  # policy steps per mesh transition (state x push; failures end early; measured)
+STEPS_PER_HOP = 83.2  # policy steps per apex of a Monte Carlo rollout (reference run)
+STEPS_PER_TRANSITION = 57.7  # policy steps per mesh transition (state x push; failures end early; reference run)
 EPISODE_FILL = {"standard": 0.70, "fine-tune": 0.95}  # mean perturbed episode length / 1000 during ARS training
-# Mesh size of a hopping ARS gait: N(s, d) = max(MESH_FLOOR, MESH_AT_01 s^STRENGTH_EXP (0.1 / d)^MESH_DIM) at
-# push strength s (multiple of the paper's newtons) and box d, per profile kind. Fitted to the reference
-# run's seed-0 meshes (88 of them, reference/analysis): linear 25 pushes, mean of the four regimes 265
-# states at 0.1 and 25 at 0.2; random pushes at box 1.0: 4 / 12 / 50 / 122 at x5 / x10 / x20 / x40; 543 at
-# x20 and box 0.4; 222 at x1 and box 0.126. Agents differ 15-fold (a fractal noise agent meshes smaller):
-# the model prices the grid's sum, not one agent.
-MESH_AT_01 = {"linear": 265.0, "random_xz": 316.0}
-MESH_DIM = {"linear": 3.4, "random_xz": 2.5}
-STRENGTH_EXP = 1.3
+# Mesh size of a hopping gait of agent group g: N = max(MESH_FLOOR, MESH_AT_01[k] GROUP_MESH[g] s^STRENGTH_EXP
+# (0.1 / d)^MESH_DIM[k]) at push strength s (multiple of the paper's newtons), box d and profile kind k. Least
+# squares in log space over the reference run's 130 complete meshes, times Duan's smearing factor (2.19), so
+# that it prices the mean mesh of a group, not its geometric mean. Within a group agents still differ
+# ~15-fold (seed 4's fractal agent): the model prices a grid's sum, not one agent.
+MESH_AT_01 = {"linear": 151.9, "random_xz": 116.8}
+MESH_DIM = {"linear": 1.86, "random_xz": 2.26}
+STRENGTH_EXP = 1.68
+GROUP_MESH = {"fractal": 1.0, "fractal_noise": 0.948, "ppo": 9.384, "sac": 0.813, "standard": 4.121,
+              "standard_noise": 2.874}
 MESH_FLOOR = 3.0
-# Mean apexes to failure of a hopping ARS agent under random pushes, by strength (reference run: Monte Carlo
-# means 82 (capped at 100) / 15.5 / 5.0 at x10 / x20 / x40, the x10 value being the uncensored mean that
-# gives 82 under a cap of 100); log-log interpolation, extrapolated with the end slopes.
-APEXES_TO_FAILURE = {10.0: 300.0, 20.0: 15.5, 40.0: 5.0}
+# Mean apexes to failure under random pushes, per group and strength: the pooled geometric MLE
+# sum(apexes) / falls of the reference run's Monte Carlo (no fall: the lower bound, sum(apexes)). Log-log
+# interpolation, extrapolated with the end slopes. An agent outside these groups is priced by their mean.
+APEXES_TO_FAILURE = {
+    "fractal": {1: 1e4, 5: 1e4, 10: 1e4, 20: 8.9, 30: 5.4, 40: 4.3},
+    "fractal_noise": {1: 1.1e5, 5: 1e4, 10: 1e4, 20: 1e4, 30: 54.1, 40: 12.6},
+    "ppo": {1: 1e4, 5: 1967.6, 10: 57.9, 20: 8.9, 30: 5.8, 40: 5.2},
+    "sac": {1: 1.5, 5: 1.5, 10: 1.4, 20: 1.3, 30: 1.3, 40: 1.4},
+    "standard": {1: 1e4, 5: 1e4, 10: 4935.5, 20: 22.1, 30: 7.8, 40: 5.7},
+    "standard_noise": {1: 1e4, 5: 4964.5, 10: 21.4, 20: 7.1, 30: 5.3, 40: 4.8},
+}
+
+
+def agent_group(agent: str) -> str:
+    """The group whose cost an agent's jobs are priced by: its ARS regime or SB3 algorithm
+    (``fractal_noise_s3``, ``best_fractal_noise`` -> ``fractal_noise``; ``ppo_s0``, ``zoo_ppo`` -> ``ppo``)."""
+    return re.sub(r"^(best_|zoo_)|_s\d+$", "", agent)
 
 
 @dataclass
@@ -64,30 +83,41 @@ def _args(cmd: str) -> tuple[str, dict[str, str]]:
     return sub, opts
 
 
-def mesh_states(profile: dict, strength: float, box: float) -> float:
-    """Expected mesh size of a hopping gait at ``box`` under ``profile`` scaled by ``strength``."""
+def mesh_states(profile: dict, strength: float, box: float, group: str | None = None) -> float:
+    """Expected mesh size of a hopping gait of agent ``group`` (None: the groups' mean) at ``box`` under
+    ``profile`` scaled by ``strength``."""
     kind = profile.get("kind", "linear")
-    return max(MESH_FLOOR, MESH_AT_01[kind] * strength**STRENGTH_EXP * (0.1 / box) ** MESH_DIM[kind])
+    factor = GROUP_MESH[group] if group in GROUP_MESH else float(np.mean(list(GROUP_MESH.values())))
+    return max(MESH_FLOOR, MESH_AT_01[kind] * factor * strength**STRENGTH_EXP * (0.1 / box) ** MESH_DIM[kind])
 
 
-def apexes_to_failure(strength: float) -> float:
-    """Expected apexes before a hopping gait falls at ``strength`` (uncapped; log-log in APEXES_TO_FAILURE)."""
-    s = np.log(sorted(APEXES_TO_FAILURE))
-    h = np.log([APEXES_TO_FAILURE[k] for k in sorted(APEXES_TO_FAILURE)])
+def apexes_to_failure(strength: float, group: str) -> float:
+    """Expected apexes before a hopping gait of ``group`` falls at ``strength`` (uncapped; log-log in
+    APEXES_TO_FAILURE[group])."""
+    curve = APEXES_TO_FAILURE[group]
+    s = np.log(sorted(curve))
+    h = np.log([curve[k] for k in sorted(curve)])
     x = np.log(strength)
     i = int(np.clip(np.searchsorted(s, x) - 1, 0, len(s) - 2))  # the segment (end segments extrapolate)
     return float(np.exp(h[i] + (h[i + 1] - h[i]) * (x - s[i]) / (s[i + 1] - s[i])))
 
 
-def capped_apexes(strength: float, cap: int) -> float:
-    """Mean of min(cap, K) for K geometric with mean ``apexes_to_failure(strength)``."""
-    mean = max(1.0, apexes_to_failure(strength))
+def capped_apexes(strength: float, cap: int, group: str | None = None) -> float:
+    """Mean of min(cap, K) for K geometric with mean ``apexes_to_failure(strength, group)``; for a group
+    outside APEXES_TO_FAILURE, the mean over its groups."""
+    if group not in APEXES_TO_FAILURE:
+        return float(np.mean([capped_apexes(strength, cap, g) for g in APEXES_TO_FAILURE]))
+    mean = max(1.0, apexes_to_failure(strength, group))
     return mean * (1.0 - (1.0 - 1.0 / mean) ** cap) if mean > 1.0 else 1.0
+
+
+def _group(o: dict[str, str]) -> str:
+    """The agent group of a mesh / Monte Carlo command, from its ``--seeds`` file (``results/seeds/<agent>.npz``)."""
+    return agent_group(os.path.splitext(os.path.basename(o.get("seeds", "")))[0])
 
 
 def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
     """(stage, policy steps, core-seconds) of one planned fracmesh command."""
-    threads = max(1, int(o.get("threads", "1") or 1))
     if sub == "train-ars":
         hyper = json.loads(o.get("hyper", "{}"))
         epochs = int(o["epochs"])
@@ -105,17 +135,18 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
         return sub, steps, steps / (BOUND * EFFICIENCY[sub])
     if sub == "mesh":  # a build stops at --max-states (then flagged incomplete)
         profile = json.loads(o["profile"])
-        states = mesh_states(profile, float(o.get("strength", 1)), float(o["box"]))
+        states = mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o))
         states = min(states, float(o.get("max-states") or "inf"))
         steps = states * profile.get("n", 25) * STEPS_PER_TRANSITION
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
     if sub == "montecarlo":
-        steps = int(o["rollouts"]) * capped_apexes(float(o.get("strength", 1)), int(o["cap"])) * STEPS_PER_HOP
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+        apexes = capped_apexes(float(o.get("strength", 1)), int(o["cap"]), _group(o))
+        steps = int(o["rollouts"]) * apexes * STEPS_PER_HOP
+        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
     if sub == "trajectory-dim":
         steps = float(o.get("steps", 10000))
         return sub, steps, steps / (BOUND * EFFICIENCY[sub])
-    return sub, 0.0, 1.0 * threads  # analyse, tables, figures: seconds
+    return sub, 0.0, LIGHT_JOB_S
 
 
 def estimate(dry_run: str) -> dict[str, Stage]:
