@@ -26,6 +26,7 @@ sb3:
   algos: [ppo, sac]
   seeds: [0]
   timesteps: {ppo: 1000000, sac: 1000000}
+  eval_every: 25000  # rl-zoo's eval_freq: evaluated every so many steps, the best evaluation's model is kept
   hyperparams: {ppo: {}, sac: {}}
 
 external_agents: {}

@@ -37,7 +37,7 @@ robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3, zoo_ppo, zoo_sac]
   profile: random25
   box: 1.0
-  strengths: [1, 5, 10, 20, 30, 40]
+  strengths: [1, 5, 10, 20, 30]
   rollouts: 100
   cap: 100
 results_page:

@@ -61,6 +61,7 @@ properties:
         properties:
           ppo: {type: integer, minimum: 1}
           sac: {type: integer, minimum: 1}
+      eval_every: {type: integer, minimum: 1, default: 25000}
       hyperparams:
         type: object
         additionalProperties: false

@@ -1,6 +1,7 @@
 # Config validation, the grid, agent resolution, wildcard constraints and target lists.
 import json
 import os
+import re
 import sys
 
 import yaml
@@ -125,7 +126,13 @@ def agent_source(agent):
     if agent in EXTERNAL:
         return f"external file {EXTERNAL[agent]}"
     where = "trained here" if TRAINED == res("train") else f"published ({TRAINED})"
-    return f"{where}, best seed of {agent[5:]}" if agent.startswith("best_") else where
+    if agent.startswith("best_"):
+        return f"{where}, best seed of {agent[5:]}"
+    if agent in SB3_AGENTS:  # the budget, and which model was kept (baselines.train_sb3)
+        steps, every = config["sb3"]["timesteps"][agent.split("_s")[0]], config["sb3"]["eval_every"]
+        kept = f"best of {steps // every} evaluations" if steps >= every else "final model"
+        return f"{where}, {steps:.0e} steps, {kept}"
+    return where
 
 
 def known_agent(agent, key):
@@ -168,6 +175,12 @@ def analysis_path(agent, profile, strength, box):
 
 def mesh_path(agent, profile, strength, box):
     return f"{RES}/mesh/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.npz"
+
+
+def copied_mesh(agent, profile, strength, box):
+    """Whether rule best_mesh copies this mesh from the best agent's seed (Table I's grid)."""
+    return (agent in BEST_AGENTS and profile == TM["profile"] and fmt(strength) == fmt(TM["strength"])
+            and fmt(box) in map(fmt, TM["boxes"]))
 
 
 def mc_path(agent, profile, strength):
@@ -378,9 +391,8 @@ def spec_agent_report(agent):
 
 def spec_cost():
     """Every simulation job of this run's targets, by stage: its output (policy steps) and benchmark file
-    (wall), the ARS runs' metrics (a fine-tuning run's base agent's metrics beside it)."""
-    import re
-
+    (wall), the ARS runs' metrics (a fine-tuning run's base agent's metrics beside it). The best agents'
+    Table I meshes are copies (rule best_mesh), not jobs."""
     _RES = re.escape(RES)
     paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
     # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
@@ -389,6 +401,8 @@ def spec_cost():
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "montecarlo": [], "trajectory_dim": []}
     for p in sorted(paths):
         if m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
+            if copied_mesh(*m.groups()):
+                continue
             stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}_x{}_box{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/montecarlo/(.+)/(.+)/x(.+)\.json", p):
             stages["montecarlo"].append({"output": p, "benchmark": bench("montecarlo/{}/{}_x{}.tsv").format(*m.groups())})

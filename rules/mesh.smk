@@ -29,3 +29,28 @@ rule mesh:
         "--strength {wildcards.strength} --box {wildcards.box} --apex '{params.apex}' "
         "--batch-states {params.m[batch_states]} {params.limits} --checkpoint-seconds {params.m[checkpoint_seconds]} "
         "--out {output} --threads {threads} 2> {log}"
+
+
+# The best agent's meshes on Table I's grid are its seed's (the same policy, seed states and pushes): copied.
+ruleorder: best_mesh > mesh
+
+
+rule best_mesh:
+    input:
+        choice=res("select/best_{regime}.json"),
+        meshes=lambda w: [mesh_path(f"{w.regime}_s{s}", w.profile, w.strength, w.box) for s in SEEDS],
+        code=CODE["select"],
+    output:
+        res("mesh/best_{regime}/{profile}/x{strength}/box{box}.npz"),
+    wildcard_constraints:
+        profile=re.escape(TM["profile"]),
+        strength=re.escape(fmt(TM["strength"])),
+        box="|".join(re.escape(fmt(b)) for b in TM["boxes"]),
+    params:
+        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("best_mesh/best_{regime}/{profile}_x{strength}_box{box}.log"),
+    shell:
+        "fracmesh copy-chosen --choice {input.choice} --agents {params.agents} --files {input.meshes} --out {output} 2> {log}"

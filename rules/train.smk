@@ -56,6 +56,7 @@ rule train_sb3:
     params:
         env=ENV,
         timesteps=lambda w: config["sb3"]["timesteps"][w.algo],
+        eval_every=config["sb3"]["eval_every"],
         hyper=lambda w: as_json(config["sb3"]["hyperparams"].get(w.algo, {})),
     threads: 1
     conda:
@@ -66,6 +67,7 @@ rule train_sb3:
         bench("train_sb3/{algo}_seed{seed}.tsv")
     shell:
         "fracmesh train-sb3 --env {params.env} --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
+        "--eval-every {params.eval_every} "
         "--hyperparams '{params.hyper}' --out {output.model} --summary {output.summary} 2> {log}"
 
 

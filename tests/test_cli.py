@@ -69,3 +69,19 @@ def test_bad_flag_and_bad_profile_are_one_line(tmp_path, capsys):
     assert str(e.value) == "fracmesh mesh: profile {}: needs kind, one of linear, random_xz"
     with pytest.raises(SystemExit, match="unknown key nn"):
         main(base + ["--profile", '{"kind": "linear", "nn": 3}'])
+
+
+def test_copy_chosen_copies_the_chosen_agents_file_and_refuses_an_unknown_choice(tmp_path):
+    files = []
+    for name in ("a_s0", "a_s1"):
+        files.append(str(tmp_path / f"{name}.bin"))
+        open(files[-1], "wb").write(name.encode() * 3)
+    choice = str(tmp_path / "choice.json")
+    atomic.write_json(choice, {"best": "a_s1"})
+    out = str(tmp_path / "best.bin")
+    main(["copy-chosen", "--choice", choice, "--agents", "a_s0", "a_s1", "--files", *files, "--out", out])
+    assert open(out, "rb").read() == b"a_s1a_s1a_s1"
+    atomic.write_json(choice, {"best": "b_s0"})
+    with pytest.raises(SystemExit, match="chose 'b_s0', which is not among --agents a_s0 a_s1"):
+        main(["copy-chosen", "--choice", choice, "--agents", "a_s0", "a_s1", "--files", *files, "--out", str(tmp_path / "x")])
+    assert not os.path.exists(tmp_path / "x")

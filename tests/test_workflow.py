@@ -1,6 +1,7 @@
 """The workflow end to end: lint, a dry run of the full paper grid, the smoke grid for real,
 nothing to do on a rerun, and a config change rerunning only what depends on it."""
 
+import json
 import os
 import re
 import shutil
@@ -86,6 +87,18 @@ def test_smoke_produces_every_table_and_figure(smoke):
     assert "## fixture" in summary and "Monte Carlo" in summary
     total = re.search(r"Total wall time of the seed-state and Table I mesh jobs above: (\d+) s", summary)
     assert total and int(total.group(1)) > 0
+
+
+def test_best_agents_table_meshes_are_their_seeds_not_recomputed(smoke):
+    """Rule best_mesh: the best agent's Table I meshes are byte copies of the chosen seed's, with no mesh job."""
+    for r in ("standard", "fractal_noise"):
+        chosen = json.load(open(os.path.join(smoke, f"results/select/best_{r}.json")))["best"]
+        for box in ("0.5", "0.4"):
+            copy = open(os.path.join(smoke, f"results/mesh/best_{r}/linear25/x1/box{box}.npz"), "rb").read()
+            assert copy == open(os.path.join(smoke, f"results/mesh/{chosen}/linear25/x1/box{box}.npz"), "rb").read()
+            assert not os.path.exists(os.path.join(smoke, f"benchmarks/rules/mesh/best_{r}/linear25_x1_box{box}.tsv"))
+    # the best agent's other meshes are its own jobs
+    assert os.path.exists(os.path.join(smoke, "results/mesh/best_fractal_noise/random100/x1/box0.6.npz"))
 
 
 @pytest.fixture(scope="module")

@@ -178,6 +178,19 @@ def cmd_select_best(a) -> None:
                               "candidates": {r[1]: r[3] for r in rows}})
 
 
+def cmd_copy_chosen(a) -> None:
+    """Copy the file of the agent a select-best choice names (the best agent's Table I meshes are its seed's)."""
+    import shutil
+
+    best = atomic.read_json(a.choice)["best"]
+    files = dict(zip(a.agents, a.files, strict=True))
+    if best not in files:
+        raise ValueError(f"{a.choice} chose {best!r}, which is not among --agents {' '.join(a.agents)}")
+    with atomic.atomic_path(a.out) as tmp:
+        shutil.copyfile(files[best], tmp)
+    print(f"copy-chosen: {files[best]} -> {a.out}", file=sys.stderr)
+
+
 def cmd_tables(a) -> None:
     """Write one report table (CSV + Markdown) from its spec."""
     from fracmesh import tables
@@ -329,6 +342,8 @@ def parser() -> argparse.ArgumentParser:
     cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},
         analyses={"nargs": "+", "required": True}, policies={"nargs": "+", "required": True}, out=req(),
         out_policy=req())
+    cmd("copy-chosen", cmd_copy_chosen, choice=req(), agents={"nargs": "+", "required": True},
+        files={"nargs": "+", "required": True}, out=req())
     cmd("table", cmd_tables, which=req(), spec=req(), out_csv=req(), out_md=req())
     cmd("figure", cmd_figure, which=req(), spec=req(), out_png=req(), out_pdf=req())
     cmd("summary", cmd_summary, spec=req(), out=req())
