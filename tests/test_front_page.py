@@ -18,7 +18,7 @@ def test_front_page_renders_as_snakemake_renders_it(tmp_path):
     rst = front_page.rst(md, str(tmp_path))
     assert max(map(len, rst.splitlines())) < 10_000  # docutils' line-length limit
     # as snakemake.report does: Jinja2 first, then docutils
-    html = publish_parts(jinja2.Environment().from_string(rst).render(), writer_name="html")["html_body"]
+    html = publish_parts(jinja2.Environment().from_string(rst).render(), writer="html")["html_body"]
     assert "System Message" not in html
     assert "<h1>Results {{ not jinja }}</h1>" in html and "<td>1</td>" in html
     b64 = html.split('<img alt="mfpt" src="data:image/png;base64,')[1].split('"')[0]
