@@ -100,7 +100,7 @@ def test_robustness_caption_names_the_robots_cycle(tmp_path, env, cycle):
     spec = {"env": env, "agents": {"a": {"1": {"analysis": write(tmp_path, "a.json", analysis(7)), "montecarlo": mc}}}}
     _, md = tables.robustness(spec)
     other = {"hop": "stride", "stride": "hop"}[cycle]
-    assert f"apexes ({cycle}s)" in md and f"steady {cycle}," in md and f"steady {other}" not in md
+    assert f"apexes ({cycle}s)" in md and f"no steady {cycle} (it falls" in md and f"steady {other}" not in md
 
 
 def test_table_csv_is_equal_across_last_bit_noise(tmp_path):

@@ -194,10 +194,10 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     onset = _markdown(failure_onset(df), "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
-                      f"the agent falls before a steady {robot.cycle} at every strength, so it has neither).")
+                      f"the agent {no_gait(robot)} at every strength, so it has neither).")
     detail = _markdown(df, "Per agent and strength",
-                       f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent falls before a "
-                       f"steady {robot.cycle}, so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
+                       f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
+                       "so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
                        "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
                        "so the Monte Carlo mean is a lower bound.")
     return df, onset + "\n#" + detail
@@ -235,7 +235,7 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
                "eval_return": meta["eval_return"],
-               "gait": robot.moves if meta["status"] == "ok" else f"falls before a steady {robot.cycle}",
+               "gait": robot.moves if meta["status"] == "ok" else f"no steady {robot.cycle}",
                "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
             r = atomic.read_json(path)
@@ -243,9 +243,14 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         rows.append(row)
     df = pd.DataFrame(rows)
     return df, _markdown(df, "All agents through the same analysis",
-                         f"Mesh sizes under the Table I profile (n/a: the agent falls before a steady {robot.cycle}, so there "
+                         f"Mesh sizes under the Table I profile (n/a: the agent {no_gait(robot)}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
                          "is a lower bound). eval_return: 10 noiseless episodes.")
+
+
+def no_gait(robot) -> str:
+    """Why an agent has no apex states, in words: the step map finds no apex (a fall, or no flight phase)."""
+    return f"has no steady {robot.cycle} (it falls, or moves without a flight phase)"
 
 
 def mesh_cell(r: dict) -> str:
