@@ -30,3 +30,15 @@ def test_wrapped_sb3_policy_matches_predict(tmp_path, algo):
     ep = run_episodes(sim, pol, q, v, max_steps=20)
     assert ep.lengths.min() >= 1
 
+
+
+def test_training_evaluates_periodically_and_keeps_the_best_evaluation(tmp_path):
+    out = str(tmp_path / "ppo.zip")
+    info = train_sb3("ppo", 0, out, TINY["ppo"], n_timesteps=512, eval_every=128)
+    curve = info["evaluations"]
+    assert curve["timesteps"] == [128, 256, 384, 512] and len(curve["mean_return"]) == 4
+    best = int(np.argmax(curve["mean_return"]))
+    assert info["kept"] == {"timestep": curve["timesteps"][best], "eval_return": curve["mean_return"][best]}
+    # no evaluation within the budget: the final model, said so
+    info = train_sb3("sac", 0, str(tmp_path / "sac.zip"), TINY["sac"], n_timesteps=128, eval_every=1000)
+    assert info["evaluations"]["timesteps"] == [] and info["kept"] == {"timestep": 128, "eval_return": None}
