@@ -35,17 +35,19 @@ def _tsv_seconds(path: str) -> float | None:
 
 
 def meshes(results: str, bench: str) -> list[dict]:
-    """One row per mesh analysis: agent, group, kind, n, strength, box, states, complete, steps, job seconds."""
+    """One row per timed mesh job: agent, group, kind, n, strength, box, states, complete, steps, job seconds."""
     rows = []
     for path in glob.glob(f"{results}/analysis/*/*/x*/box*.json"):
         a = json.load(open(path))
         if a.get("status") != "ok" or not a.get("n_states"):
             continue
         agent, profile, xs, box = path[len(results) + len("/analysis/"):-len(".json")].split("/")
+        seconds = _tsv_seconds(f"{bench}/mesh/{agent}/{profile}_{xs}_{box}.tsv")
+        if seconds is None:  # not a mesh job of this run: a copy (rule best_mesh)
+            continue
         rows.append({"agent": agent, "group": plan.agent_group(agent), "kind": "linear" if profile.startswith("linear") else "random_xz",
                      "n": a["n_disturbances"], "strength": float(xs[1:]), "box": float(box[3:]), "states": a["n_states"],
-                     "complete": a["complete"], "steps": a["policy_steps"],
-                     "seconds": _tsv_seconds(f"{bench}/mesh/{agent}/{profile}_{xs}_{box}.tsv")})
+                     "complete": a["complete"], "steps": a["policy_steps"], "seconds": seconds})
     return rows
 
 
@@ -99,7 +101,7 @@ def fit_survival(rows: list[dict]) -> dict:
 
 def fit_stage(rows: list[dict], threads: int) -> tuple[float, float]:
     """(overhead core-seconds per job, efficiency against plan.BOUND) by least squares over the timed jobs."""
-    rows = [r for r in rows if r["seconds"] is not None]
+    rows = [r for r in rows if r["seconds"] is not None]  # a Monte Carlo run may lack its benchmark file
     X = np.c_[np.ones(len(rows)), [r["steps"] for r in rows]]
     (c0, c1), *_ = np.linalg.lstsq(X, np.array([r["seconds"] * threads for r in rows]), rcond=None)
     return round(float(c0), 2), round(float(1.0 / (c1 * plan.BOUND)), 3)
@@ -110,6 +112,7 @@ def main() -> None:
     p.add_argument("--results", required=True)
     p.add_argument("--benchmarks", required=True, help="Snakemake's benchmark folder of the same run (…/benchmarks/rules)")
     p.add_argument("--threads", type=int, default=2, help="threads per mesh / Monte Carlo job in that run")
+    p.add_argument("--max-states", type=int, default=2500, help="that run's mesh.max_states")
     a = p.parse_args()
     ms, mc = meshes(a.results, a.benchmarks), montecarlo(a.results, a.benchmarks)
     transitions = sum(r["states"] * r["n"] for r in ms)
@@ -120,7 +123,7 @@ def main() -> None:
            "mesh (overhead s, efficiency)": fit_stage(ms, a.threads),
            "montecarlo (overhead s, efficiency)": fit_stage(mc, a.threads)}
     print(json.dumps(fit, indent=1))
-    for name, rows, price in (("mesh", ms, lambda r: plan.job_cost("mesh", _mesh_args(r))),
+    for name, rows, price in (("mesh", ms, lambda r: plan.job_cost("mesh", _mesh_args(r, a.max_states))),
                               ("montecarlo", mc, lambda r: plan.job_cost("montecarlo", _mc_args(r)))):
         steps = sum(r["steps"] for r in rows)
         planned = sum(price(r)[1] for r in rows)
@@ -130,10 +133,10 @@ def main() -> None:
               f"core-seconds planned/measured {planned_s / secs:.2f} (with plan.py as it stands)")
 
 
-def _mesh_args(r: dict) -> dict[str, str]:
+def _mesh_args(r: dict, max_states: int) -> dict[str, str]:
     profile = {"kind": r["kind"], "n": r["n"]}
     return {"profile": json.dumps(profile), "strength": str(r["strength"]), "box": str(r["box"]),
-            "max-states": "2500", "seeds": f"results/seeds/{r['agent']}.npz"}
+            "max-states": str(max_states), "seeds": f"results/seeds/{r['agent']}.npz"}
 
 
 def _mc_args(r: dict) -> dict[str, str]:

@@ -2,10 +2,11 @@
 
 ``estimate`` reads the ``fracmesh ...`` shell commands of a dry run (``snakemake -n -p``), so it
 prices what will really run (cached outputs cost nothing). Each command's policy steps come from
-its arguments and a size model; hours from the physics bound (``BOUND``, one core) times a
-measured efficiency per stage. The models' constants are measurements of the reference run
-(``reference/RESULTS.md``, "Cost"): mesh sizes by profile, push strength and box, and how long a
-hopping gait survives a push strength (Monte Carlo).
+its arguments and a size model; core-seconds from a per-job overhead plus the steps over the
+physics bound (``BOUND``, one core) times a measured efficiency per stage. The models' constants
+are fitted to the reference run by ``benchmarks/fit_plan_model.py``, per agent group (ARS regime
+or SB3 algorithm, read from a command's ``--seeds`` file): mesh sizes by profile, push strength
+and box, and how long a gait survives a push strength (Monte Carlo).
 """
 
 from __future__ import annotations
