@@ -129,7 +129,7 @@ def agent_source(agent):
     if agent.startswith("best_"):
         return f"{where}, best seed of {agent[5:]}"
     if agent in SB3_AGENTS:  # the budget, and which model was kept (baselines.train_sb3)
-        steps, every = config["sb3"]["timesteps"][agent.split("_s")[0]], config["sb3"]["eval_every"]
+        steps, every = config["sb3"]["timesteps"][agent.rpartition("_s")[0]], config["sb3"]["eval_every"]
         kept = f"best of {steps // every} evaluations" if steps >= every else "final model"
         return f"{where}, {steps:.0e} steps, {kept}"
     return where
