@@ -80,6 +80,14 @@ mfpt:
   profile: random100
   strengths: [1, 15]     # the paper's newtons, and x15 where a 3250-return ARS agent falls after ~100 hops
   boxes: [0.02154, 0.02783, 0.03594, 0.04642, 0.05995, 0.07743, 0.1]
+  estimators: [paper, sampled]   # the default, if left out: [paper]
+
+estimators:            # mesh estimators beside `paper` (Algorithm 1): sampled cell maps (fracmesh.cellmap)
+  sampled: {samples_per_box: 10, pushes_per_sample: 10, push_seed: 0}
+
+posterior: {draws: 200}   # Dirichlet draws of each chain for the MFPT's 95 % interval
+
+convergence: {estimators: [paper, sampled], cases: []}   # `make convergence` (config/convergence.yaml)
 
 montecarlo: {rollouts: 2500, cap: 2000, seed: 0}
 

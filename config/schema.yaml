@@ -8,6 +8,8 @@ definitions:
   boxes: {type: array, items: {$ref: "#/definitions/box"}, minItems: 1, uniqueItems: true}
   agent: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*(_[A-Za-z0-9-]+)*$"}
   profile_name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9-]*$"}
+  estimator_name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9]*$"}  # `paper` is Algorithm 1, the others config `estimators`
+  estimator_list: {type: array, items: {$ref: "#/definitions/estimator_name"}, minItems: 1, uniqueItems: true, default: [paper]}
 properties:
   threads: {type: integer, minimum: 1, default: 2}
   env: {enum: [Hopper-v5, Walker2d-v5], default: Hopper-v5}  # the robot (fracmesh.robots); first = default
@@ -186,6 +188,42 @@ properties:
       strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
       caps: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
       boxes: {$ref: "#/definitions/boxes"}
+      estimators: {$ref: "#/definitions/estimator_list"}
+  estimators:
+    type: object
+    propertyNames: {$ref: "#/definitions/estimator_name"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [samples_per_box, pushes_per_sample]
+      properties:
+        samples_per_box: {type: integer, minimum: 1}
+        pushes_per_sample: {type: integer, minimum: 1}
+        push_seed: {type: integer, minimum: 0, default: 0}
+  posterior:
+    type: object
+    additionalProperties: false
+    properties:
+      draws: {type: integer, minimum: 10, default: 200}
+  convergence:
+    type: object
+    additionalProperties: false
+    properties:
+      estimators: {$ref: "#/definitions/estimator_list"}
+      analyses: {type: string, minLength: 1}  # read the cases' analyses from here (reference): no mesh job
+      cases:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [agent, strength, profiles, boxes]
+          properties:
+            agent: {$ref: "#/definitions/agent"}
+            strength: {$ref: "#/definitions/strength"}
+            profiles: {type: array, items: {$ref: "#/definitions/profile_name"}, minItems: 1, uniqueItems: true}
+            boxes: {$ref: "#/definitions/boxes"}
+            rollouts: {type: integer, minimum: 2}
+            cap: {type: integer, minimum: 1}
   montecarlo:
     type: object
     additionalProperties: false

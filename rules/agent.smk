@@ -14,4 +14,4 @@ rule agent_report:
     log:
         logs("agent_report/{agent}.log"),
     shell:
-        "fracmesh agent-report --spec '{params.spec}' --out {output.page} 2> {log}"
+        "fracmesh agent-report --spec {params.spec:q} --out {output.page:q} 2> {log:q}"

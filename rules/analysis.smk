@@ -7,6 +7,8 @@ rule analyse_mesh:
         code=CODE["markov"],
     output:
         res("analysis/{agent}/{profile}/x{strength}/box{box}.json"),
+    params:
+        draws=config["posterior"]["draws"],
     conda:
         "../envs/fracmesh.yaml"
     log:
@@ -14,7 +16,7 @@ rule analyse_mesh:
     benchmark:
         bench("analyse_mesh/{agent}/{profile}_x{strength}_box{box}.tsv")
     shell:
-        "fracmesh analyse --mesh {input.mesh} --out {output} 2> {log}"
+        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --out {output:q} 2> {log:q}"
 
 
 rule montecarlo:
@@ -40,7 +42,56 @@ rule montecarlo:
     benchmark:
         bench("montecarlo/{agent}/{profile}_x{strength}.tsv")
     shell:
-        "fracmesh montecarlo --env {params.env} --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
-        "--strength {wildcards.strength} --apex '{params.apex}' --rollouts {params.mc[rollouts]} "
-        "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary} --out-dist {output.dist} "
-        "--threads {threads} 2> {log}"
+        "fracmesh montecarlo --env {params.env:q} --agent {input.policy:q} {params.agent} --seeds {input.seeds:q} --profile {params.profile:q} "
+        "--strength {wildcards.strength:q} --apex {params.apex:q} --rollouts {params.mc[rollouts]} "
+        "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary:q} --out-dist {output.dist:q} "
+        "--threads {threads} 2> {log:q}"
+
+
+rule analyse_sampled:
+    input:
+        mesh=res("sampled/{estimator}/{agent}/{profile}/x{strength}/box{box}.npz"),
+        code=CODE["markov"],
+    output:
+        res("sampled_analysis/{estimator}/{agent}/{profile}/x{strength}/box{box}.json"),
+    params:
+        draws=config["posterior"]["draws"],
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("analyse_sampled/{estimator}/{agent}/{profile}_x{strength}_box{box}.log"),
+    shell:
+        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --out {output:q} 2> {log:q}"
+
+
+# Monte Carlo in the true dynamics drawing only from the profile's own finite push set (the paper
+# mesh's): what that set alone changes. Skipped (a JSON saying so) where the fresh Monte Carlo never
+# falls: there is no finite truth to split an error against.
+rule montecarlo_pushset:
+    input:
+        unpack(agent_inputs),
+        seeds=res("seeds/{agent}.npz"),
+        fresh=res("montecarlo/{agent}/{profile}/x{strength}.json"),
+        code=CODE["montecarlo"],
+    output:
+        summary=res("montecarlo_pushset/{agent}/{profile}/x{strength}.json"),
+        dist=res("montecarlo_pushset/{agent}/{profile}/x{strength}.npz"),
+    params:
+        env=ENV,
+        agent=agent_options,
+        profile=lambda w: as_json(config["profiles"][w.profile]),
+        apex=as_json(config["apex"]),
+        mc=mc_settings,
+        seed=config["montecarlo"]["seed"],
+    threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("montecarlo_pushset/{agent}/{profile}_x{strength}.log"),
+    benchmark:
+        bench("montecarlo_pushset/{agent}/{profile}_x{strength}.tsv")
+    shell:
+        "fracmesh montecarlo --push-set --unless-censored {input.fresh:q} --env {params.env:q} --agent {input.policy:q} "
+        "{params.agent} --seeds {input.seeds:q} --profile {params.profile:q} --strength {wildcards.strength:q} "
+        "--apex {params.apex:q} --rollouts {params.mc[rollouts]} --cap {params.mc[cap]} --seed {params.seed} "
+        "--out {output.summary:q} --out-dist {output.dist:q} --threads {threads} 2> {log:q}"

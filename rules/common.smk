@@ -2,6 +2,7 @@
 import json
 import os
 import re
+import shlex
 import sys
 
 import yaml
@@ -60,6 +61,18 @@ if config["ars"]["hyper"]["top_b"] > config["ars"]["hyper"]["n_directions"]:
     raise ValueError("config: ars.hyper.top_b must not exceed ars.hyper.n_directions")
 if config["apex"]["min_steps"] >= config["apex"]["max_steps"]:
     raise ValueError("config: apex.min_steps must be below apex.max_steps")
+ESTIMATORS = config.get("estimators", {})
+if "paper" in ESTIMATORS:
+    raise ValueError("config: estimators.paper: `paper` is Algorithm 1 itself, not a configurable estimator")
+for _key, _names in [("mfpt.estimators", config["mfpt"].get("estimators", ["paper"])),
+                     ("convergence.estimators", config.get("convergence", {}).get("estimators", ["paper"]))]:
+    for _name in _names:
+        if _name != "paper" and _name not in ESTIMATORS:
+            raise ValueError(f"config: {_key} names estimator {_name!r}, which is neither paper nor in estimators")
+for _i, _case in enumerate(config.get("convergence", {}).get("cases", [])):
+    for _name in _case["profiles"]:
+        if _name not in _profiles:
+            raise ValueError(f"config: convergence.cases[{_i}].profiles names profile {_name!r}, which is not in profiles")
 if config["best"]["box"] not in config["table_mesh_sizes"]["boxes"]:
     raise ValueError(f"config: best.box ({config['best']['box']}) must be one of table_mesh_sizes.boxes")
 # external agents: `name: model` or `name: {model: ..., normalization: ...}`
@@ -118,7 +131,7 @@ def agent_inputs(w):
 
 
 def agent_options(w, input):
-    return f"--normalization {input.norm}" if "norm" in input.keys() else ""
+    return f"--normalization {shlex.quote(input.norm)}" if "norm" in input.keys() else ""
 
 
 def agent_source(agent):
@@ -158,8 +171,9 @@ _SIM = [f"{SRC}{m}" for m in ("robots.py", "simulator.py", "policies.py", "rollo
 CODE = {
     "train": _SIM + [f"{SRC}{x}" for x in ("ars.py", "dimension.py", "cli.py")],
     "sim": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py")],
-    "mesh": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "mesh.py")],
-    "markov": [f"{SRC}{x}" for x in ("markov.py", "mesh.py", "experiments.py", "cli.py")],
+    "mesh": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "mesh.py", "fingerprint.py")],
+    "markov": [f"{SRC}{x}" for x in ("markov.py", "mesh.py", "cellmap.py", "experiments.py", "cli.py")],
+    "sampled": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "cellmap.py", "fingerprint.py")],
     "montecarlo": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "montecarlo.py")],
     "tables": [f"{SRC}{x}" for x in ("tables.py", "dimension.py", "cli.py")],
     "figures": [f"{SRC}{x}" for x in ("figures.py", "markov.py", "cli.py")],
@@ -183,8 +197,16 @@ def copied_mesh(agent, profile, strength, box):
             and fmt(box) in map(fmt, TM["boxes"]))
 
 
-def mc_path(agent, profile, strength):
-    return f"{RES}/montecarlo/{agent}/{profile}/x{fmt(strength)}.json"
+def mc_path(agent, profile, strength, kind="montecarlo", root=None):
+    """A Monte Carlo summary: fresh pushes each apex (montecarlo) or the profile's own set (montecarlo_pushset)."""
+    return f"{root or RES}/{kind}/{agent}/{profile}/x{fmt(strength)}.json"
+
+
+def estimate_path(estimator, agent, profile, strength, box, root=None):
+    """The analysis of a mesh by an estimator: `paper` (Algorithm 1) or a sampled cell map of config `estimators`."""
+    if estimator == "paper":
+        return f"{root or RES}/analysis/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.json"
+    return f"{root or RES}/sampled_analysis/{estimator}/{agent}/{profile}/x{fmt(strength)}/box{fmt(box)}.json"
 
 
 def as_json(obj):
@@ -199,6 +221,7 @@ wildcard_constraints:
     profile=r"[A-Za-z][A-Za-z0-9\-]*",
     strength=r"[0-9.e+\-]+",
     box=r"[0-9.e\-]+",
+    estimator=r"[A-Za-z][A-Za-z0-9]*",
 
 
 # ---- the grid of each target, and the specs tables and figures are built from ----
@@ -211,12 +234,16 @@ if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
     raise ValueError(f"config: mfpt.caps has {len(MF['caps'])} values for {len(MF['strengths'])} mfpt.strengths")
 MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
 
-TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation")
+TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition")
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
+CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
+    f"{RES}/figures/convergence.{ext}" for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
 FRONT_PAGE = res("report/front.rst")  # the HTML report's front page, written beside the results page
 ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + [res("summary.md"), res("cost.md"), res("RESULTS.md"), FRONT_PAGE]
+if config.get("convergence", {}).get("cases"):
+    ALL_TARGETS += CONVERGENCE_TARGETS
 
 
 def ars_hyper(regime):
@@ -246,6 +273,9 @@ def mc_settings(w):
     (larger) settings win.
     """
     s = float(w.strength)
+    for c in config.get("convergence", {}).get("cases", []):
+        if w.agent == c["agent"] and w.profile == c["profiles"][0] and s == float(c["strength"]):
+            return {"rollouts": c.get("rollouts", config["montecarlo"]["rollouts"]), "cap": c.get("cap", config["montecarlo"]["cap"])}
     if w.agent == MF["agent"] and w.profile == MF["profile"] and s in MF_CAPS:
         return {"rollouts": config["montecarlo"]["rollouts"], "cap": MF_CAPS[s]}
     if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"]):
@@ -259,7 +289,7 @@ def paths_in(obj):
         return [p for v in obj.values() for p in paths_in(v)]
     if isinstance(obj, list):
         return [p for v in obj for p in paths_in(v)]
-    return [obj] if isinstance(obj, str) and obj.startswith((res(""), f"{TRAINED}/")) else []
+    return [obj] if isinstance(obj, str) and obj.startswith((res(""), f"{TRAINED}/", f"{CV_ROOT}/")) else []
 
 
 def spec_mesh_sizes():
@@ -334,17 +364,50 @@ def spec_summary():
     return {"agents": agents, "config": config_files()}
 
 
+MF_ESTIMATORS = MF.get("estimators", ["paper"])
+
+
+def mfpt_case(agent, profile, strength, boxes, estimators, more_profiles=(), root=None, pushset=True):
+    """One MFPT case: per estimator and box its analysis, the fresh Monte Carlo and (``pushset``) the
+    push-set Monte Carlo; under ``root`` (default this run's results). ``more_profiles``: the paper
+    estimator also with these push sets, at the coarsest box (the push-count axis)."""
+    est = {}
+    for e in estimators:
+        label = e if (e != "paper" or not more_profiles) else f"paper {profile}"
+        est[label] = {fmt(b): estimate_path(e, agent, profile, strength, b, root) for b in boxes}
+        if e == "paper":
+            for p in more_profiles:
+                est[f"paper {p}"] = {fmt(boxes[0]): estimate_path(e, agent, p, strength, boxes[0], root)}
+    case = {"agent": agent, "profile": profile, "strength": fmt(strength), "estimators": est,
+            "montecarlo": mc_path(agent, profile, strength, root=root)}
+    if pushset:
+        case["montecarlo_pushset"] = {profile: mc_path(agent, profile, strength, "montecarlo_pushset", root)}
+    return case
+
+
 def spec_mfpt(agent=None):
     agent = agent or MF["agent"]
-    return {
-        "strengths": {
-            fmt(s): {
-                "analyses": {fmt(b): analysis_path(agent, MF["profile"], s, b) for b in MF["boxes"]},
-                "montecarlo": mc_path(agent, MF["profile"], s),
-            }
-            for s in MF["strengths"]
-        }
-    }
+    return {"cases": [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS) for s in MF["strengths"]]}
+
+
+CV = config.get("convergence", {})
+# Where the convergence runs' analyses are read from: this run's results (`make convergence` computes
+# them), or a published folder (reference/): then the table and figure are redrawn from committed files.
+CV_ROOT = (CV.get("analyses") or RES).rstrip("/")
+
+
+def spec_convergence():
+    """`make convergence`: MFPT against box size and push count for config `convergence.cases`."""
+    return {"cases": [mfpt_case(c["agent"], c["profiles"][0], c["strength"], sorted(c["boxes"], reverse=True),
+                                CV.get("estimators", ["paper"]), c["profiles"][1:], CV_ROOT, pushset=False)
+                      for c in CV.get("cases", [])]}
+
+
+def spec_decomposition():
+    """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
+    cases = spec_mfpt()["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
+                                     for a in ROBUST_AGENTS for s in RB["strengths"]]
+    return {"cases": cases}
 
 
 def config_files():
@@ -367,8 +430,8 @@ def spec_results_page():
         "notes": config["results_page"]["notes"],
         "config": config_files(),
         "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
-        "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES},
-        "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES},
+        "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES + (("convergence",) if CV.get("cases") else ())},
+        "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES + (("convergence",) if CV.get("cases") else ())},
         "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])},
         "cost": res("cost.md"),
     }
@@ -397,10 +460,16 @@ def spec_cost():
     paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
     # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
     paths |= {f"{RES}/seeds/{m.group(1)}.npz" for p in paths
-              if (m := re.fullmatch(rf"{_RES}/(?:analysis|montecarlo)/([^/]+)/.+\.json", p))}
-    stages = {"train_ars": [], "seed_states": [], "mesh": [], "montecarlo": [], "trajectory_dim": []}
+              if (m := re.fullmatch(rf"{_RES}/(?:analysis|montecarlo|montecarlo_pushset)/([^/]+)/.+\.json", p))
+              or (m := re.fullmatch(rf"{_RES}/sampled_analysis/[^/]+/([^/]+)/.+\.json", p))}
+    stages = {"train_ars": [], "seed_states": [], "mesh": [], "sampled_mesh": [], "montecarlo": [],
+              "montecarlo_pushset": [], "trajectory_dim": []}
     for p in sorted(paths):
-        if m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
+        if m := re.fullmatch(rf"{_RES}/sampled_analysis/(.+)/(.+)/(.+)/x(.+)/box(.+)\.json", p):
+            stages["sampled_mesh"].append({"output": p, "benchmark": bench("sampled_mesh/{}/{}/{}_x{}_box{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/montecarlo_pushset/(.+)/(.+)/x(.+)\.json", p):
+            stages["montecarlo_pushset"].append({"output": p, "benchmark": bench("montecarlo_pushset/{}/{}_x{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             if copied_mesh(*m.groups()):
                 continue
             stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}_x{}_box{}.tsv").format(*m.groups())})
@@ -429,10 +498,12 @@ def spec_learning():
 
 
 TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness,
-               "baselines": spec_baselines, "mfpt_validation": spec_mfpt}
+               "baselines": spec_baselines, "mfpt_validation": spec_mfpt, "mfpt_decomposition": spec_decomposition,
+               "convergence": spec_convergence}
 FIGURE_SPECS = {
     "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
     "mfpt": spec_mfpt,
+    "convergence": spec_convergence,
     "transition_matrix": spec_high_res,
     "mass": spec_high_res,
     "pca": spec_high_res,

@@ -17,7 +17,7 @@ rule figure:
     log:
         logs("figure/{figure}.log"),
     shell:
-        "fracmesh figure --which {wildcards.figure} --spec '{params.spec}' --out-png {output.png} --out-pdf {output.pdf} 2> {log}"
+        "fracmesh figure --which {wildcards.figure:q} --spec {params.spec:q} --out-png {output.png:q} --out-pdf {output.pdf:q} 2> {log:q}"
 
 
 for _f in FIGURE_SPECS:

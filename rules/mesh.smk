@@ -25,10 +25,10 @@ rule mesh:
     benchmark:
         bench("mesh/{agent}/{profile}_x{strength}_box{box}.tsv")
     shell:
-        "fracmesh mesh --env {params.env} --agent {input.policy} {params.agent} --seeds {input.seeds} --profile '{params.profile}' "
-        "--strength {wildcards.strength} --box {wildcards.box} --apex '{params.apex}' "
+        "fracmesh mesh --env {params.env:q} --agent {input.policy:q} {params.agent} --seeds {input.seeds:q} --profile {params.profile:q} "
+        "--strength {wildcards.strength:q} --box {wildcards.box:q} --apex {params.apex:q} "
         "--batch-states {params.m[batch_states]} {params.limits} --checkpoint-seconds {params.m[checkpoint_seconds]} "
-        "--out {output} --threads {threads} 2> {log}"
+        "--out {output:q} --threads {threads} 2> {log:q}"
 
 
 # The best agent's meshes on Table I's grid are its seed's (the same policy, seed states and pushes): copied.
@@ -53,4 +53,37 @@ rule best_mesh:
     log:
         logs("best_mesh/best_{regime}/{profile}_x{strength}_box{box}.log"),
     shell:
-        "fracmesh copy-chosen --choice {input.choice} --agents {params.agents} --files {input.meshes} --out {output} 2> {log}"
+        "fracmesh copy-chosen --choice {input.choice:q} --agents {params.agents:q} --files {input.meshes:q} --out {output:q} 2> {log:q}"
+
+
+# Sampled cell maps (fracmesh.cellmap): k arrival samples per box, each with M fresh pushes.
+rule sampled_mesh:
+    input:
+        unpack(agent_inputs),
+        seeds=res("seeds/{agent}.npz"),
+        code=CODE["sampled"],
+    output:
+        res("sampled/{estimator}/{agent}/{profile}/x{strength}/box{box}.npz"),
+    params:
+        env=ENV,
+        agent=agent_options,
+        profile=lambda w: as_json(config["profiles"][w.profile]),
+        apex=as_json(config["apex"]),
+        est=lambda w: ESTIMATORS[w.estimator],
+        m=config["mesh"],
+        limits=lambda w: " ".join(
+            f"--{k.replace('_', '-')} {config['mesh'][k]}" for k in ("max_states", "max_seconds") if config["mesh"][k] is not None
+        ),
+    threads: config["threads"]
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("sampled_mesh/{estimator}/{agent}/{profile}_x{strength}_box{box}.log"),
+    benchmark:
+        bench("sampled_mesh/{estimator}/{agent}/{profile}_x{strength}_box{box}.tsv")
+    shell:
+        "fracmesh sampled-mesh --env {params.env:q} --agent {input.policy:q} {params.agent} --seeds {input.seeds:q} "
+        "--profile {params.profile:q} --strength {wildcards.strength:q} --box {wildcards.box:q} --apex {params.apex:q} "
+        "--samples-per-box {params.est[samples_per_box]} --pushes-per-sample {params.est[pushes_per_sample]} "
+        "--push-seed {params.est[push_seed]} --batch-samples {params.m[batch_states]} {params.limits} "
+        "--checkpoint-seconds {params.m[checkpoint_seconds]} --out {output:q} --threads {threads} 2> {log:q}"

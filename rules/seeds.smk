@@ -20,9 +20,9 @@ rule seed_states:
     benchmark:
         bench("seed_states/{agent}.tsv")
     shell:
-        "fracmesh seeds --env {params.env} --agent {input.policy} {params.agent} --apex '{params.apex}' --n-initial {params.s[n_initial]} "
-        "--drop {params.s[drop]} --keep {params.s[keep]} --seed {params.s[seed]} --out {output} "
-        "--threads {threads} 2> {log}"
+        "fracmesh seeds --env {params.env:q} --agent {input.policy:q} {params.agent} --apex {params.apex:q} --n-initial {params.s[n_initial]} "
+        "--drop {params.s[drop]} --keep {params.s[keep]} --seed {params.s[seed]} --out {output:q} "
+        "--threads {threads} 2> {log:q}"
 
 
 rule trajectory_dim:
@@ -42,5 +42,5 @@ rule trajectory_dim:
     benchmark:
         bench("trajectory_dim/{agent}.tsv")
     shell:
-        "fracmesh trajectory-dim --env {params.env} --agent {input.policy} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
-        "--seed {params.t[seed]} --out {output} --threads 1 2> {log}"
+        "fracmesh trajectory-dim --env {params.env:q} --agent {input.policy:q} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
+        "--seed {params.t[seed]} --out {output:q} --threads 1 2> {log:q}"

@@ -17,7 +17,7 @@ rule table:
     log:
         logs("table/{table}.log"),
     shell:
-        "fracmesh table --which {wildcards.table} --spec '{params.spec}' --out-csv {output.csv} --out-md {output.md} 2> {log}"
+        "fracmesh table --which {wildcards.table:q} --spec {params.spec:q} --out-csv {output.csv:q} --out-md {output.md:q} 2> {log:q}"
 
 
 rule summary:
@@ -35,7 +35,7 @@ rule summary:
     log:
         logs("summary.log"),
     shell:
-        "fracmesh summary --spec '{params.spec}' --out {output} 2> {log}"
+        "fracmesh summary --spec {params.spec:q} --out {output:q} 2> {log:q}"
 
 
 rule table_mesh_sizes:
@@ -83,7 +83,7 @@ rule results_page:
     log:
         logs("results_page.log"),
     shell:
-        "fracmesh results-page --spec '{params.spec}' --out {output.page} --front {output.front} 2> {log}"
+        "fracmesh results-page --spec {params.spec:q} --out {output.page:q} --front {output.front:q} 2> {log:q}"
 
 
 rule physics_bound:
@@ -99,7 +99,7 @@ rule physics_bound:
     log:
         logs("physics_bound.log"),
     shell:
-        "fracmesh physics-bound --env {params.env} --policy {input.policy} --out {output} 2> {log}"
+        "fracmesh physics-bound --env {params.env:q} --policy {input.policy:q} --out {output:q} 2> {log:q}"
 
 
 rule cost:
@@ -116,4 +116,16 @@ rule cost:
     log:
         logs("cost.log"),
     shell:
-        "fracmesh cost --spec '{params.spec}' --out-csv {output.csv} --out-md {output.md} 2> {log}"
+        "fracmesh cost --spec {params.spec:q} --out-csv {output.csv:q} --out-md {output.md:q} 2> {log:q}"
+
+
+rule table_mfpt_decomposition:
+    input:
+        res("tables/mfpt_decomposition.csv"),
+        res("tables/mfpt_decomposition.md"),
+
+
+# `make convergence`: MFPT against box size and push count for config `convergence.cases`.
+rule convergence:
+    input:
+        CONVERGENCE_TARGETS,

@@ -12,7 +12,7 @@ rule train_ars:
         env=ENV,
         hyper=lambda w: as_json(ars_hyper(w.regime)),
         epochs=ars_epochs,
-        init=lambda w, input: f"--init {input.init}" if "init" in input.keys() else "",
+        init=lambda w, input: f"--init {shlex.quote(input.init)}" if "init" in input.keys() else "",
         work=res("work/train/ars/{regime}/seed{seed}"),
     threads: config["threads"]
     conda:
@@ -22,10 +22,10 @@ rule train_ars:
     benchmark:
         bench("train_ars/{regime}_seed{seed}.tsv")
     shell:
-        "mkdir -p {params.work} && fracmesh train-ars --env {params.env} --regime {wildcards.regime} --seed {wildcards.seed} "
-        "--epochs {params.epochs} {params.init} --hyper '{params.hyper}' --out {output.policy} "
-        "--metrics {params.work}/metrics.csv --checkpoint {params.work}/checkpoint.npz --threads {threads} "
-        "2> {log} && cp {params.work}/metrics.csv {output.metrics}"
+        "mkdir -p {params.work:q} && fracmesh train-ars --env {params.env:q} --regime {wildcards.regime:q} --seed {wildcards.seed:q} "
+        "--epochs {params.epochs} {params.init} --hyper {params.hyper:q} --out {output.policy:q} "
+        "--metrics {params.work:q}/metrics.csv --checkpoint {params.work:q}/checkpoint.npz --threads {threads} "
+        "2> {log:q} && cp {params.work:q}/metrics.csv {output.metrics:q}"
 
 
 rule select_best:
@@ -43,8 +43,8 @@ rule select_best:
     log:
         logs("select_best/{regime}.log"),
     shell:
-        "fracmesh select-best --agents {params.agents} --analyses {input.analyses} --policies {input.policies} "
-        "--out {output.choice} --out-policy {output.policy} 2> {log}"
+        "fracmesh select-best --agents {params.agents:q} --analyses {input.analyses:q} --policies {input.policies:q} "
+        "--out {output.choice:q} --out-policy {output.policy:q} 2> {log:q}"
 
 
 rule train_sb3:
@@ -66,9 +66,9 @@ rule train_sb3:
     benchmark:
         bench("train_sb3/{algo}_seed{seed}.tsv")
     shell:
-        "fracmesh train-sb3 --env {params.env} --algo {wildcards.algo} --seed {wildcards.seed} --timesteps {params.timesteps} "
+        "fracmesh train-sb3 --env {params.env:q} --algo {wildcards.algo:q} --seed {wildcards.seed:q} --timesteps {params.timesteps} "
         "--eval-every {params.eval_every} "
-        "--hyperparams '{params.hyper}' --out {output.model} --summary {output.summary} 2> {log}"
+        "--hyperparams {params.hyper:q} --out {output.model:q} --summary {output.summary:q} 2> {log:q}"
 
 
 rule train_all:

@@ -29,12 +29,21 @@ def test_robustness_legend_lists_agents_with_data_and_explains_markers(tmp_path)
     plt.close(fig)
 
 
-def test_mfpt_panel_says_when_there_is_no_convergence_line(tmp_path):
-    one = write(tmp_path, "one.json", {"status": "ok", "n_states": 40, "lambda2": 0.9, "mfpt_eigen": 10.0,
-                                       "mfpt_exact_seeds": 9.0})
+def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path):
+    ok = write(tmp_path, "ok.json", {"status": "ok", "complete": True, "n_states": 40, "mfpt_eigen": 10.0,
+                                     "mfpt_exact_seeds": 9.0, "mfpt_exact_ci": [8.0, 10.0], "never_fail": 0})
+    inf = write(tmp_path, "inf.json", {"status": "ok", "complete": True, "n_states": 4, "mfpt_eigen": None,
+                                       "mfpt_exact_seeds": None, "mfpt_exact_ci": [50.0, 900.0], "never_fail": 4})
     mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 11.0, "stderr": 0.5, "n": 100, "censored": 0, "cap": 500})
+    quiet_mc = write(tmp_path, "q.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
+    case = {"agent": "a", "profile": "p", "strength": "20", "montecarlo": mc,
+            "estimators": {"paper": {"0.5": ok, "1": inf}}}
+    quiet = {**case, "strength": "1", "montecarlo": quiet_mc, "estimators": {"paper": {"1": inf}}}
     fig = plt.figure()
-    figures.mfpt({"strengths": {"20": {"analyses": {"0.5": one}, "montecarlo": mc}}}, fig)
-    texts = [t.get_text() for t in fig.axes[0].texts]
-    assert any(t.startswith("no convergence line") for t in texts)
+    figures.mfpt({"cases": [case, quiet]}, fig)
+    assert len(fig.axes) == 1  # the case where nothing falls is a sentence, not a panel
+    assert [t.get_text() for t in fig.axes[0].texts] == ["∞"]
+    assert any("Nothing falls" in t.get_text() and "a x1" in t.get_text() for t in fig.texts)
+    ys = [y for line in fig.axes[0].lines for y in line.get_ydata()]
+    assert 9.0 / 11.0 in ys
     plt.close(fig)

@@ -120,3 +120,39 @@ def test_failure_flux_sums_to_one_and_locates_failures():
     np.testing.assert_allclose(flux, [0.0, 1.0, 0.0])
     closed = chain([[1, 0, 0], [0, 1, 0], [1, 0, 0]])
     assert markov.failure_flux(closed, np.array([1])) is None
+
+
+def test_posterior_of_one_state_is_the_jeffreys_beta():
+    # one state, n_f failures of n: p ~ Beta(n_f + 1/2, n - n_f + 1/2), MFPT = 1/p
+    from scipy import stats
+
+    n_f, n = 4, 200
+    C = sp.csr_matrix(np.array([[1.0, 0.0], [n_f, n - n_f]]))
+    exact, eigen = markov.posterior(C, np.array([1]), 2000, np.random.default_rng(0))
+    lo, hi = markov.interval(exact)
+    b = stats.beta(n_f + 0.5, n - n_f + 0.5)
+    assert lo == pytest.approx(1 / b.ppf(0.975), rel=0.05)
+    assert hi == pytest.approx(1 / b.ppf(0.025), rel=0.08)
+    np.testing.assert_allclose(exact, eigen, rtol=1e-6)
+
+
+def test_posterior_of_a_never_failing_state_is_finite_and_bounded_below():
+    # 100 transitions, none failing: the MLE is infinite, the interval only bounds it below
+    from scipy import stats
+
+    C = sp.csr_matrix(np.array([[1.0, 0.0], [0.0, 100.0]]))
+    exact, _ = markov.posterior(C, np.array([1]), 2000, np.random.default_rng(0))
+    assert np.all(np.isfinite(exact))
+    assert markov.interval(exact)[0] == pytest.approx(1 / stats.beta(0.5, 100.5).ppf(0.975), rel=0.1)
+
+
+def test_chain_montecarlo_matches_the_exact_solve():
+    L = 6  # gambler's ruin with reflection at L: m_i = i (2L + 1 - i)
+    T = np.zeros((L + 1, L + 1))
+    T[0, 0] = 1
+    for i in range(1, L + 1):
+        T[i, i - 1] += 0.5
+        T[i, min(i + 1, L)] += 0.5
+    mc = markov.chain_montecarlo(chain(T), np.array([3]), 4000, 10_000, np.random.default_rng(0))
+    assert mc.n_censored == 0
+    assert abs(mc.mean - 3 * (2 * L + 1 - 3)) < 4 * mc.stderr

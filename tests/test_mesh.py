@@ -41,7 +41,7 @@ def test_ids_invariant_to_batch_size():
         np.testing.assert_array_equal(m.transitions, ref.transitions)
 
 
-def test_resume_after_kill_is_identical(tmp_path):
+def test_resume_after_kill_is_identical(tmp_path, capsys):
     seeds = np.array([[0.5, 0.0]])
     ref = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=4, **TWO)
     calls = {"n": 0}
@@ -61,10 +61,13 @@ def test_resume_after_kill_is_identical(tmp_path):
     np.testing.assert_array_equal(m.transitions, ref.transitions)
     np.testing.assert_array_equal(m.representatives, ref.representatives)
     assert m.complete
-    with pytest.raises(ValueError, match="different mesh build"):
-        Mesh(partial.representatives, partial.keys, partial.transitions, partial.seeds, partial.disturbances,
-             0.1, partial.center, partial.scale, partial.expanded, False).save(ck)
-        build_mesh(rotation_2d, seeds, PUSH_2D, 0.2, checkpoint=ck, **TWO)
+    # a checkpoint of another build (another box, or another fingerprint) is discarded, not resumed
+    ref2 = build_mesh(rotation_2d, seeds, PUSH_2D, 0.2, **TWO)
+    for box, fp in ((0.1, "other"), (0.2, "")):
+        partial.save(ck)
+        m2 = build_mesh(rotation_2d, seeds, PUSH_2D, box, checkpoint=ck, fingerprint=fp, **TWO)
+        assert "discarding checkpoint" in capsys.readouterr().err
+        np.testing.assert_array_equal(m2.transitions, (ref if box == 0.1 else ref2).transitions)
 
 
 def test_limits_mark_the_mesh_incomplete():
@@ -80,7 +83,7 @@ def test_save_load_roundtrip_and_bad_files(tmp_path):
     back = Mesh.load(p)
     np.testing.assert_array_equal(back.transitions, m.transitions)
     assert back.transitions.dtype == np.int32 and back.keys.dtype == np.int32
-    assert back.meta == {"agent": "toy"} and back.complete and back.box_size == 1.0
+    assert back.meta == {"agent": "toy", "fingerprint": ""} and back.complete and back.box_size == 1.0
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="not a fracmesh mesh file"):

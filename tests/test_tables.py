@@ -68,14 +68,52 @@ def test_failure_onset_per_agent():
     assert pd.isna(onset.loc["b", "mesh_fails_from"]) and pd.isna(onset.loc["b", "rollouts_fall_from"])
 
 
-def test_mfpt_validation_flags_agreement_only_without_censoring(tmp_path):
-    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 10.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500})
-    cens = write(tmp_path, "mc2.json", {"status": "ok", "mean": 10.0, "stderr": 1.0, "n": 100, "censored": 3, "cap": 20})
-    a = write(tmp_path, "a.json", analysis(50, mfpt_exact_seeds=12.0, mfpt_eigen=20.0, lambda2=0.95))
-    spec = {"strengths": {"1": {"analyses": {"0.1": a}, "montecarlo": mc}, "2": {"analyses": {"0.1": a}, "montecarlo": cens}}}
-    df, _ = tables.mfpt_validation(spec)
-    assert df.exact_within_3se.tolist()[0] is True and df.eigen_within_3se.tolist()[0] is False
-    assert df.exact_within_3se.isna().tolist()[1]
+def _case(tmp_path, mc, per_box, estimator="paper"):
+    return {"agent": "a", "profile": "p", "strength": "30", "montecarlo": mc,
+            "estimators": {estimator: {box: write(tmp_path, f"{estimator}{box}.json", r) for box, r in per_box.items()}},
+            "montecarlo_pushset": {"p": mc}}
+
+
+def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500})
+    per_box = {"0.9": analysis(10, mfpt_exact_seeds=20.0, mfpt_exact_ci=[15.0, 26.0], never_fail=0),
+               "0.7": analysis(30, mfpt_exact_seeds=48.0, mfpt_exact_ci=[40.0, 57.0], never_fail=0),
+               "0.5": analysis(90, mfpt_exact_seeds=51.0, mfpt_exact_ci=[44.0, 60.0], never_fail=0)}
+    df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
+    assert df.box.tolist() == [0.9, 0.7, 0.5]
+    assert df.converged.tolist()[1:] == [False, True]
+    assert df.covers_mc.tolist() == [False, True, True]
+    assert "| 51 [44, 60] |" in md and "interval misses MC" in md and "converged" in md
+    assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
+
+
+def test_a_never_failing_mesh_whose_rollouts_fall_is_false_safe(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 62.0, "stderr": 4.5, "n": 100, "censored": 0, "cap": 100})
+    per_box = {"1": analysis(39, mfpt_exact_seeds=None, mfpt_exact_ci=[310.0, 9000.0], never_fail=39)}
+    df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
+    assert df.false_safe.tolist() == [True]
+    assert "∞ (never fails; ≥ 310)" in md and "FALSE-SAFE" in md
+
+
+def test_decomposition_names_the_dominant_cause_from_its_rows(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 58.4, "stderr": 2.0, "n": 500, "censored": 0, "cap": 500})
+    push = write(tmp_path, "push.json", {"status": "ok", "mean": 20.7, "stderr": 1.0, "n": 500, "censored": 0, "cap": 500})
+    r = analysis(500, mfpt_exact_seeds=10.0, mfpt_eigen=15.0, chain_mc={"mean": 10.2, "censored": 0}, never_fail=0)
+    case = _case(tmp_path, mc, {"0.5": r})
+    case["montecarlo_pushset"] = {"p": push}
+    df, md = mfpt_tables.decomposition({"cases": [case]})
+    assert df.dominant.tolist() == ["push set"]
+    assert "Dominant cause: **push set**" in md
+    # a censored truth cannot be split, and says why
+    cens = write(tmp_path, "cens.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
+    df, _ = mfpt_tables.decomposition({"cases": [_case(tmp_path, cens, {"0.5": r})]})
+    assert df.dominant.isna().all() and df.not_split.tolist() == ["Monte Carlo gives only a lower bound"]
 
 
 def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):

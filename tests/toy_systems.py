@@ -32,3 +32,31 @@ def rotation_2d(states, dist):
     nxt = states @ R.T + dist
     failed = nxt[:, 0] > 1.5
     return nxt, nxt, failed
+
+
+def mixing_hazard(p0: float):
+    """x' = w on [0, 1) with pushes (w, u) ~ U(0, 1)^2, failing when u < p(x) = p0 (1 + cos 2 pi x).
+    x' is independent of x, so from x0 the steps to failure are 1 + (1 - p(x0)) / p0 exactly."""
+
+    def step(states, dist):
+        p = p0 * (1 + np.cos(2 * np.pi * states[:, 0]))
+        failed = dist[:, 1] < p
+        nxt = np.where(failed[:, None], np.nan, dist[:, :1])
+        return nxt, nxt, failed
+
+    return step
+
+
+def uniform_pushes(rng, n):
+    """The (w, u) ~ U(0, 1)^2 pushes of ``mixing_hazard``."""
+    return rng.random((n, 2))
+
+
+def tripling_with_hole(states, dist):
+    """The open map x' = 3x mod 1 on [0, 1) that fails from the middle third [1/3, 2/3): from a
+    uniform start it survives n steps w.p. (2/3)^n, so its escape rate is ln 3/2, lambda_2 of its
+    Ulam (transfer operator) matrix is 2/3 and the mean steps to failure is 3."""
+    x = states[:, 0]
+    failed = (x >= 1 / 3) & (x < 2 / 3)
+    nxt = np.where(failed, np.nan, np.mod(3 * x, 1.0))[:, None]
+    return nxt, nxt, failed

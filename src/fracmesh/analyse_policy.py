@@ -36,6 +36,18 @@ def snakemake_exe() -> str:
     return exe if os.path.exists(exe) else "snakemake"
 
 
+# An agent name becomes a wildcard and a folder name: the config schema's pattern (definitions.agent).
+NAME = re.compile(r"[A-Za-z][A-Za-z0-9-]*(_[A-Za-z0-9-]+)*")
+
+
+def check_name(name: str) -> str:
+    """``name`` if it is a valid agent name, else ValueError naming it and the rule (before anything is written)."""
+    if not NAME.fullmatch(name):
+        raise ValueError(f"--name {name!r}: an agent name is a letter, then letters, digits, '-' or single '_' "
+                         "(no '/', '.', spaces or quotes)")
+    return name
+
+
 def agent_name(path: str) -> str:
     """A workflow agent name from a file name: ``Hopper-v3.zip`` -> ``Hopper-v3``."""
     stem = re.sub(r"[^A-Za-z0-9-]+", "-", os.path.splitext(os.path.basename(path))[0]).strip("-")
@@ -68,7 +80,7 @@ def run(path: str, name: str | None = None, strengths: list[float] | None = None
     if not path.endswith((".npz", ".zip")):
         raise ValueError(f"{path}: a policy is a fracmesh .npz or a Stable-Baselines3 .zip")
     root = workflow_root()
-    name = name or agent_name(path)
+    name = check_name(name or agent_name(path))
     target = f"{results_root(env_id)}/agents/{name}/REPORT.md"
     report_dir = os.path.join(root, os.path.dirname(target))
     cfg_path = os.path.join(report_dir, "config.yaml")

@@ -41,12 +41,13 @@ def save_npz(path: str | os.PathLike, meta: dict[str, Any], **arrays: np.ndarray
         np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
 
 
-def load_npz(path: str | os.PathLike, kind: str, required: tuple[str, ...]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+def load_npz(path: str | os.PathLike, kind: str | None, required: tuple[str, ...]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Load a fracmesh ``.npz`` of ``kind`` (as stored in ``meta['kind']``) without unpickling.
 
-    Raises ValueError naming the file when it is not a fracmesh file of that kind.
+    Raises ValueError naming the file when it is not a fracmesh file of that kind (any kind for None).
     """
     path = os.fspath(path)
+    label = kind or "data"
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: data[k] for k in data.files}
@@ -55,18 +56,18 @@ def load_npz(path: str | os.PathLike, kind: str, required: tuple[str, ...]) -> t
     except Exception as exc:  # zipfile, pickle refusal, truncated file ...
         why = ("not an .npz archive, or one holding pickled objects, which fracmesh never loads"
                if "pickle" in str(exc) else f"{exc.__class__.__name__}: {exc}")  # numpy's text advises unsafe loading
-        raise ValueError(f"{path}: not a fracmesh {kind} file ({why})") from None
+        raise ValueError(f"{path}: not a fracmesh {label} file ({why})") from None
     if "meta" not in arrays:
-        raise ValueError(f"{path}: not a fracmesh {kind} file (no 'meta' entry)")
+        raise ValueError(f"{path}: not a fracmesh {label} file (no 'meta' entry)")
     try:
         meta = json.loads(str(arrays.pop("meta")))
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not a fracmesh {kind} file (bad metadata: {exc})") from None
-    if meta.get("kind") != kind:
-        raise ValueError(f"{path}: not a fracmesh {kind} file (it is a {meta.get('kind')!r} file)")
+        raise ValueError(f"{path}: not a fracmesh {label} file (bad metadata: {exc})") from None
+    if kind is not None and meta.get("kind") != kind:
+        raise ValueError(f"{path}: not a fracmesh {label} file (it is a {meta.get('kind')!r} file)")
     missing = [k for k in required if k not in arrays]
     if missing:
-        raise ValueError(f"{path}: fracmesh {kind} file lacks {', '.join(missing)}")
+        raise ValueError(f"{path}: fracmesh {label} file lacks {', '.join(missing)}")
     return meta, arrays
 
 

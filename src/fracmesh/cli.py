@@ -103,6 +103,15 @@ def cmd_seeds(a) -> None:
     _save_seeds(a.out, s, robot)
 
 
+def _fingerprint(a, code: tuple[str, ...], **options) -> str:
+    """The digest a checkpoint of this command must carry to be resumed: the agent's, its
+    normalisation's and the seeds' content, the step's and the builder's code, and every option."""
+    from fracmesh.fingerprint import STEP_MODULES, digest
+
+    return digest([a.agent, a.normalization, a.seeds], STEP_MODULES + code, env=a.env, apex=_json(a.apex),
+                  profile=_json(a.profile), strength=a.strength, box=a.box, **options)
+
+
 def cmd_mesh(a) -> None:
     """Build the reachable apex mesh of an agent under a push profile (Algorithm 1, resumable)."""
     from fracmesh.agents import load_agent
@@ -112,33 +121,70 @@ def cmd_mesh(a) -> None:
     forces = profile_forces(profile, a.strength)
     apex = apex_config(_json(a.apex))
     robot = _robot(a)
+    fp = _fingerprint(a, ("fracmesh.mesh",), max_states=a.max_states)
     mesh = make_mesh(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), forces, a.box, apex,
                      batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
                      checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
-                     meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
+                     fingerprint=fp, meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
     print(f"mesh: {mesh.n_states} states, complete {mesh.complete}, failing transitions "
           f"{mesh.failure_fraction:.4f}", file=sys.stderr)
     mesh.save(a.out)
 
 
-def cmd_analyse(a) -> None:
-    """Analyse a mesh's Markov chain: lambda_2, 1/(1 - lambda_2), exact MFPT, mass concentration."""
-    from fracmesh.experiments import analyse_mesh
+def cmd_sampled_mesh(a) -> None:
+    """Build the sampled cell map of an agent (Ulam / generalised cell mapping: k arrival samples
+    per box, each expanded with M pushes drawn afresh from the profile; resumable)."""
+    from fracmesh.agents import load_agent
+    from fracmesh.experiments import apex_config, make_sampled_mesh
+
+    profile, apex, robot = _json(a.profile), apex_config(_json(a.apex)), _robot(a)
+    fp = _fingerprint(a, ("fracmesh.cellmap",), max_states=a.max_states, samples_per_box=a.samples_per_box,
+                      pushes_per_sample=a.pushes_per_sample, push_seed=a.push_seed)
+    mesh = make_sampled_mesh(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), profile, a.strength,
+                             a.box, apex, samples_per_box=a.samples_per_box, pushes_per_sample=a.pushes_per_sample,
+                             push_seed=a.push_seed, batch_samples=a.batch_samples, max_states=a.max_states,
+                             max_seconds=a.max_seconds, checkpoint=a.out + ".partial.npz",
+                             checkpoint_seconds=a.checkpoint_seconds, fingerprint=fp, nthread=a.threads,
+                             meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
+    print(f"sampled mesh: {mesh.n_states} boxes, {len(mesh.samples)} samples, complete {mesh.complete}, "
+          f"failing transitions {mesh.failure_fraction:.4f}", file=sys.stderr)
+    mesh.save(a.out)
+
+
+def load_any_mesh(path: str):
+    """A paper mesh or a sampled cell map, by the kind its file says it is."""
+    from fracmesh.cellmap import SampledMesh
     from fracmesh.mesh import Mesh
 
-    out = analyse_mesh(Mesh.load(a.mesh))
-    atomic.write_json(a.out, out)
+    meta, _ = atomic.load_npz(path, None, ())
+    return SampledMesh.load(path) if meta.get("kind") == "sampled_mesh" else Mesh.load(path)
+
+
+def cmd_analyse(a) -> None:
+    """Analyse a mesh's Markov chain: lambda_2, 1/(1 - lambda_2), exact MFPT with posterior
+    intervals, the chain's own Monte Carlo, mass concentration."""
+    from fracmesh.experiments import analyse_mesh
+
+    atomic.write_json(a.out, analyse_mesh(load_any_mesh(a.mesh), draws=a.draws))
 
 
 def cmd_montecarlo(a) -> None:
-    """Monte Carlo apexes to failure from the seed states, a fresh push at every apex."""
+    """Monte Carlo apexes to failure from the seed states, a fresh push at every apex (with
+    --push-set: drawn from the profile's own finite set of pushes, the paper mesh's)."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import apex_config, run_montecarlo
 
+    if a.unless_censored:
+        fresh = atomic.read_json(a.unless_censored)
+        if fresh.get("status") != "ok" or fresh.get("censored") == fresh.get("n"):
+            atomic.write_json(a.out, {"status": "skipped", "strength": a.strength,
+                                      "why": "the fresh-push Monte Carlo never falls (or the agent does not hop)"})
+            atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
+            return
     profile, apex = _json(a.profile), apex_config(_json(a.apex))
     robot = _robot(a)
     mc = run_montecarlo(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), profile, a.strength, apex,
-                        a.rollouts, a.cap, a.seed, nthread=a.threads, robot=robot)
+                        a.rollouts, a.cap, a.seed, nthread=a.threads, robot=robot, push_set=a.push_set)
     if mc is None:
         atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
         atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
@@ -333,10 +379,14 @@ def parser() -> argparse.ArgumentParser:
     cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
         apex=opt(str, "{}"), batch_states=opt(int, 64), max_states=opt(int, None), max_seconds=opt(float, None),
         checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
-    cmd("analyse", cmd_analyse, mesh=req(), out=req())
+    cmd("sampled-mesh", cmd_sampled_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(),
+        strength=opt(float, 1.0), box=req(float), apex=opt(str, "{}"), samples_per_box=opt(int, 10),
+        pushes_per_sample=opt(int, 10), push_seed=opt(int, 0), batch_samples=opt(int, 64), max_states=opt(int, None),
+        max_seconds=opt(float, None), checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
+    cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(int, 200))
     cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0),
         apex=opt(str, "{}"), rollouts=req(int), cap=req(int), seed=opt(int, 0), out=req(), out_dist=req(),
-        threads=threads)
+        threads=threads, push_set={"action": "store_true"}, unless_censored=opt(str, None))
     cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, env=env, steps=opt(int, 10000), transient=opt(int, 200),
         seed=opt(int, 0), out=req(), threads=threads)
     cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},

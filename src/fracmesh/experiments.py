@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from fracmesh import disturbances, markov, robots
+from fracmesh.cellmap import SampledMesh, build_sampled_mesh
 from fracmesh.dimension import mesh_dimension_fit
 from fracmesh.mesh import Mesh, build_mesh
 from fracmesh.montecarlo import MonteCarlo, steps_to_failure
@@ -97,8 +98,8 @@ def make_seeds(policy: Policy, apex: ApexConfig, n_initial: int, drop: int, keep
 
 def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex: ApexConfig, *,
               batch_states: int, max_states: int | None, max_seconds: float | None,
-              checkpoint: str | None, checkpoint_seconds: float, nthread: int = 0, progress: bool = True,
-              meta: dict | None = None, robot: Robot = HOPPER) -> Mesh:
+              checkpoint: str | None, checkpoint_seconds: float, fingerprint: str = "", nthread: int = 0,
+              progress: bool = True, meta: dict | None = None, robot: Robot = HOPPER) -> Mesh:
     """Algorithm 1 for ``robot``; an empty mesh (status no_hop) for an agent without seeds."""
     meta = {**(meta or {}), "status": seeds.status, "env": robot.env_id}
     if len(seeds.states) == 0:
@@ -110,9 +111,38 @@ def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex
     mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma,
                       key_of=lambda states: key_points(states, robot),
                       batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
-                      checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, progress=progress, meta=meta)
+                      checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, fingerprint=fingerprint,
+                      progress=progress, meta=meta)
     wall = time.perf_counter() - t0
     mesh.meta.update(wall_s=wall, policy_steps=step.policy_steps, transitions=step.transitions,
+                     steps_per_transition=step.policy_steps / max(step.transitions, 1))
+    return mesh
+
+
+def make_sampled_mesh(policy: Policy, seeds: Seeds, profile: dict, strength: float, box: float, apex: ApexConfig, *,
+                      samples_per_box: int, pushes_per_sample: int, push_seed: int, batch_samples: int,
+                      max_states: int | None, max_seconds: float | None, checkpoint: str | None,
+                      checkpoint_seconds: float, fingerprint: str = "", nthread: int = 0, progress: bool = True,
+                      meta: dict | None = None, robot: Robot = HOPPER) -> SampledMesh:
+    """The sampled cell map (``fracmesh.cellmap``) for ``robot``, pushes drawn afresh from the
+    profile's distribution; an empty one (status no_hop) for an agent without seeds."""
+    meta = {**(meta or {}), "status": seeds.status, "env": robot.env_id}
+    sampler = profile_sampler(profile, strength)
+    if len(seeds.states) == 0:
+        n, m = robot.state_dim, robot.obs_dim
+        return SampledMesh(np.zeros((0, m), np.int32), np.zeros((0, n)), np.zeros(0, np.int32),
+                           np.zeros((0, pushes_per_sample, 2)), np.zeros((0, pushes_per_sample), np.int32),
+                           seeds.states, box, seeds.mu, seeds.sigma, 0, True, meta)
+    sim = RobotBatch(min(batch_samples * pushes_per_sample, 4096), nthread, robot)
+    step = apex_map(sim, policy, apex)
+    t0 = time.perf_counter()
+    mesh = build_sampled_mesh(step, seeds.states, sampler, box, center=seeds.mu, scale=seeds.sigma,
+                              samples_per_box=samples_per_box, pushes_per_sample=pushes_per_sample, seed=push_seed,
+                              key_of=lambda states: key_points(states, robot), batch_samples=batch_samples,
+                              max_states=max_states, max_seconds=max_seconds, checkpoint=checkpoint,
+                              checkpoint_seconds=checkpoint_seconds, fingerprint=fingerprint, progress=progress,
+                              meta=meta)
+    mesh.meta.update(wall_s=time.perf_counter() - t0, policy_steps=step.policy_steps, transitions=step.transitions,
                      steps_per_transition=step.policy_steps / max(step.transitions, 1))
     return mesh
 
@@ -121,27 +151,50 @@ def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def analyse_mesh(mesh: Mesh) -> dict[str, Any]:
-    """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seeds), mass curve summary.
+def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
+    """Box ids (>= 1, unique) of a mesh's seed states: where its Monte Carlo rollouts start."""
+    from fracmesh.mesh import box_keys
 
-    Infinite MFPTs are reported as None with ``never_fail`` > 0; an incomplete or
-    empty mesh reports its size and status only.
+    if mesh.n_states == 0:
+        return np.zeros(0, dtype=np.int64)
+    keys = box_keys(key_points(mesh.seeds, robot_of(mesh)), mesh.center, mesh.scale, mesh.box_size)
+    index = {k.tobytes(): i + 1 for i, k in enumerate(np.ascontiguousarray(mesh.keys))}
+    return np.unique([index[k.tobytes()] for k in np.ascontiguousarray(keys)])
+
+
+def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
+                 chain_rollouts: int = 1000, chain_cap: int = 100_000) -> dict[str, Any]:
+    """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seed boxes) with 95 %
+    posterior intervals from the transition counts (``markov.posterior``, ``draws`` draws), a
+    Monte Carlo of the chain itself from the seed boxes, and the mass curve summary.
+
+    Infinite MFPTs are reported as None with ``never_fail`` > 0 (their intervals are finite: the
+    prior's failure mass); an incomplete or empty mesh reports its size and status only.
     """
+    sampled = isinstance(mesh, SampledMesh)
     out: dict[str, Any] = {"n_states": mesh.n_states, "complete": mesh.complete, "box_size": mesh.box_size,
-                           "status": mesh.meta.get("status", "ok"), "n_disturbances": len(mesh.disturbances),
+                           "status": mesh.meta.get("status", "ok"),
+                           "estimator": "sampled" if sampled else "paper",
+                           "n_disturbances": mesh.targets.shape[1] if sampled else len(mesh.disturbances),
+                           "samples_per_box": mesh.meta.get("samples_per_box", 1),
                            "wall_s": mesh.meta.get("wall_s"), "policy_steps": mesh.meta.get("policy_steps"),
                            "steps_per_transition": mesh.meta.get("steps_per_transition")}
     if mesh.n_states == 0 or not mesh.complete:
         return out
-    T = markov.transition_matrix(mesh)
+    C = mesh.counts()
+    T = markov.from_counts(C)
     r = markov.analyse(T)
-    seed_ids = np.arange(1, min(len(mesh.seeds), mesh.n_states) + 1)
-    at_seeds = r.exact[seed_ids - 1]
+    starts = seed_box_ids(mesh)
+    rng = np.random.default_rng(seed)
+    exact_d, eigen_d = markov.posterior(C, starts, draws, rng)
+    chain = markov.chain_montecarlo(T, starts, chain_rollouts, chain_cap, rng)
     frac, mass = markov.mass_concentration(T)
     out.update(
         failure_fraction=mesh.failure_fraction, lambda2=r.lambda2, mfpt_eigen=_finite(r.eigen),
-        mfpt_exact_seeds=_finite(float(np.mean(at_seeds))), mfpt_exact_min=_finite(float(np.min(r.exact))),
-        never_fail=int(len(r.never_fail)),
+        mfpt_exact_seeds=_finite(float(np.mean(r.exact[starts - 1]))), mfpt_exact_min=_finite(float(np.min(r.exact))),
+        mfpt_exact_ci=list(markov.interval(exact_d)), mfpt_eigen_ci=list(markov.interval(eigen_d)),
+        posterior_draws=draws, seed_boxes=int(len(starts)),
+        chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
     )
     return out
@@ -149,15 +202,18 @@ def analyse_mesh(mesh: Mesh) -> dict[str, Any]:
 
 def run_montecarlo(policy: Policy, seeds: Seeds, profile: dict, strength: float, apex: ApexConfig, rollouts: int,
                    cap: int, seed: int, nthread: int = 0, progress: bool = True,
-                   robot: Robot = HOPPER) -> MonteCarlo | None:
-    """Steps to failure from the seed states (round robin), a fresh push at every apex."""
+                   robot: Robot = HOPPER, push_set: bool = False) -> MonteCarlo | None:
+    """Steps to failure from the seed states (round robin), a fresh push at every apex: drawn from
+    the profile's distribution, or with ``push_set`` from the profile's own finite set of pushes
+    (the paper mesh's), to measure what that set alone changes."""
     if len(seeds.states) == 0:
         return None
     sim = RobotBatch(min(rollouts, 4096), nthread, robot)
     starts = seeds.states[np.arange(rollouts) % len(seeds.states)]
     step = apex_map(sim, policy, apex)
-    return steps_to_failure(step, starts, profile_sampler(profile, strength), np.random.default_rng(seed), cap,
-                            progress=progress)
+    sampler = (disturbances.set_sampler(profile_forces(profile, strength)) if push_set
+               else profile_sampler(profile, strength))
+    return steps_to_failure(step, starts, sampler, np.random.default_rng(seed), cap, progress=progress)
 
 
 def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, nthread: int = 0,

@@ -33,40 +33,62 @@ def mesh_sizes(spec: dict, ax) -> None:
 
 
 def mfpt(spec: dict, fig) -> None:
-    """MFPT (eigen and exact at the seeds) against mesh size, Monte Carlo mean with its +-2 SE band; one
-    panel per strength. A panel says so where fewer than two boxes give a finite value (no convergence line)."""
-    panels = spec["strengths"]
-    axes = fig.subplots(1, len(panels), squeeze=False)[0]
-    for ax, (strength, p) in zip(axes, panels.items()):
-        rows = sorted((atomic.read_json(a) for a in p["analyses"].values()), key=lambda r: r["n_states"])
-        rows = [r for r in rows if r["status"] == "ok" and r.get("lambda2") is not None]
-        n = [r["n_states"] for r in rows]
-        eig = np.array([r["mfpt_eigen"] if r["mfpt_eigen"] is not None else np.nan for r in rows], dtype=float)
-        exa = np.array([r["mfpt_exact_seeds"] if r["mfpt_exact_seeds"] is not None else np.nan for r in rows], dtype=float)
-        ax.plot(n, eig, "o-", label=r"$1/(1-\lambda_2)$")
-        ax.plot(n, exa, "s--", label="exact $m$ at seeds")
-        mc = atomic.read_json(p["montecarlo"])
-        title = f"push strength x{float(strength):g}: {len(rows)} of {len(p['analyses'])} boxes analysed"
-        if mc.get("status") == "ok":
-            mean, se = mc["mean"], mc["stderr"]
-            censored = f", {mc['censored']}/{mc['n']} censored at {mc['cap']}" if mc.get("censored") else ""
-            ax.axhline(mean, color="tab:green", ls=":", label=f"Monte Carlo mean +- 2 SE{censored}")
-            ax.axhspan(max(mean - 2 * se, 0), mean + 2 * se, color="tab:green", alpha=0.15)
-        finite = int(np.isfinite(eig + exa).sum())
-        never = sum(bool(r.get("never_fail")) for r in rows)
-        if finite < 2:
-            why = f"{never} of {len(rows)} meshes have states that never fail (MFPT = inf)" if never else \
-                f"{finite} box(es) with a finite MFPT"
-            ax.text(0.5, 0.3, f"no convergence line:\n{why}", ha="center", va="center", transform=ax.transAxes, fontsize=8)
-        if finite:
-            ax.set_yscale("log")
-        if n:
-            ax.set_xscale("log")
-            ax.set_xlim(min(n) / 1.5, max(n) * 1.5)
-        ax.set_xlabel("mesh size (states)")
-        ax.set_ylabel("MFPT (apexes)")
-        ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=7)
+    """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
+    colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
+    1/(1 - lambda_2) hollow. A mesh that never fails is an up-arrow at the panel's top, labelled ∞;
+    against a censored Monte Carlo (a lower bound) the ratio is an upper bound, drawn as a down-arrow.
+    Cases in which nothing falls (no mesh fails, no rollout falls) are a sentence, not a panel."""
+    from fracmesh import mfpt_tables
+
+    rows = mfpt_tables.estimate_rows(spec["cases"])
+    cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows))
+    quiet = [c for c in cases if all(r["mfpt_exact_seeds"] is None and r["mc_censored"] == r["mc_n"]
+                                     for r in rows if (r["agent"], r["strength"]) == c)]
+    shown = [c for c in cases if c not in quiet]
+    axes = fig.subplots(1, max(len(shown), 1), squeeze=False)[0]
+    estimators = list(dict.fromkeys(r["estimator"] for r in rows))
+    for ax, case in zip(axes, shown):
+        sub = [r for r in rows if (r["agent"], r["strength"]) == case]
+        mc = sub[0]
+        bound = bool(mc["mc_censored"])
+        top = 10.0
+        for i, est in enumerate(estimators):
+            pts = [r for r in sub if r["estimator"] == est]
+            color = f"C{i}"
+            fin = [r for r in pts if r["mfpt_exact_seeds"] is not None]
+            if fin and mc["mc_mean"]:
+                b = np.array([r["box"] for r in fin])
+                y = np.array([r["mfpt_exact_seeds"] for r in fin]) / mc["mc_mean"]
+                lo = np.array([r["exact_lo"] or np.nan for r in fin]) / mc["mc_mean"]
+                hi = np.array([r["exact_hi"] or np.nan for r in fin]) / mc["mc_mean"]
+                ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
+                            color=color, capsize=3, label=f"{est}: exact m [95 %]")
+                eig = [r for r in fin if r["mfpt_eigen"] is not None]
+                ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
+                        color=color, label=f"{est}: 1/(1-λ₂)")
+            inf = [r for r in pts if r["mfpt_exact_seeds"] is None and r["never_fail"]]
+            for r in inf:
+                ax.annotate("∞", (r["box"], top), xytext=(r["box"], top / 3), ha="center", color=color,
+                            arrowprops={"arrowstyle": "->", "color": color})
+        ax.axhline(1.0, color="k", lw=1)
+        ax.axhspan(0.85, 1.15, color="tab:green", alpha=0.15, label="within 15 % of Monte Carlo")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylim(0.05, top * 1.5)
+        ax.invert_xaxis()
+        ax.set_xlabel("box size (training σ units), finer →")
+        ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
+        mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {mc['mc_stderr']:.2g}") \
+            if mc["mc_mean"] else "no Monte Carlo"
+        ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, loc="lower left")
+    if quiet:
+        fig.text(0.01, 0.01, "Nothing falls (every mesh never fails, every rollout is censored) in: "
+                 + "; ".join(f"{a} x{s:g}" for a, s in quiet), fontsize=7)
+    if not shown:
+        axes[0].axis("off")
+        axes[0].text(0.5, 0.5, "no case in which anything falls", ha="center", transform=axes[0].transAxes)
 
 
 def transition_matrix(spec: dict, ax) -> None:
@@ -211,14 +233,15 @@ def learning_curves(spec: dict, fig) -> None:
 
 
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass, "robustness": robustness}
-FIGS = {"mfpt": mfpt, "pca": pca, "learning_curves": learning_curves}
+FIGS = {"mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "robustness") or (which == "mfpt" and len(spec.get("strengths", {})) > 1)
-    fig = plt.figure(figsize=(10 if wide else 6, 4.5))
+    wide = which in ("learning_curves", "robustness") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
+    n_cases = len(spec.get("cases", [])) if which in ("mfpt", "convergence") else 1
+    fig = plt.figure(figsize=(max(10, 3.6 * n_cases) if wide else 6, 4.5))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())
     else:

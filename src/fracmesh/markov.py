@@ -1,8 +1,12 @@
-"""The mesh as a Markov chain: transition matrix, lambda_2, mean first passage time.
+"""The mesh as a Markov chain: transition matrix, lambda_2, mean first passage time, and the
+uncertainty of each from the transition counts it was estimated from.
 
-T is (S+1) x (S+1), row-stochastic, index 0 the absorbing failure state,
-T_ij = (disturbances from i landing in j) / K. Q = T[1:, 1:] is the transient
-block. MFPT counts apex transitions (steps), the failing one included.
+C is (S+1) x (S+1) counts (a mesh's or a sampled cell map's ``counts()``), index 0 the
+absorbing failure state; T = C / rowsums is row-stochastic; Q = T[1:, 1:] the transient block.
+MFPT counts apex transitions (steps), the failing one included. The posterior draws T row by
+row from Dirichlet(C_i + prior / |support_i|) over the row's observed targets plus failure
+(non-reversible Bayesian Markov model, cf. Noe 2008 / deeptime), so a row that never failed
+keeps a little failure mass: a never-failing mesh gets a finite upper end, not a proof of safety.
 """
 
 from __future__ import annotations
@@ -19,24 +23,18 @@ from fracmesh.mesh import Mesh
 DENSE_LIMIT = 400
 
 
-def _require_complete(mesh: Mesh) -> None:
-    if not mesh.complete or mesh.expanded < mesh.n_states:
-        raise ValueError(
-            f"mesh is incomplete ({mesh.expanded} of {mesh.n_states} states expanded): its unexpanded states "
-            "would look like states that never fail; rebuild it without a size or time limit"
-        )
-
-
 def transition_matrix(mesh: Mesh) -> sp.csr_matrix:
-    """(S+1, S+1) CSR row-stochastic matrix of a complete mesh."""
-    _require_complete(mesh)
-    s, k = mesh.transitions.shape
-    rows = np.concatenate([[0], np.repeat(np.arange(1, s + 1), k)])
-    cols = np.concatenate([[0], mesh.transitions.ravel().astype(np.int64)])
-    vals = np.concatenate([[1.0], np.full(s * k, 1.0 / k)])
-    T = sp.coo_matrix((vals, (rows, cols)), shape=(s + 1, s + 1)).tocsr()
-    T.sum_duplicates()
-    return T
+    """(S+1, S+1) CSR row-stochastic matrix of a complete mesh (or sampled cell map)."""
+    return from_counts(mesh.counts())
+
+
+def from_counts(C: sp.spmatrix) -> sp.csr_matrix:
+    """Row-normalised counts: the maximum-likelihood T. Every row needs a count."""
+    C = sp.csr_matrix(C, dtype=np.float64)
+    rs = np.asarray(C.sum(axis=1)).ravel()
+    if np.any(rs <= 0):
+        raise ValueError(f"{int(np.sum(rs <= 0))} states have no sampled transition")
+    return sp.csr_matrix(sp.diags(1.0 / rs) @ C)
 
 
 def _check_T(T: sp.spmatrix) -> sp.csr_matrix:
@@ -71,9 +69,11 @@ def lambda2(T: sp.spmatrix) -> float:
 
 
 def _lambda2(T: sp.csr_matrix, closed: np.ndarray) -> float:
-    if len(closed):
-        return 1.0
-    Q = T[1:, 1:]
+    return 1.0 if len(closed) else _perron(T[1:, 1:])
+
+
+def _perron(Q: sp.csr_matrix) -> float:
+    """Largest |eigenvalue| of the transient block."""
     n = Q.shape[0]
     if n == 0:
         return 0.0
@@ -170,3 +170,70 @@ def mass_concentration(T: sp.spmatrix) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0), np.zeros(0)
     cum = np.cumsum(np.sort(mass)[::-1]) / mass.sum()
     return np.arange(1, n + 1) / n, cum
+
+
+def _support(C: sp.csr_matrix) -> sp.csr_matrix:
+    """The transient rows of C with an explicit (possibly zero) entry in the failure column."""
+    c = C[1:].tocoo()
+    n = C.shape[0] - 1
+    rows = np.concatenate([c.row, np.arange(n)])
+    cols = np.concatenate([c.col, np.zeros(n, dtype=c.col.dtype)])
+    vals = np.concatenate([c.data, np.zeros(n)])
+    out = sp.csr_matrix((vals, (rows, cols)), shape=(n, C.shape[1]))  # duplicates summed, zeros kept
+    out.sort_indices()
+    return out
+
+
+def posterior(C: sp.spmatrix, starts: np.ndarray, draws: int, rng: np.random.Generator,
+              prior: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(draws,) MFPT exact at ``starts`` (mean over those ids >= 1) and (draws,) 1/(1 - lambda_2),
+    each for T drawn from the Dirichlet posterior of the counts C (module docstring)."""
+    C = sp.csr_matrix(C, dtype=np.float64)
+    base = _support(C)
+    sizes = np.diff(base.indptr)
+    alpha = base.data + prior / np.repeat(sizes, sizes)
+    starts = np.asarray(starts, dtype=np.int64)
+    exact, eigen = np.empty(draws), np.empty(draws)
+    for d in range(draws):
+        g = rng.gamma(alpha)
+        rs = np.add.reduceat(g, base.indptr[:-1])
+        Q = sp.csr_matrix((g / np.repeat(rs, sizes), base.indices, base.indptr), shape=base.shape)[:, 1:]
+        m = spla.spsolve((sp.identity(Q.shape[0], format="csc") - Q.tocsc()), np.ones(Q.shape[0]))
+        exact[d] = float(np.mean(np.atleast_1d(m)[starts - 1]))
+        lam = _perron(Q)
+        eigen[d] = np.inf if lam >= 1.0 else 1.0 / (1.0 - lam)
+    return exact, eigen
+
+
+def interval(draws: np.ndarray, level: float = 0.95) -> tuple[float, float]:
+    """Central credible interval of posterior draws."""
+    lo, hi = np.quantile(draws, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)
+
+
+def chain_montecarlo(T: sp.spmatrix, starts: np.ndarray, rollouts: int, cap: int, rng: np.random.Generator):
+    """Monte Carlo of the chain itself: ``rollouts`` walks from ``starts`` (ids >= 1, round robin),
+    each to failure or ``cap`` steps; a ``fracmesh.montecarlo.MonteCarlo``."""
+    from fracmesh.montecarlo import MonteCarlo
+
+    T = _check_T(T)
+    T.sort_indices()
+    sizes = np.diff(T.indptr)
+    row = np.repeat(np.arange(T.shape[0]), sizes)
+    within = T.data.copy()
+    for_rows = np.add.reduceat(within, T.indptr[:-1]) if len(within) else within
+    cum = np.cumsum(within) - np.repeat(np.concatenate([[0], np.cumsum(for_rows)[:-1]]), sizes)
+    grid = row + cum / np.repeat(for_rows, sizes)
+    grid[T.indptr[1:] - 1] = np.arange(T.shape[0]) + 1.0  # each row's last entry closes it exactly
+    state = np.asarray(starts, dtype=np.int64)[np.arange(rollouts) % len(starts)]
+    steps = np.zeros(rollouts, dtype=np.int64)
+    alive = state != 0
+    for _ in range(cap):
+        idx = np.flatnonzero(alive)
+        if len(idx) == 0:
+            break
+        pos = np.searchsorted(grid, state[idx] + rng.random(len(idx)), side="right")
+        state[idx] = T.indices[np.minimum(pos, len(grid) - 1)]
+        steps[idx] += 1
+        alive[idx] = state[idx] != 0
+    return MonteCarlo(steps, alive.copy(), cap)

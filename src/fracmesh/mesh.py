@@ -61,6 +61,23 @@ class Mesh:
         t = self.transitions[: self.expanded]
         return float((t == 0).mean()) if t.size else float("nan")
 
+    def counts(self):
+        """(S+1, S+1) sparse transition counts C_ij: disturbances from i landing in j (C_00 = 1,
+        failure absorbing). ValueError for an incomplete mesh, whose unexpanded states would look
+        like states that never fail."""
+        import scipy.sparse as sp
+
+        if not self.complete or self.expanded < self.n_states:
+            raise ValueError(
+                f"mesh is incomplete ({self.expanded} of {self.n_states} states expanded): its unexpanded states "
+                "would look like states that never fail; rebuild it without a size or time limit")
+        s, k = self.transitions.shape
+        rows = np.concatenate([[0], np.repeat(np.arange(1, s + 1), k)])
+        cols = np.concatenate([[0], self.transitions.ravel().astype(np.int64)])
+        c = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(s + 1, s + 1)).tocsr()
+        c.sum_duplicates()
+        return c
+
     def save(self, path: str | os.PathLike) -> None:
         meta = {**self.meta, "kind": "mesh", "box_size": self.box_size, "expanded": self.expanded,
                 "complete": self.complete}
@@ -187,6 +204,7 @@ def build_mesh(
     max_seconds: float | None = None,
     checkpoint: str | None = None,
     checkpoint_seconds: float = 60.0,
+    fingerprint: str = "",
     progress: bool = False,
     meta: dict[str, Any] | None = None,
 ) -> Mesh:
@@ -197,7 +215,10 @@ def build_mesh(
     states themselves. ``batch_states`` queued states are expanded per ``step``
     call (B = batch_states x K). ``max_states``/``max_seconds`` stop early
     (``complete=False``). With ``checkpoint``, progress is saved every
-    ``checkpoint_seconds`` and a restarted build resumes from it.
+    ``checkpoint_seconds`` and a restarted build resumes from it, but only when the checkpoint's
+    ``fingerprint`` (a digest of everything the result depends on, ``fracmesh.fingerprint``) and
+    its box, pushes, seeds and key statistics equal this build's; otherwise it is discarded with
+    one line saying why.
     """
     initial_states = np.asarray(initial_states, dtype=np.float64)
     disturbances = np.asarray(disturbances, dtype=np.float64)
@@ -216,16 +237,24 @@ def build_mesh(
     points0 = initial_states if key_of is None else np.asarray(key_of(initial_states), dtype=np.float64)
     if points0.shape != (len(initial_states),) + center.shape or scale.shape != center.shape:
         raise ValueError(f"key points {points0.shape}, center {center.shape} and scale {scale.shape} do not match")
-    meta = dict(meta or {})
+    meta = {**(meta or {}), "fingerprint": fingerprint}
     builder = None
     if checkpoint and os.path.exists(checkpoint):
-        saved = Mesh.load(checkpoint)
-        if not (saved.box_size == box_size and _same(saved.disturbances, disturbances) and _same(saved.seeds, initial_states)
-                and _same(saved.center, center) and _same(saved.scale, scale)):
-            raise ValueError(f"{checkpoint}: checkpoint is of a different mesh build; remove it to start afresh")
-        builder = _Builder.resume(saved)
-        print(f"mesh: resuming from {checkpoint}: {saved.n_states} states, {saved.expanded} expanded",
-              file=sys.stderr)
+        try:
+            saved = Mesh.load(checkpoint)
+            same = (saved.meta.get("fingerprint") == fingerprint and saved.box_size == box_size
+                    and _same(saved.disturbances, disturbances) and _same(saved.seeds, initial_states)
+                    and _same(saved.center, center) and _same(saved.scale, scale))
+            why = None if same else "its inputs differ from this build's"
+        except ValueError as exc:
+            why = str(exc)
+        if why:
+            print(f"mesh: discarding checkpoint {checkpoint}: {why}", file=sys.stderr)
+            os.remove(checkpoint)
+        else:
+            builder = _Builder.resume(saved)
+            print(f"mesh: resuming from {checkpoint}: {saved.n_states} states, {saved.expanded} expanded",
+                  file=sys.stderr)
     if builder is None:
         builder = _Builder(disturbances, float(box_size), center, scale, initial_states,
                            initial_states.shape[1], len(center), meta)

@@ -17,14 +17,17 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("mesh_sizes", "Table I: mesh sizes across seeds and regimes"),
     ("mesh_dims", "Table II: mesh dimensions of the best noise agents"),
     ("high_res", "The high-resolution mesh: transition matrix, mass concentration, failure states"),
-    ("mfpt_validation", "MFPT: 1/(1 - lambda_2) and the exact solve against Monte Carlo"),
+    ("mfpt_validation", "MFPT: mesh estimates, their intervals and verdicts, against Monte Carlo"),
+    ("mfpt_decomposition", "MFPT: where the paper estimator's error comes from"),
+    ("convergence", "MFPT convergence: estimate ÷ Monte Carlo against box size, push count and estimator"),
     ("robustness", "Robustness: apexes to failure against push strength"),
     ("baselines", "Every agent through the same analysis"),
     ("learning_curves", "Learning curves"),
     ("cost", "Cost"),
 ]
 FIGURES_OF = {"mesh_sizes": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
-              "mfpt_validation": ["mfpt"], "robustness": ["robustness"], "baselines": [],
+              "mfpt_validation": ["mfpt"], "mfpt_decomposition": [], "convergence": ["convergence"],
+              "robustness": ["robustness"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
 
 

@@ -118,6 +118,9 @@ def read_model_file(path: str, obs_dim: int, act_dim: int) -> ModelFile:
         raise ValueError(f"{path}: {algo} model's action bounds are [{act.low}, {act.high}], the robot's [-1, 1]")
     if "buffer_size" in data:  # inference only: no million-transition replay buffer
         custom["buffer_size"] = 1
+    # SB3's loader makes a stored env id with gymnasium.make, which imports the module named before
+    # a ':' in it: never hand it the file's env (fracmesh simulates the robot itself)
+    custom["env"] = None
     return ModelFile(path, algo, cls, obs_shape, act_shape, custom)
 
 

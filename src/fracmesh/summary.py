@@ -6,6 +6,7 @@ import csv
 import os
 
 from fracmesh import atomic
+from fracmesh.mfpt_tables import mfpt_text
 
 
 def _json(path: str | None) -> dict:
@@ -43,8 +44,9 @@ def main(spec: dict, out: str) -> None:
                 continue
             size = r["n_states"] if r["complete"] else f">= {r['n_states']} (incomplete)"
             lines.append(f"- mesh {label}: {size} states, failing transitions {_num(r.get('failure_fraction'), 4)}, "
-                         f"lambda2 {_num(r.get('lambda2'), 4)}, MFPT eigen {_num(r.get('mfpt_eigen'))}, "
-                         f"exact at seeds {_num(r.get('mfpt_exact_seeds'))}"
+                         f"lambda2 {_num(r.get('lambda2'), 4)}, MFPT eigen "
+                         f"{mfpt_text(r.get('mfpt_eigen'), r.get('mfpt_eigen_ci'), r.get('never_fail'))}, exact at "
+                         f"seeds {mfpt_text(r.get('mfpt_exact_seeds'), r.get('mfpt_exact_ci'), r.get('never_fail'))}"
                          + (f", {r['never_fail']} states never fail" if r.get("never_fail") else ""))
         for label, path in a.get("montecarlo", {}).items():
             r = _json(path)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, robots
+from fracmesh import atomic, mfpt_tables, robots, verdict
 from fracmesh.dimension import fit_dimension
 from fracmesh.robots import HOPPER, Robot
 
@@ -183,13 +183,21 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
             hops = r.get("status") == "ok"
+            ok = hops and r.get("complete")
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
-                         "lambda2": r.get("lambda2"), "mfpt_eigen": r.get("mfpt_eigen"),
-                         "mfpt_exact_seeds": r.get("mfpt_exact_seeds"), "never_fail": r.get("never_fail"),
+                         "lambda2": r.get("lambda2"),
+                         "mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), r.get("mfpt_exact_ci"),
+                                                                    r.get("never_fail")) if ok else "n/a",
+                         "mfpt_eigen [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_eigen"), r.get("mfpt_eigen_ci"),
+                                                                    r.get("never_fail")) if ok else "n/a",
+                         "never_fail": r.get("never_fail"),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"),
-                         "mc_lower_bound": mc.get("lower_bound")})
+                         "mc_lower_bound": mc.get("lower_bound"),
+                         "verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
+                                                       "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
+                                                       "complete": r.get("complete", True) if hops else True})})
     df = pd.DataFrame(rows)
     onset = _markdown(failure_onset(df), "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
@@ -197,9 +205,13 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       f"the agent {no_gait(robot)} at every strength, so it has neither).")
     detail = _markdown(df, "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
-                       "so there is no mesh. n/a MFPT with never_fail > 0: some states never fail under this "
-                       "disturbance set (infinite MFPT). mc_lower_bound: some rollouts reached the cap (censored), "
-                       "so the Monte Carlo mean is a lower bound.")
+                       "so there is no mesh. ∞ with never_fail > 0: some states never fail under this "
+                       "disturbance set; the interval's lower end (≥) is what the transition counts support. "
+                       "[95 %]: posterior interval of the chain (see the MFPT validation table). mc_lower_bound: some "
+                       "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
+                       "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
+                       "interval does not cover the Monte Carlo mean. This sweep meshes one coarse box: no "
+                       "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
 
 
@@ -260,41 +272,9 @@ def mesh_cell(r: dict) -> str:
     return str(r["n_states"]) if r["complete"] else f">= {r['n_states']}"
 
 
-def mfpt_validation(spec: dict) -> tuple[pd.DataFrame, str]:
-    """MFPT validation: per strength and box, 1/(1 - lambda_2) and exact m at the Monte Carlo start states
-    against the Monte Carlo mean (its standard error, censored count)."""
-    rows = []
-    for strength, p in spec["strengths"].items():
-        mc = atomic.read_json(p["montecarlo"])
-        ok = mc.get("status") == "ok"
-        for box, path in sorted(p["analyses"].items(), key=lambda kv: -float(kv[0])):
-            r = atomic.read_json(path)
-            exact, eigen = r.get("mfpt_exact_seeds"), r.get("mfpt_eigen")
-            rows.append({"strength": float(strength), "box": float(box), "n_states": r.get("n_states"),
-                         "complete": r.get("complete"), "failure_fraction": r.get("failure_fraction"),
-                         "lambda2": r.get("lambda2"), "mfpt_eigen": eigen, "mfpt_exact_seeds": exact,
-                         "never_fail": r.get("never_fail"),
-                         "mc_mean": mc.get("mean") if ok else None, "mc_stderr": mc.get("stderr") if ok else None,
-                         "mc_n": mc.get("n") if ok else None, "mc_censored": mc.get("censored") if ok else None,
-                         "mc_cap": mc.get("cap") if ok else None,
-                         "exact_within_3se": _within(exact, mc) if ok else None,
-                         "eigen_within_3se": _within(eigen, mc) if ok else None})
-    df = pd.DataFrame(rows)
-    return df, _markdown(df, "MFPT validation: mesh estimates against Monte Carlo",
-                         "Apexes to failure. mfpt_exact_seeds: the exact absorption time (I - Q) m = 1 averaged over "
-                         "the seed states, where the Monte Carlo rollouts start; mfpt_eigen: 1/(1 - lambda_2). "
-                         "*_within_3se: the estimate lies within 3 standard errors of the Monte Carlo mean (never "
-                         "with censored rollouts: the mean is then a lower bound).")
-
-
-def _within(estimate: float | None, mc: dict) -> bool | None:
-    if estimate is None or mc.get("censored"):
-        return None
-    return bool(abs(estimate - mc["mean"]) <= 3 * mc["stderr"])
-
-
 TABLES = {"mesh_sizes": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
-          "mfpt_validation": mfpt_validation}
+          "mfpt_validation": mfpt_tables.validation, "mfpt_decomposition": mfpt_tables.decomposition,
+          "convergence": mfpt_tables.convergence}
 
 
 CSV_FLOAT = "%.10g"  # 10 significant digits: an eigen solve's last bits vary with the BLAS thread count

@@ -1,0 +1,206 @@
+"""The MFPT tables: every mesh estimate with its interval and verdict against Monte Carlo
+(validation, convergence), and the split of the paper estimator's error into causes.
+
+Spec (built by the workflow, ``mfpt_case`` in rules/common.smk): ``{"cases": [{agent, profile,
+strength, estimators: {label: {box: analysis JSON}}, montecarlo: JSON, montecarlo_pushset:
+{profile: JSON}}]}``. MFPTs are in apexes (steps of the apex map), the failing one included.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pandas as pd
+
+from fracmesh import atomic, verdict
+
+
+def _num(x: Any) -> float | None:
+    return float(x) if x is not None and math.isfinite(float(x)) else None
+
+
+def mfpt_text(est: float | None, ci: list[float] | None, never_fail: int | None) -> str:
+    """A mesh MFPT for a table cell, never bare: '54.6 [48.1, 61.2]', or '∞ (never fails; ≥ 310)'
+    where some states never fail (the interval's lower end bounds it)."""
+    if est is None and not never_fail:
+        return "n/a"
+    lo_hi = f" [{_g(ci[0])}, {_g(ci[1])}]" if ci else ""
+    if est is None:
+        return f"∞ (never fails; ≥ {_g(ci[0])})" if ci else "∞ (never fails)"
+    return f"{_g(est)}{lo_hi}"
+
+
+def _g(x: float) -> str:
+    """Three significant figures, plain notation up to 10^6."""
+    return f"{x:.3g}" if abs(x) < 1e6 else f"{x:.2e}"
+
+
+def mc_text(mc: dict) -> str:
+    if mc.get("status") != "ok":
+        return "n/a"
+    if mc.get("censored"):
+        return f"≥ {_g(mc['mean'])} ({mc['censored']}/{mc['n']} censored at {mc['cap']})"
+    return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"
+
+
+def flags(row: dict) -> str:
+    """The verdict words of one estimate."""
+    out = []
+    if row.get("false_safe"):
+        out.append("FALSE-SAFE")
+    if row.get("converged") is True:
+        out.append("converged")
+    elif row.get("converged") is False:
+        out.append("not converged")
+    if row.get("covers_mc") is False:
+        out.append("interval misses MC")
+    if not row.get("complete", True):
+        out.append("incomplete mesh")
+    return ", ".join(out) or "-"
+
+
+def estimate_rows(cases: list[dict]) -> list[dict]:
+    """One row per case, estimator and box (coarse to fine), with intervals and verdicts."""
+    rows = []
+    for case in cases:
+        mc = atomic.read_json(case["montecarlo"])
+        for label, per_box in case["estimators"].items():
+            block = []
+            for box, path in sorted(per_box.items(), key=lambda kv: -float(kv[0])):
+                r = atomic.read_json(path)
+                ok = r.get("status") == "ok" and r.get("complete")
+                exact = _num(r.get("mfpt_exact_seeds")) if ok else None
+                block.append({
+                    "agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
+                    "estimator": label, "box": float(box), "n_states": r.get("n_states"), "complete": r.get("complete"),
+                    "policy_steps": r.get("policy_steps"), "never_fail": r.get("never_fail"),
+                    "mfpt_exact_seeds": exact, "exact_lo": (r.get("mfpt_exact_ci") or [None, None])[0] if ok else None,
+                    "exact_hi": (r.get("mfpt_exact_ci") or [None, None])[1] if ok else None,
+                    "mfpt_eigen": _num(r.get("mfpt_eigen")) if ok else None,
+                    "eigen_lo": (r.get("mfpt_eigen_ci") or [None, None])[0] if ok else None,
+                    "eigen_hi": (r.get("mfpt_eigen_ci") or [None, None])[1] if ok else None,
+                    "chain_mc": _num((r.get("chain_mc") or {}).get("mean")) if ok else None,
+                    "mc_mean": mc.get("mean") if mc.get("status") == "ok" else None,
+                    "mc_stderr": mc.get("stderr") if mc.get("status") == "ok" else None,
+                    "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
+                    "exact_over_mc": exact / mc["mean"] if exact and verdict.mc_finite(mc) else None,
+                    "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
+                    "false_safe": verdict.false_safe(r, mc),
+                    "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
+                    "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None,
+                })
+            for row, c in zip(block, verdict.converged([b["mfpt_exact_seeds"] for b in block])):
+                row["converged"] = c
+            rows += block
+    return rows
+
+
+def _display(rows: list[dict]) -> pd.DataFrame:
+    return pd.DataFrame([{
+        "agent": r["agent"], "strength": _g(r["strength"]), "estimator": r["estimator"], "box": _g(r["box"]),
+        "states": r["n_states"] if r["complete"] else f">= {r['n_states']}",
+        "policy steps": f"{r['policy_steps']:.2e}" if r["policy_steps"] else "n/a",
+        "exact MFPT [95 %]": mfpt_text(r["mfpt_exact_seeds"], r["_ci"], r["never_fail"]),
+        "1/(1-λ₂) [95 %]": mfpt_text(r["mfpt_eigen"], r["_eigen_ci"], r["never_fail"]),
+        "Monte Carlo": r["_mc_text"],
+        "exact / MC": f"{r['exact_over_mc']:.2f}" if r["exact_over_mc"] else "n/a",
+        "verdict": flags(r)} for r in rows])
+
+
+def _csv_frame(rows: list[dict]) -> pd.DataFrame:
+    return pd.DataFrame([{k: v for k, v in r.items() if not k.startswith("_")} for r in rows])
+
+
+NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, where the Monte Carlo rollouts "
+        "start; 1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
+        "the Dirichlet posterior of its transition counts (Jeffreys-like prior of total weight 1 per row, spread "
+        "over its observed targets and failure), so a mesh that never fails still gets a finite range: ∞ means the "
+        "maximum-likelihood chain never fails, and ≥ is the posterior's lower end. paper: Algorithm 1, one "
+        "representative per box and the profile's fixed pushes; sampled: up to k arrival states per box, each "
+        "expanded with M pushes drawn afresh (fracmesh.cellmap). Monte Carlo: fresh pushes every apex; ≥ where "
+        "rollouts were censored (a lower bound). Verdicts: converged / not converged: the exact MFPT moved less / "
+        f"more than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box; FALSE-SAFE: the mesh has states "
+        "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not cover the "
+        "Monte Carlo mean (or stays below its lower bound).")
+
+
+def validation(spec: dict) -> tuple[pd.DataFrame, str]:
+    """Every MFPT estimate of the spec's cases with interval and verdict."""
+    rows = estimate_rows(spec["cases"])
+    md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo", NOTE)
+    return _csv_frame(rows), md
+
+
+def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
+    """MFPT against box size and push count (`make convergence`)."""
+    rows = estimate_rows(spec["cases"])
+    md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator", NOTE)
+    return _csv_frame(rows), md
+
+
+def decomposition_rows(cases: list[dict]) -> list[dict]:
+    """Per case and box of the paper estimator: each stage's MFPT and the split of its error."""
+    rows = []
+    for case in cases:
+        mc = atomic.read_json(case["montecarlo"])
+        push = atomic.read_json(case["montecarlo_pushset"][case["profile"]])
+        for box, path in sorted(case["estimators"]["paper"].items(), key=lambda kv: -float(kv[0])):
+            r = atomic.read_json(path)
+            ok = r.get("status") == "ok" and r.get("complete")
+            stages = {"mc_fresh": mc.get("mean") if verdict.mc_finite(mc) else None,
+                      "mc_pushset": push.get("mean") if verdict.mc_finite(push) else None,
+                      "chain_mc": _num((r.get("chain_mc") or {}).get("mean")) if ok and not (r.get("chain_mc") or {}).get("censored") else None,
+                      "exact_seeds": _num(r.get("mfpt_exact_seeds")) if ok else None,
+                      "eigen": _num(r.get("mfpt_eigen")) if ok else None}
+            why = ("" if stages["mc_fresh"] is not None else
+                   "Monte Carlo gives only a lower bound" if mc.get("status") == "ok" else "no gait")
+            if not why and stages["mc_pushset"] is None:
+                why = "push-set Monte Carlo gives only a lower bound"
+            if not why and stages["exact_seeds"] is None:
+                why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
+            rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
+                         "box": float(box), "n_states": r.get("n_states"), **stages,
+                         **verdict.decompose(*stages.values()), "not_split": why or None})
+    return rows
+
+
+def dominant_sentence(df: pd.DataFrame) -> str:
+    """The plain sentence naming the dominant cause, from the table."""
+    split = df[df["dominant"].notna()]
+    if split.empty:
+        return "No case has a finite Monte Carlo mean and a failing mesh, so no error could be split."
+    shares = {c: float(split[f"share {c}"].median()) for c in verdict.CAUSES}
+    top = max(shares, key=shares.get)
+    wins = int((split["dominant"] == top).sum())
+    f = split[f"factor {top}"]
+    return (f"Dominant cause: **{top}**, the largest share of the log error in {wins} of {len(split)} split cases "
+            f"(median share {shares[top]:.0%}; its factor ranges {f.min():.2f}–{f.max():.2f}). Median shares: "
+            + ", ".join(f"{c} {v:.0%}" for c, v in shares.items())
+            + f". {len(df) - len(split)} cases could not be split (column not split says why).")
+
+
+def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
+    """The paper estimator's MFPT error against Monte Carlo, split into causes, for every case."""
+    df = pd.DataFrame(decomposition_rows(spec["cases"]))
+    show = df.copy()
+    for c in ("mc_fresh", "mc_pushset", "chain_mc", "exact_seeds", "eigen"):
+        show[c] = show[c].map(lambda v: _g(v) if v is not None and pd.notna(v) else "n/a")
+    for c in verdict.CAUSES:
+        show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
+        show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
+    show = show.fillna("-")
+    note = (dominant_sentence(df) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
+            "(the truth); mc_pushset, the same drawing only from the profile's own fixed pushes (the mesh's); "
+            "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
+            "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "
+            "at the seed boxes; eigen, 1/(1 - λ₂). factor: stage / previous stage; share: |log factor| over the "
+            "sum of |log factors|.")
+    return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
+
+
+def _markdown(df: pd.DataFrame, title: str, note: str) -> str:
+    cols = list(df.columns)
+    lines = [f"# {title}", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines + ["", note]) + "\n"

@@ -1,0 +1,36 @@
+import math
+
+import pytest
+
+from fracmesh import verdict
+
+
+def test_converged_compares_each_box_with_the_coarser_one():
+    assert verdict.converged([10.0, 20.0, 21.0, None, 5.0]) == [None, False, True, None, None]
+
+
+def test_false_safe_needs_a_never_failing_mesh_and_a_falling_monte_carlo():
+    mesh_safe = {"status": "ok", "complete": True, "never_fail": 3}
+    mesh_fails = {"status": "ok", "complete": True, "never_fail": 0}
+    falls = {"status": "ok", "n": 100, "censored": 40}
+    never = {"status": "ok", "n": 100, "censored": 100}
+    assert verdict.false_safe(mesh_safe, falls) is True
+    assert verdict.false_safe(mesh_safe, never) is False
+    assert verdict.false_safe(mesh_fails, falls) is False
+    assert verdict.false_safe({"status": "ok", "complete": False}, falls) is None
+
+
+def test_covers_a_mean_or_reaches_above_a_lower_bound():
+    assert verdict.covers([40, 60], {"status": "ok", "mean": 54.4, "censored": 0}) is True
+    assert verdict.covers([10, 20], {"status": "ok", "mean": 54.4, "censored": 0}) is False
+    assert verdict.covers([80, 3000], {"status": "ok", "mean": 100.0, "censored": 100}) is True
+    assert verdict.covers([10, 90], {"status": "ok", "mean": 100.0, "censored": 100}) is False
+
+
+def test_decomposition_multiplies_back_to_the_total_error():
+    d = verdict.decompose(mc_fresh=58.4, mc_pushset=20.7, chain_mc=10.1, exact_seeds=10.0, eigen=15.0)
+    product = math.prod(d[f"factor {c}"] for c in verdict.CAUSES)
+    assert product == pytest.approx(15.0 / 58.4)
+    assert sum(d[f"share {c}"] for c in verdict.CAUSES) == pytest.approx(1.0)
+    assert d["dominant"] == "push set"
+    assert verdict.decompose(58.4, None, 10.0, 10.0, 15.0)["dominant"] is None
