@@ -1,0 +1,98 @@
+"""Untrusted names, files and stale state (issue 21): each case is refused in one line or handled,
+writes nothing it should not, and runs nothing from a name or a file."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+from workflow_copy import BIN, ROOT, copy_workflow, snakemake
+
+FIXTURE = os.path.join(ROOT, "tests", "data", "hopper_ars_seed0.npz")
+
+
+def fracmesh(*args, cwd=None):
+    return subprocess.run([os.path.join(BIN, "fracmesh"), *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.slow
+def test_a_file_name_is_a_path_not_a_command_in_the_workflow(tmp_path):
+    (tmp_path / "wf").mkdir()
+    wf = copy_workflow(str(tmp_path / "wf"))
+    shutil.copy(FIXTURE, os.path.join(wf, "p$(touch PWNED).npz"))
+    shutil.copy(FIXTURE, os.path.join(wf, "a policy.npz"))
+    overlay = os.path.join(wf, "hostile.yaml")
+    with open(overlay, "w") as f:
+        json.dump({"external_agents": {"evil": "p$(touch PWNED).npz", "spaced": "a policy.npz"}}, f)
+    snakemake(wf, "results/seeds/evil.npz", "results/seeds/spaced.npz", "--cores", "2",
+              "--configfile", "config/smoke.yaml", overlay)
+    assert not os.path.exists(os.path.join(wf, "PWNED"))
+    assert os.path.exists(os.path.join(wf, "results/seeds/evil.npz"))
+    assert os.path.exists(os.path.join(wf, "results/seeds/spaced.npz"))
+
+
+def test_a_name_that_leaves_results_is_refused_before_anything_is_written(tmp_path):
+    (tmp_path / "wf").mkdir()
+    wf = copy_workflow(str(tmp_path / "wf"))
+    before = open(os.path.join(wf, "config/config.yaml")).read()
+    p = fracmesh("analyse-policy", FIXTURE, "--name", "../../config", "--dry-run", cwd=wf)
+    assert p.returncode == 1
+    assert p.stderr.strip().count("\n") == 0 and "--name '../../config'" in p.stderr
+    assert "Traceback" not in p.stderr
+    assert open(os.path.join(wf, "config/config.yaml")).read() == before
+    assert not os.path.exists(os.path.join(wf, "results"))
+
+
+def _stop_early(tmp_path, agent, out):
+    """A mesh run that stops at a size limit, leaving its checkpoint behind."""
+    seeds = str(tmp_path / "seeds.npz")
+    if not os.path.exists(seeds):
+        assert fracmesh("seeds", "--agent", FIXTURE, "--out", seeds, "--n-initial", "2", "--drop", "2",
+                        "--keep", "1").returncode == 0
+    return fracmesh("mesh", "--agent", agent, "--seeds", seeds, "--profile", '{"kind": "linear", "n": 5, "low": -15, "high": 15}',
+                    "--box", "0.05", "--max-states", "8", "--batch-states", "1", "--checkpoint-seconds", "0", "--out", out)
+
+
+def test_a_checkpoint_is_not_resumed_for_another_policy(tmp_path):
+    from fracmesh.mesh import Mesh
+    from fracmesh.policies import LinearPolicy
+
+    out = str(tmp_path / "mesh.npz")
+    assert _stop_early(tmp_path, FIXTURE, out).returncode == 0
+    assert os.path.exists(out + ".partial.npz")
+    pol = LinearPolicy.load(FIXTURE)
+    other = str(tmp_path / "negated.npz")
+    LinearPolicy(-pol.W, pol.mu, pol.sigma, pol.bias).save(other)
+    p = _stop_early(tmp_path, other, out)
+    assert p.returncode == 0 and "discarding checkpoint" in p.stderr and "resuming" not in p.stderr
+    fresh = str(tmp_path / "fresh.npz")
+    assert _stop_early(tmp_path, other, fresh).returncode == 0
+    np.testing.assert_array_equal(Mesh.load(out).transitions, Mesh.load(fresh).transitions)
+
+
+def test_a_model_files_env_id_is_never_made(tmp_path):
+    from stable_baselines3 import PPO
+
+    from fracmesh.baselines import SB3Policy
+
+    path = str(tmp_path / "model.zip")
+    PPO("MlpPolicy", "Hopper-v5", n_steps=16, batch_size=8, device="cpu").save(path)
+    with zipfile.ZipFile(path) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    data = json.loads(members["data"])
+    data["env"] = "this:Nope-v0"  # gymnasium.make would import the module `this` (it prints the Zen of Python)
+    members["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(path, "w") as z:
+        for n, b in members.items():
+            z.writestr(n, b)
+    code = (f"from fracmesh.baselines import SB3Policy; SB3Policy.load({path!r}); import sys; "
+            "print('this' in sys.modules)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "Zen of Python" not in p.stdout and p.stdout.strip().endswith("False")
+    assert SB3Policy.load(path).algo == "PPO"
