@@ -13,7 +13,7 @@ $(BIN)/.installed: pyproject.toml
 
 REF := --configfile config/reference.yaml
 
-.PHONY: smoke paper test plan reference reference-train reference-publish
+.PHONY: smoke paper test plan reference reference-train reference-publish convergence
 smoke: $(BIN)/.installed
 	$(BIN)/snakemake all --cores $(CORES) --configfile config/smoke.yaml
 	$(BIN)/snakemake --cores $(CORES) --configfile config/smoke.yaml --report results/report.html
@@ -35,6 +35,13 @@ reference: $(BIN)/.installed
 reference-train: $(BIN)/.installed
 	$(BIN)/snakemake train_all --cores $(CORES) $(REF) --config trained_agents=results/train
 	$(BIN)/fracmesh publish --agents --source results/train --to reference/agents
+
+# The MFPT convergence cases of config/reference.yaml (issue 19), computed here (about an hour on 2 cores;
+# each mesh resumes from its checkpoint), then published to reference/, from which `make reference`
+# redraws the convergence table and figure.
+convergence: $(BIN)/.installed
+	$(BIN)/snakemake convergence --cores $(CORES) $(REF) config/convergence.yaml
+	$(BIN)/fracmesh publish --source results --to reference
 
 # After `make reference`: publish the regenerated tables, figures and analyses to reference/.
 reference-publish: $(BIN)/.installed

@@ -18,7 +18,23 @@ if os.path.exists(os.path.join(_BIN, "fracmesh")):
 _ENVS = yaml.safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))["properties"]["env"]["enum"]
 if config.get("env", _ENVS[0]) not in _ENVS:
     raise ValueError(f"config: env {config['env']!r} is not a robot fracmesh knows: one of {', '.join(_ENVS)}")
-validate(config, "../config/schema.yaml")
+def _non_finite(obj, where="config"):
+    """The first key holding NaN or an infinity (YAML reads .nan and .inf as numbers the schema accepts)."""
+    if isinstance(obj, dict):
+        return next((k for key, v in obj.items() if (k := _non_finite(v, f"{where}.{key}"))), None)
+    if isinstance(obj, list):
+        return next((k for i, v in enumerate(obj) if (k := _non_finite(v, f"{where}[{i}]"))), None)
+    return where if isinstance(obj, float) and obj != obj or obj in (float("inf"), float("-inf")) else None
+
+
+if (_bad := _non_finite(config)):
+    raise ValueError(f"{_bad}: NaN and infinities are not config values")
+try:
+    validate(config, "../config/schema.yaml")
+except Exception as _exc:  # Snakemake wraps jsonschema's message (the whole schema) in a WorkflowError
+    _why = next((l.split(":", 1)[1] for l in str(_exc).splitlines() if l.startswith("ValidationError:")), str(_exc))
+    _at = re.search(r"On instance((?:\[[^\]]*\])*)", str(_exc))
+    raise ValueError(f"config{_at.group(1) if _at else ''}: {_why.strip()}") from None
 
 # Each robot's outputs, logs and rule benchmarks have their own root, so two robots never overwrite
 # each other: the default robot (Hopper-v5) keeps results/, logs/, benchmarks/rules/; any other robot

@@ -96,3 +96,67 @@ def test_a_model_files_env_id_is_never_made(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "Zen of Python" not in p.stdout and p.stdout.strip().endswith("False")
     assert SB3Policy.load(path).algo == "PPO"
+
+
+def _bad_inputs(tmp):
+    """(name, argv) of bad inputs that each deserve one line."""
+    meta_list = str(tmp / "meta_list.npz")
+    np.savez(meta_list, meta=np.array(json.dumps([1, 2])), W=np.zeros((3, 11)))
+    os.makedirs(tmp / "dir.zip", exist_ok=True)
+    data_list = str(tmp / "data_list.zip")
+    with zipfile.ZipFile(data_list, "w") as z:
+        z.writestr("data", "[1, 2]")
+        z.writestr("policy.pth", b"")
+    from fracmesh.policies import LinearPolicy
+
+    pol = LinearPolicy.load(FIXTURE)
+    nan_bias = str(tmp / "nan_bias.npz")
+    np.savez(nan_bias, meta=np.array(json.dumps({"kind": "linear_policy"})), W=pol.W, mu=pol.mu, sigma=pol.sigma,
+             bias=np.full(3, np.nan))
+    complex_w = str(tmp / "complex.npz")
+    np.savez(complex_w, meta=np.array(json.dumps({"kind": "linear_policy"})), W=pol.W + 1j, mu=pol.mu, sigma=pol.sigma)
+    text = str(tmp / "text.npz")
+    open(text, "w").write("not a policy\n")
+    seeds = ("seeds", "--out", str(tmp / "s.npz"), "--agent")
+    os.makedirs(tmp / "outdir", exist_ok=True)
+    return [
+        ("meta is a JSON list", (*seeds, meta_list)),
+        ("a directory named .zip", (*seeds, str(tmp / "dir.zip"))),
+        ("zip data is a JSON list", (*seeds, data_list)),
+        ("NaN bias", (*seeds, nan_bias)),
+        ("complex W", (*seeds, complex_w)),
+        ("text file named .npz", (*seeds, text)),
+        ("--normalization with a linear policy", (*seeds, FIXTURE, "--normalization", text)),
+        ("negative threads", (*seeds, FIXTURE, "--threads", "-3")),
+        ("no initial states", (*seeds, FIXTURE, "--n-initial", "0")),
+        ("--out is a directory", ("seeds", "--agent", FIXTURE, "--out", str(tmp / "outdir"))),
+        ("--spec without keys", ("table", "--which", "robustness", "--spec", "{}", "--out-csv", str(tmp / "t.csv"),
+                                 "--out-md", str(tmp / "t.md"))),
+        ("bad JSON", ("table", "--which", "robustness", "--spec", "{", "--out-csv", str(tmp / "t.csv"),
+                      "--out-md", str(tmp / "t.md"))),
+        ("non-finite box", ("mesh", "--agent", FIXTURE, "--seeds", "x", "--profile", "{}", "--box", "nan", "--out", "m")),
+    ]
+
+
+def test_bad_inputs_get_one_line_and_write_nothing(tmp_path):
+    for name, argv in _bad_inputs(tmp_path):
+        before = set(os.listdir(tmp_path))
+        p = fracmesh(*argv, cwd=str(tmp_path))
+        err = p.stderr.strip()
+        assert p.returncode in (1, 2), f"{name}: rc {p.returncode}: {err[-500:]}"
+        assert "Traceback" not in err and "\n" not in err, f"{name}: {err[-800:]}"
+        assert set(os.listdir(tmp_path)) == before, f"{name} wrote {set(os.listdir(tmp_path)) - before}"
+
+
+def test_an_interrupted_write_leaves_no_temporary_file_behind(tmp_path):
+    from fracmesh import atomic
+
+    target = tmp_path / "out.json"
+    with pytest.raises(KeyboardInterrupt):
+        with atomic.atomic_path(target) as tmp:
+            open(tmp, "w").write("half")
+            raise KeyboardInterrupt
+    # a write killed outright (SIGKILL: no cleanup) leaves its temporary file; the next write removes it
+    (tmp_path / ".tmp-out.json-abc123.json").write_text("stale")
+    atomic.write_json(target, {"ok": True})
+    assert sorted(os.listdir(tmp_path)) == ["out.json"]

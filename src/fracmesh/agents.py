@@ -15,6 +15,11 @@ def load_agent(path: str, normalization: str | None = None, robot: Robot = HOPPE
     if not os.path.exists(path):
         raise FileNotFoundError(f"agent file {path} does not exist")
     if path.endswith(".npz"):
+        if normalization:
+            raise ValueError(f"{path}: a fracmesh linear policy keeps its own statistics; --normalization "
+                             f"{normalization} is for an SB3 model (.zip)")
+        if os.path.isdir(path):
+            raise ValueError(f"{path} is a directory, not a policy file")
         pol = LinearPolicy.load(path)
         if pol.W.shape[-2:] != (robot.act_dim, robot.obs_dim):
             raise ValueError(f"{path}: a linear policy of shape {pol.W.shape[-2:]}, {robot.env_id} needs "

@@ -6,6 +6,7 @@ A killed job never leaves a half-written file under the final name.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
 import tempfile
@@ -19,10 +20,15 @@ import numpy as np
 def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success."""
     path = os.fspath(path)
+    if os.path.isdir(path):
+        raise ValueError(f"{path} is a directory, not a file to write")
     folder = os.path.dirname(path) or "."
     os.makedirs(folder, exist_ok=True)
     suffix = os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=suffix)
+    prefix = f".tmp-{os.path.basename(path)}-"
+    for stale in glob.glob(os.path.join(glob.escape(folder), glob.escape(prefix) + "*")):
+        os.remove(stale)  # an earlier write to this path that was killed
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
@@ -63,6 +69,8 @@ def load_npz(path: str | os.PathLike, kind: str | None, required: tuple[str, ...
         meta = json.loads(str(arrays.pop("meta")))
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: not a fracmesh {label} file (bad metadata: {exc})") from None
+    if not isinstance(meta, dict):
+        raise ValueError(f"{path}: not a fracmesh {label} file (its metadata is a JSON {type(meta).__name__}, not an object)")
     if kind is not None and meta.get("kind") != kind:
         raise ValueError(f"{path}: not a fracmesh {label} file (it is a {meta.get('kind')!r} file)")
     missing = [k for k in required if k not in arrays]

@@ -317,6 +317,75 @@ def cmd_analyse_policy(a) -> None:
                        configfiles=a.configfile, out=a.out, dry_run=a.dry_run, env_id=_robot(a).env_id)
 
 
+DESCRIPTION = ("fracmesh: mesh-based reachability analysis of locomotion policies (Gillen & Byl). "
+               "The workflow's rules call these commands; each reads its inputs, calls the library and writes its "
+               "outputs atomically. Options marked JSON take a JSON string.")
+EXAMPLES = """examples:
+  fracmesh analyse-policy path/to/Hopper-v3.zip --strengths 1 15      one policy through the whole analysis
+  fracmesh seeds --agent policy.npz --out seeds.npz                    apex seed states of a policy
+  fracmesh mesh --agent policy.npz --seeds seeds.npz --box 0.2 \\
+      --profile '{"kind": "random_xz", "n": 100, "low": 5, "high": 15, "seed": 0}' --out mesh.npz
+  fracmesh sampled-mesh ... --samples-per-box 10 --pushes-per-sample 10 --out cellmap.npz
+  fracmesh analyse --mesh mesh.npz --out analysis.json                 lambda_2, MFPT with 95 % intervals
+  fracmesh <command> --help                                            every option of a command"""
+OPTION_HELP = {
+    "agent": "the policy file: a fracmesh linear policy (.npz) or a Stable-Baselines3 / rl-zoo model (.zip)",
+    "normalization": "an SB3 agent's observation statistics (fracmesh _norm.npz or vecnormalize.pkl), if not beside it",
+    "env": "the robot: a gymnasium id (Hopper-v5, Walker2d-v5)",
+    "seeds": "the seed states file written by `fracmesh seeds`",
+    "profile": 'JSON push profile, e.g. {"kind": "linear", "n": 25, "low": -15, "high": 15, "axis": "x"} or '
+               '{"kind": "random_xz", "n": 100, "low": 5, "high": 15, "seed": 0} (newtons)',
+    "strength": "multiplier of every push force (1 = the paper's newtons)",
+    "box": "box side in normalised units: (state - mu) / sigma of the policy's training statistics",
+    "apex": 'JSON apex-map options: {"push_duration": s, "min_steps": n, "max_steps": n, "failure": "height"|"unhealthy", '
+            '"require_flight": bool}',
+    "out": "the output file (written atomically)",
+    "threads": "simulation threads (0: all cores)",
+    "max_states": "stop the build at this many states (the result is flagged incomplete, never analysed as complete)",
+    "max_seconds": "stop the build after this many seconds (flagged incomplete)",
+    "checkpoint_seconds": "save progress this often; a rerun with the same inputs resumes, other inputs discard it",
+    "batch_states": "queued states expanded per batched simulator call",
+    "batch_samples": "queued samples expanded per batched simulator call",
+    "samples_per_box": "k: arrival states kept per box, each expanded",
+    "pushes_per_sample": "M: pushes drawn afresh from the profile's distribution for each sample",
+    "push_seed": "seed of the fresh pushes (sample q draws from default_rng([seed, q]))",
+    "draws": "Dirichlet posterior draws for the MFPT's 95 %% interval",
+    "rollouts": "Monte Carlo rollouts (started round robin from the seed states)",
+    "cap": "apexes after which a rollout is censored (its mean is then a lower bound)",
+    "seed": "random seed",
+    "push_set": "draw each apex's push from the profile's own finite set (the paper mesh's) instead of afresh",
+    "unless_censored": "a fresh Monte Carlo summary: if none of its rollouts fell, write 'skipped' instead of running",
+    "spec": "JSON spec naming the input files (built by the workflow)",
+    "strengths": "push strengths (multipliers) of the MFPT validation and robustness sweep",
+    "name": "the agent's name in the results (a letter, then letters, digits, '-' or single '_')",
+    "cores": "cores Snakemake may use",
+    "configfile": "config files overlaid on config/policy.yaml (default: that file alone)",
+    "dry_run": "plan the jobs and print them, run nothing",
+    "hyper": "JSON ARS hyperparameters (config ars.hyper keys)",
+    "hyperparams": "JSON SB3 hyperparameters",
+}
+
+
+def _number(kind: type, least: float | None = None, strict: bool = False):
+    """An argparse type: a finite ``kind`` at least (or, ``strict``, above) ``least``; a bad value is one usage line."""
+
+    def parse(text: str):
+        try:
+            x = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a{'n integer' if kind is int else ' number'}") from None
+        if isinstance(x, float) and not np.isfinite(x):
+            raise argparse.ArgumentTypeError(f"{text!r} is not finite")
+        if least is not None and (x <= least if strict else x < least):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {'above' if strict else 'at least'} {least:g}")
+        return x
+
+    return parse
+
+
+NONNEG, POSITIVE, POSITIVE_REAL = _number(int, 0), _number(int, 1), _number(float, 0, strict=True)
+
+
 class _Parser(argparse.ArgumentParser):
     """A bad flag is one line naming it (``--help`` shows the usage)."""
 
@@ -355,40 +424,43 @@ def cmd_cost(a) -> None:
 def parser() -> argparse.ArgumentParser:
     from fracmesh.baselines import EVAL_EVERY
 
-    p = _Parser(prog="fracmesh", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="fracmesh", description=DESCRIPTION, epilog=EXAMPLES,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def cmd(command, fn, **kw):
-        s = sub.add_parser(command, help=fn.__doc__ and fn.__doc__.splitlines()[0])
+        doc = " ".join((fn.__doc__ or "").split()).replace("``", "")
+        s = sub.add_parser(command, help=doc.split(". ")[0].rstrip("."), description=doc, parents=[],
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
         s.set_defaults(fn=fn)
         for flag, opts in kw.items():
-            s.add_argument("--" + flag.replace("_", "-"), dest=flag, **opts)
+            s.add_argument("--" + flag.replace("_", "-"), dest=flag, **{"help": OPTION_HELP.get(flag, " "), **opts})
         return s
 
     req = lambda t=str: {"type": t, "required": True}
     opt = lambda t, d: {"type": t, "default": d}
-    threads = opt(int, 0)
+    threads = opt(NONNEG, 0)
     norm = opt(str, None)  # an SB3 agent's observation statistics (.npz or vecnormalize.pkl), if not beside it
     env = opt(str, "Hopper-v5")  # the robot: a gymnasium id (fracmesh.robots)
-    cmd("train-ars", cmd_train_ars, regime=req(), seed=req(int), epochs=req(int), init=opt(str, None),
+    cmd("train-ars", cmd_train_ars, regime=req(), seed=req(NONNEG), epochs=req(POSITIVE), init=opt(str, None),
         hyper=opt(str, "{}"), out=req(), metrics=req(), checkpoint=opt(str, None), threads=threads, env=env)
-    cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(int), timesteps=req(int), hyperparams=opt(str, "{}"),
-        eval_every=opt(int, EVAL_EVERY), out=req(), summary=req(), env=env)
-    cmd("seeds", cmd_seeds, agent=req(), normalization=norm, env=env, apex=opt(str, "{}"), n_initial=opt(int, 10), drop=opt(int, 5),
-        keep=opt(int, 3), seed=opt(int, 0), out=req(), threads=threads)
-    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0), box=req(float),
-        apex=opt(str, "{}"), batch_states=opt(int, 64), max_states=opt(int, None), max_seconds=opt(float, None),
-        checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
+    cmd("train-sb3", cmd_train_sb3, algo=req(), seed=req(NONNEG), timesteps=req(POSITIVE), hyperparams=opt(str, "{}"),
+        eval_every=opt(POSITIVE, EVAL_EVERY), out=req(), summary=req(), env=env)
+    cmd("seeds", cmd_seeds, agent=req(), normalization=norm, env=env, apex=opt(str, "{}"), n_initial=opt(POSITIVE, 10), drop=opt(NONNEG, 5),
+        keep=opt(POSITIVE, 3), seed=opt(NONNEG, 0), out=req(), threads=threads)
+    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL),
+        apex=opt(str, "{}"), batch_states=opt(POSITIVE, 64), max_states=opt(POSITIVE, None), max_seconds=opt(POSITIVE_REAL, None),
+        checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)
     cmd("sampled-mesh", cmd_sampled_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(),
-        strength=opt(float, 1.0), box=req(float), apex=opt(str, "{}"), samples_per_box=opt(int, 10),
-        pushes_per_sample=opt(int, 10), push_seed=opt(int, 0), batch_samples=opt(int, 64), max_states=opt(int, None),
-        max_seconds=opt(float, None), checkpoint_seconds=opt(float, 300.0), out=req(), threads=threads)
-    cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(int, 200))
-    cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(float, 1.0),
-        apex=opt(str, "{}"), rollouts=req(int), cap=req(int), seed=opt(int, 0), out=req(), out_dist=req(),
+        strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL), apex=opt(str, "{}"), samples_per_box=opt(POSITIVE, 10),
+        pushes_per_sample=opt(POSITIVE, 10), push_seed=opt(NONNEG, 0), batch_samples=opt(POSITIVE, 64), max_states=opt(POSITIVE, None),
+        max_seconds=opt(POSITIVE_REAL, None), checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)
+    cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(POSITIVE, 200))
+    cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0),
+        apex=opt(str, "{}"), rollouts=req(POSITIVE), cap=req(POSITIVE), seed=opt(NONNEG, 0), out=req(), out_dist=req(),
         threads=threads, push_set={"action": "store_true"}, unless_censored=opt(str, None))
-    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, env=env, steps=opt(int, 10000), transient=opt(int, 200),
-        seed=opt(int, 0), out=req(), threads=threads)
+    cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, env=env, steps=opt(POSITIVE, 10000), transient=opt(NONNEG, 200),
+        seed=opt(NONNEG, 0), out=req(), threads=threads)
     cmd("select-best", cmd_select_best, agents={"nargs": "+", "required": True},
         analyses={"nargs": "+", "required": True}, policies={"nargs": "+", "required": True}, out=req(),
         out_policy=req())
@@ -408,7 +480,7 @@ def parser() -> argparse.ArgumentParser:
     cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
         cores={"type": int, "nargs": "+", "default": [2, 16, 64]})
     ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},
-             normalization=norm, env=env, cores=opt(int, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
+             normalization=norm, env=env, cores=opt(POSITIVE, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
              dry_run={"action": "store_true"})
     ap.add_argument("path", help="the policy file: a fracmesh .npz or an SB3 / rl-zoo .zip")
     return p
@@ -416,10 +488,15 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> None:
     a = parser().parse_args(argv)
+    for k, v in vars(a).items():  # an output named like an existing folder: say so before any work
+        if k.startswith("out") and a.command != "analyse-policy" and isinstance(v, str) and os.path.isdir(v):
+            raise SystemExit(f"fracmesh {a.command}: --{k.replace('_', '-')} {v} is a directory, not a file to write")
     try:
         a.fn(a)
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, IsADirectoryError) as exc:
         raise SystemExit(f"fracmesh {a.command}: {exc}".splitlines()[0]) from None
+    except KeyError as exc:  # a JSON option or file without a key the command needs
+        raise SystemExit(f"fracmesh {a.command}: a JSON option or input file lacks the key {exc}") from None
 
 
 if __name__ == "__main__":

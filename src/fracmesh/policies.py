@@ -30,8 +30,16 @@ class Policy(Protocol):
         ...
 
 
+def _real(name: str, x) -> np.ndarray:
+    """``x`` as float64; ValueError for complex or non-numeric values (never a silently dropped imaginary part)."""
+    x = np.asarray(x)
+    if np.iscomplexobj(x) or not (np.issubdtype(x.dtype, np.number) or x.dtype == bool):
+        raise ValueError(f"{name} must be real numbers, got {x.dtype}")
+    return x.astype(np.float64)
+
+
 def _check_vector(name: str, v: np.ndarray, n: int) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
+    v = _real(name, v)
     if v.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {v.shape}")
     if not np.all(np.isfinite(v)):
@@ -55,7 +63,7 @@ class LinearPolicy:
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        self.W = np.asarray(self.W, dtype=np.float64)
+        self.W = _real("W", self.W)
         if self.W.ndim not in (2, 3):
             raise ValueError(f"W must have shape (act_dim, obs_dim) or (P, act_dim, obs_dim), got {self.W.shape}")
         if not np.all(np.isfinite(self.W)):
@@ -65,9 +73,11 @@ class LinearPolicy:
         if np.any(self.sigma <= 0):
             raise ValueError("sigma must be positive")
         if self.bias is not None:
-            self.bias = np.asarray(self.bias, dtype=np.float64)
+            self.bias = _real("bias", self.bias)
             if self.bias.shape != self.W.shape[:-1]:
                 raise ValueError(f"bias must have shape {self.W.shape[:-1]}, got {self.bias.shape}")
+            if not np.all(np.isfinite(self.bias)):
+                raise ValueError("bias has non-finite entries")
 
     @property
     def batched(self) -> bool:

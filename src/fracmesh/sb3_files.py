@@ -97,10 +97,12 @@ def read_model_file(path: str, obs_dim: int, act_dim: int) -> ModelFile:
             if "data" not in names or "policy.pth" not in names:
                 raise ValueError(f"{path}: a zip without 'data' and 'policy.pth': not a Stable-Baselines3 model")
             data = json.loads(z.read("data"))
-    except zipfile.BadZipFile:
+    except (zipfile.BadZipFile, IsADirectoryError, PermissionError):
         raise ValueError(f"{path}: not a zip file, so not a Stable-Baselines3 model") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: its 'data' entry is not JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: its 'data' entry is a JSON {type(data).__name__}, not an object: not a Stable-Baselines3 model")
     custom = {k: _decode(k, v) for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
     for key in ("policy_class", "observation_space", "action_space"):
         if key not in custom:
@@ -162,6 +164,9 @@ def read_vecnormalize(path: str) -> ObsNorm | None:
         raise ValueError(f"{path}: not a VecNormalize pickle (no obs_rms statistics)")
     if not getattr(vn, "norm_obs", True):
         return None
+    missing = [k for k in ("clip_obs", "epsilon") if not hasattr(vn, k)] + [k for k in ("var",) if not hasattr(rms, k)]
+    if missing:
+        raise ValueError(f"{path}: VecNormalize pickle lacks {', '.join(missing)}")
     return ObsNorm(np.asarray(rms.mean, float), np.asarray(rms.var, float), float(vn.clip_obs), float(vn.epsilon))
 
 
