@@ -13,19 +13,24 @@ def write(tmp_path, name, obj):
     return str(p)
 
 
-def test_robustness_legend_lists_agents_with_data_and_explains_markers(tmp_path):
-    fell = write(tmp_path, "mc.json", {"status": "ok", "mean": 12.0, "lower_bound": False})
+def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tmp_path):
+    fell = write(tmp_path, "mc.json", {"status": "ok", "mean": 12.0, "stderr": 1.0, "censored": 0, "n": 100})
+    capped = write(tmp_path, "cap.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "censored": 100, "n": 100})
     empty = write(tmp_path, "none.json", {"status": "no_hop: fell"})
-    spec = {"agents": {"hops": {"1": {"analysis": write(tmp_path, "a.json", {"mfpt_exact_seeds": 10.0}),
-                                      "montecarlo": fell}},
+    fails = write(tmp_path, "a.json", {"status": "ok", "complete": True, "mfpt_exact_seeds": 10.0,
+                                       "mfpt_exact_ci": [8.0, 13.0], "never_fail": 0})
+    safe = write(tmp_path, "b.json", {"status": "ok", "complete": True, "mfpt_exact_seeds": None,
+                                      "mfpt_exact_ci": [300.0, 5000.0], "never_fail": 2})
+    spec = {"agents": {"hops": {"1": {"analysis": safe, "montecarlo": capped}, "30": {"analysis": fails, "montecarlo": fell}},
                        "no_data": {"1": {"analysis": empty, "montecarlo": empty}}}}
-    fig, ax = plt.subplots()
-    figures.robustness(spec, ax)
-    legends = [a for a in ax.get_children() if isinstance(a, plt.matplotlib.legend.Legend)]
-    texts = {lg.get_title().get_text(): [t.get_text() for t in lg.get_texts()] for lg in legends}
-    assert texts["agent"] == ["hops"]
-    assert "Monte Carlo, censored (lower bound)" in texts["estimate"]
-    assert ax.get_ylabel() == "apexes to failure"
+    fig = plt.figure()
+    figures.robustness(spec, fig)
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert [ax.get_title() for ax in shown] == ["hops"]
+    assert [t.get_text() for t in shown[0].texts] == ["∞"]
+    labels = shown[0].get_legend_handles_labels()[1]
+    assert "Monte Carlo, censored (≥)" in labels and "mesh exact MFPT [95 %]" in labels
+    assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
 
 

@@ -158,43 +158,62 @@ def pca(spec: dict, fig) -> None:
                  + ("" if red.any() else " (no failures)"), fontsize=8)
 
 
-def robustness(spec: dict, ax) -> None:
-    """MFPT (exact at seeds, eigen) and Monte Carlo mean against push strength, per agent: colour names
-    the agent (only agents with a value are listed), marker the estimate."""
-    from matplotlib.lines import Line2D
-
-    agents = []
-    for i, (agent, per) in enumerate(spec["agents"].items()):
+def robustness(spec: dict, fig) -> None:
+    """Apexes to failure against push strength, one panel per agent: Monte Carlo mean with ±2 SE bars
+    (a censored mean is a lower bound: an up-arrow from it), the mesh's exact MFPT with its 95 %
+    interval, and a mesh that never fails as ∞ at the panel's top. Agents without a gait are named
+    in a sentence below."""
+    agents = list(spec["agents"].items())
+    data = []
+    for agent, per in agents:
         s_vals = sorted(per, key=float)
-        x = np.array([float(s) for s in s_vals])
         an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
         mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
-        ex = np.array([r.get("mfpt_exact_seeds") or np.nan for r in an], dtype=float)
-        eig = np.array([r.get("mfpt_eigen") or np.nan for r in an], dtype=float)
-        mcm = np.array([r.get("mean", np.nan) if r.get("status") == "ok" else np.nan for r in mc], dtype=float)
-        if not np.isfinite(np.concatenate([ex, eig, mcm])).any():
-            continue
-        bound = np.array([bool(r.get("lower_bound")) for r in mc])
-        color = f"C{i}"
-        agents.append(Line2D([], [], color=color, lw=2, label=agent))
-        ax.plot(x, ex, "o-", color=color)
-        ax.plot(x, eig, "x:", color=color)
-        ax.plot(x, mcm, "--", color=color, alpha=0.6)
-        ax.plot(x[~bound], mcm[~bound], "s", color=color, alpha=0.6)
-        ax.plot(x[bound], mcm[bound], "^", color=color, alpha=0.6)
-    markers = [Line2D([], [], color="k", ls=ls, marker=mk, alpha=a, label=lab) for mk, ls, a, lab in (
-        ("o", "-", 1, "exact $m$ at seeds"), ("x", ":", 1, r"$1/(1-\lambda_2)$"),
-        ("s", "--", 0.6, "Monte Carlo mean"), ("^", "--", 0.6, "Monte Carlo, censored (lower bound)"))]
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("push strength (multiple of the paper's newtons)")
-    ax.set_ylabel("apexes to failure")
-    if not agents:
-        ax.text(0.5, 0.5, "no agent has a finite value", ha="center", transform=ax.transAxes)
-    first = ax.legend(handles=agents, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), title="agent", title_fontsize=7)
-    ax.add_artist(first)
-    ax.legend(handles=markers, fontsize=7, loc="lower left", bbox_to_anchor=(1.02, 0), title="estimate", title_fontsize=7)
-    ax.grid(True, which="both", alpha=0.3)
+        if any(r.get("status") == "ok" for r in mc):
+            data.append((agent, [float(s) for s in s_vals], an, mc))
+    cols = min(4, max(len(data), 1))
+    rows = max(1, -(-len(data) // cols))
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
+    top = 1e4
+    for ax, (agent, x, an, mc) in zip(axes, data):
+        ok = [i for i, r in enumerate(mc) if r.get("status") == "ok"]
+        exact_mc = [i for i in ok if not mc[i].get("censored")]
+        cens = [i for i in ok if mc[i].get("censored")]
+        ax.errorbar([x[i] for i in exact_mc], [mc[i]["mean"] for i in exact_mc],
+                    yerr=[2 * mc[i]["stderr"] for i in exact_mc], fmt="s", color="tab:green", capsize=2,
+                    label="Monte Carlo ±2 SE")
+        if cens:
+            ax.plot([x[i] for i in cens], [mc[i]["mean"] for i in cens], "^", color="tab:green", mfc="none",
+                    label="Monte Carlo, censored (≥)")
+        fin = [i for i, r in enumerate(an) if r.get("mfpt_exact_seeds") is not None and r.get("mfpt_exact_ci")]
+        if fin:
+            y = np.array([an[i]["mfpt_exact_seeds"] for i in fin])
+            lo = np.array([an[i]["mfpt_exact_ci"][0] for i in fin])
+            hi = np.array([an[i]["mfpt_exact_ci"][1] for i in fin])
+            ax.errorbar([x[i] * 1.08 for i in fin], y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)],
+                        fmt="o", color="tab:blue", capsize=2, label="mesh exact MFPT [95 %]")
+        for i, r in enumerate(an):
+            if r.get("status") == "ok" and r.get("complete") and r.get("never_fail"):
+                ax.annotate("∞", (x[i] * 1.08, top), xytext=(x[i] * 1.08, top / 4), ha="center", color="tab:blue",
+                            fontsize=8, arrowprops={"arrowstyle": "->", "color": "tab:blue"})
+        ax.set_title(agent, fontsize=8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylim(0.8, top * 1.6)
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in axes[len(data):]:
+        ax.axis("off")
+    for ax in axes[(rows - 1) * cols:]:
+        ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
+    for ax in axes[::cols]:
+        ax.set_ylabel("apexes to failure", fontsize=8)
+    if data:
+        axes[0].legend(fontsize=6, loc="lower left")
+    missing = [a for a, _ in agents if a not in {d[0] for d in data}]
+    if missing:
+        fig.text(0.01, 0.005, "No gait, so no Monte Carlo: " + ", ".join(missing), fontsize=7)
+    if not data:
+        axes[0].text(0.5, 0.5, "no agent has a gait", ha="center", transform=axes[0].transAxes)
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:
@@ -232,8 +251,8 @@ def learning_curves(spec: dict, fig) -> None:
         ax_d.legend(fontsize=7)
 
 
-AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass, "robustness": robustness}
-FIGS = {"mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves}
+AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
+FIGS = {"mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
@@ -241,7 +260,8 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
     wide = which in ("learning_curves", "robustness") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
     n_cases = len(spec.get("cases", [])) if which in ("mfpt", "convergence") else 1
-    fig = plt.figure(figsize=(max(10, 3.6 * n_cases) if wide else 6, 4.5))
+    height = 2.6 * -(-len(spec.get("agents", {})) // 4) + 0.6 if which == "robustness" else 4.5
+    fig = plt.figure(figsize=(max(10, 3.6 * n_cases) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())
     else:
