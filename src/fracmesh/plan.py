@@ -25,6 +25,10 @@ BOUND = 15_300.0  # policy steps/s of one core: a bare Hopper mj_step(nstep=4) l
 # over the reference run's timed jobs (benchmarks/fit_plan_model.py); the others from the design notes.
 EFFICIENCY = {"train-ars": 0.95, "seeds": 0.5, "mesh": 0.87, "montecarlo": 0.81, "trajectory-dim": 0.8}
 JOB_OVERHEAD_S = {"mesh": 3.6, "montecarlo": 9.8}
+# A sampled cell map (fracmesh.cellmap) against the paper mesh at the same box, measured on one agent
+# (the best fractal noise agent at x30, boxes 0.9-0.5, 10 x 10): 0.6-0.9x the boxes, ~4 arrivals a box.
+# Not yet fitted by benchmarks/fit_plan_model.py.
+SAMPLED_BOX_RATIO, SAMPLED_ARRIVALS = 0.75, 4
 LIGHT_JOB_S = 1.6  # a job without simulation (analyse, table, figure: 0.6 s measured) + Snakemake's 0.5 s between jobs x 2 cores
 SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
 STEPS_PER_HOP = 83.2  # policy steps per apex of a Monte Carlo rollout (reference run)
@@ -140,7 +144,14 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
         states = min(states, float(o.get("max-states") or "inf"))
         steps = states * profile.get("n", 25) * STEPS_PER_TRANSITION
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
-    if sub == "montecarlo":
+    if sub == "sampled-mesh":  # boxes like the paper mesh's; each gets min(k, SAMPLED_ARRIVALS) samples of M pushes
+        profile = json.loads(o["profile"])
+        boxes = min(SAMPLED_BOX_RATIO * mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o)),
+                    float(o.get("max-states") or "inf"))
+        samples = boxes * min(int(o.get("samples-per-box", 10)), SAMPLED_ARRIVALS)
+        steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
+        return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (BOUND * EFFICIENCY["mesh"])
+    if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         apexes = capped_apexes(float(o.get("strength", 1)), int(o["cap"]), _group(o))
         steps = int(o["rollouts"]) * apexes * STEPS_PER_HOP
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
