@@ -46,8 +46,19 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     std = df[df.regime == "standard"].iloc[0]
     assert std["mean"] == 120 and std["std"] == pytest.approx(20.0)  # sample std (n - 1)
     assert std["per_seed"] == "s0=100 s1=120 s2=140" and std["seeds"] == 3
-    assert std["p_fractal"] == pytest.approx(0.1) and std["p_noise"] == pytest.approx(0.1)
-    assert "| standard vs fractal | 0.1 |" in md and "| standard | 0.4 | 100 | 120 | 140 |" in md
+    # paired (fine-tuned from the same seed): Wilcoxon, 3 pairs of one sign -> exact p = 2 / 2^3
+    assert std["p_fractal"] == pytest.approx(0.25) and std["p_noise"] == pytest.approx(0.1)
+    # Holm over the table's 4 tests (0.1, 0.1, 0.25, 0.25): 0.4, 0.4, 0.5, 0.5
+    assert std["p_fractal_holm"] == pytest.approx(0.5) and std["p_noise_holm"] == pytest.approx(0.4)
+    assert "| standard vs fractal | Wilcoxon (paired) | 0.25 / 0.5 |" in md
+    assert "| standard | 0.4 | 100 | 120 | 140 |" in md
+    assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
+    assert std["geo_lo"] >= 100 and std["geo_hi"] <= 140
+
+
+def test_holm_adjusts_a_family_step_down():
+    adj = tables.holm([0.01, 0.04, 0.03, None])
+    assert adj[:3] == pytest.approx([0.03, 0.06, 0.06]) and adj[3] is None
 
 
 @pytest.mark.parametrize("env, paper", [("Hopper-v5", 64.9), ("Walker2d-v5", None)])

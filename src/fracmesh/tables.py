@@ -34,6 +34,13 @@ def paper_values(spec: dict, table: dict) -> dict:
     return table if spec_robot(spec) == HOPPER else {}
 
 
+def _sig(x: Any, digits: int = 3) -> str:
+    """``digits`` significant figures (0.027, 1.16, 2975): what a rounding to fixed decimals would lose."""
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "n/a"
+    return f"{x:.{digits}g}"
+
+
 def _fmt(x: Any, digits: int = 1) -> str:
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "n/a"
@@ -44,7 +51,9 @@ def _fmt(x: Any, digits: int = 1) -> str:
     return f"{x:.{digits}f}"
 
 
-DIGITS = {"lambda2": 4, "failure_fraction": 2}  # decimals where one is not enough (lambda2 of 0.9996 is not 1.0)
+DIGITS = {"lambda2": 4, "failure_fraction": 2,  # decimals where one is not enough (lambda2 of 0.9996 is not 1.0,
+          "trajectory_dim": 2, "paper_trajectory_dim": 2, "reachable_dim": 2, "paper_reachable_dim": 2,  # 1.16, not 1.2
+          "trajectory_dim_se": 3, "reachable_dim_se": 3}  # a standard error of 0.027, not 0.0
 
 
 def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
@@ -62,12 +71,14 @@ def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-# Table I's comparisons: (label, column, regime a, regime b), Mann-Whitney U between their seeds at each box.
-# Each regime is in one fractal-reward comparison (p_fractal) and one training-noise comparison (p_noise).
-COMPARISONS = [("standard vs fractal", "p_fractal", "standard", "fractal"),
-               ("standard noise vs fractal noise", "p_fractal", "standard_noise", "fractal_noise"),
-               ("standard vs standard noise", "p_noise", "standard", "standard_noise"),
-               ("fractal vs fractal noise", "p_noise", "fractal", "fractal_noise")]
+# Table I's comparisons: (label, column, regime a, regime b, paired). A fractal agent is fine-tuned from
+# the standard agent of the same seed, so those pairs are tested seed by seed (Wilcoxon signed-rank);
+# the noise comparisons are between separately trained agents (Mann-Whitney U). Each regime is in one
+# fractal-reward comparison (p_fractal) and one training-noise comparison (p_noise).
+COMPARISONS = [("standard vs fractal", "p_fractal", "standard", "fractal", True),
+               ("standard noise vs fractal noise", "p_fractal", "standard_noise", "fractal_noise", True),
+               ("standard vs standard noise", "p_noise", "standard", "standard_noise", False),
+               ("fractal vs fractal noise", "p_noise", "fractal", "fractal_noise", False)]
 
 
 def mann_whitney(a: list[float], b: list[float]) -> float | None:
@@ -77,6 +88,41 @@ def mann_whitney(a: list[float], b: list[float]) -> float | None:
     if len(a) < 2 or len(b) < 2:
         return None
     return float(mannwhitneyu(a, b, alternative="two-sided").pvalue)
+
+
+def wilcoxon(a: list[float], b: list[float]) -> float | None:
+    """Two-sided Wilcoxon signed-rank p-value of paired samples (exact for small n; None with fewer than
+    2 pairs, 1.0 when every pair is tied)."""
+    from scipy.stats import wilcoxon as _w
+
+    d = np.asarray(a, float) - np.asarray(b, float)
+    if len(d) < 2:
+        return None
+    if not np.any(d):
+        return 1.0
+    return float(_w(a, b, alternative="two-sided", zero_method="wilcox").pvalue)
+
+
+def holm(ps: list[float | None]) -> list[float | None]:
+    """Holm's step-down adjusted p-values of one family (None entries stay None)."""
+    idx = [i for i, p in enumerate(ps) if p is not None]
+    order = sorted(idx, key=lambda i: ps[i])
+    out: list[float | None] = [None] * len(ps)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(order) - rank) * ps[i]))
+        out[i] = running
+    return out
+
+
+def geometric_mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
+    """Geometric mean of positive values and its 95 % percentile-bootstrap interval (resampling seeds)."""
+    if not v:
+        return None
+    logs = np.log(np.asarray(v, float))
+    boot = np.random.default_rng(seed).choice(logs, size=(draws, len(logs))).mean(axis=1)
+    lo, hi = np.quantile(boot, [0.025, 0.975])
+    return float(np.exp(logs.mean())), float(np.exp(lo)), float(np.exp(hi))
 
 
 def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], int, int]:
@@ -101,25 +147,40 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             sizes, incomplete, no_hop = _seed_sizes(seeds, box)
             per[regime, float(box)] = sizes
             v = list(sizes.values())
+            g = geometric_mean_ci(v)
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
+                         "geo_mean": g[0] if g else None, "geo_lo": g[1] if g else None, "geo_hi": g[2] if g else None,
                          "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
                          "max": max(v) if v else None, "seeds": len(v), "incomplete": incomplete,
                          "no_hop": no_hop, "paper": paper.get(regime, {}).get(float(box)),
                          "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
-    tests = [{"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b),
-              "p_value": mann_whitney(list(per[ra, float(b)].values()), list(per[rb, float(b)].values()))}
-             for label, col, ra, rb in COMPARISONS for b in spec["boxes"] if (ra, float(b)) in per and (rb, float(b)) in per]
+    tests = []
+    for label, col, ra, rb, paired in COMPARISONS:
+        for b in spec["boxes"]:
+            if (ra, float(b)) not in per or (rb, float(b)) not in per:
+                continue
+            a_, b_ = per[ra, float(b)], per[rb, float(b)]
+            common = [k for k in a_ if k in b_]
+            p = (wilcoxon([a_[k] for k in common], [b_[k] for k in common]) if paired
+                 else mann_whitney(list(a_.values()), list(b_.values())))
+            tests.append({"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b), "paired": paired,
+                          "n": len(common) if paired else f"{len(a_)}+{len(b_)}", "p_value": p})
+    for t, h in zip(tests, holm([t["p_value"] for t in tests])):
+        t["p_holm"] = h
     for col in ("p_fractal", "p_noise"):
         df[col] = [next((t["p_value"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
                          and t["box"] == r.box), None) for r in df.itertuples()]
+        df[col + "_holm"] = [next((t["p_holm"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
+                                   and t["box"] == r.box), None) for r in df.itertuples()]
     md = ["| Training | n | " + " | ".join(f"d = {b:g}: ours (paper)" for b in spec["boxes"]) + " |",
           "|---|---|" + "---|" * len(spec["boxes"])]
     for regime in spec["regimes"]:
         cells = []
         for b in spec["boxes"]:
             r = df[(df.regime == regime) & (df.box == float(b))].iloc[0]
-            cell = f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])})"
+            cell = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])}); geo {_sig(r['geo_mean'])} "
+                    f"[{_sig(r['geo_lo'])}, {_sig(r['geo_hi'])}]")
             if r["incomplete"]:
                 cell += f" [{r['incomplete']} incomplete]"
             cells.append(cell)
@@ -132,16 +193,21 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             sizes = per[regime, float(b)]
             md.append(f"| {regime} | {b:g} | " + " | ".join(str(sizes.get(str(k), "no hop")) for k in seeds) + " |")
     if tests:
-        md += ["", "Mann-Whitney U, two-sided p-values (seeds as samples):", "",
-               "| comparison | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
-               "|---|" + "---|" * len(spec["boxes"])]
-        for label, *_ in COMPARISONS:
-            ps = [t["p_value"] for t in tests if t["comparison"] == label]
-            if ps:
-                md.append(f"| {label} | " + " | ".join("n/a" if p is None else f"{p:.3g}" for p in ps) + " |")
+        md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over all {len(tests)} tests of this table "
+               "(paired: Wilcoxon signed-rank, seed k's fractal agent against the standard agent it was fine-tuned from; "
+               "unpaired: Mann-Whitney U):", "",
+               "| comparison | test | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
+               "|---|---|" + "---|" * len(spec["boxes"])]
+        for label, *_, paired in COMPARISONS:
+            ts = [t for t in tests if t["comparison"] == label]
+            if ts:
+                md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
+                    "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
     text = ("# Table I: mesh sizes across seeds\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
-            "hops, 25 linear pushes; the paper's value in parentheses. An incomplete mesh (stopped by a size or "
-            "time limit) counts with its size so far, a lower bound.\n\n" + "\n".join(md) + "\n")
+            "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
+            "bootstrap interval over seeds. An incomplete mesh (stopped by a size or time limit) counts with its "
+            "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative.\n\n"
+            + "\n".join(md) + "\n")
     return df, text
 
 
