@@ -97,6 +97,7 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert df.converged.tolist()[1:] == [False, True]
     assert df.covers_mc.tolist() == [False, True, True]
     assert "| 51 [44, 60] |" in md and "interval misses MC" in md and "converged" in md
+    assert "- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases: a x30 (box 0.7" in md
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
 
 

@@ -128,14 +128,41 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict."""
     rows = estimate_rows(spec["cases"])
-    md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo", NOTE)
+    md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
+                   verdict_sentences(rows) + "\n\n" + NOTE)
     return _csv_frame(rows), md
+
+
+def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
+    """Per estimator, in words from the rows: in how many cases (agent, strength) with a finite Monte Carlo
+    mean some estimate came within ``tol`` with an interval covering it, at which box, states and cost;
+    and the false-safe estimates."""
+    out = []
+    cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows if r["exact_over_mc"] is not None))
+    for est in dict.fromkeys(r["estimator"] for r in rows):
+        hits = []
+        for case in cases:
+            good = [r for r in rows if (r["agent"], r["strength"]) == case and r["estimator"] == est
+                    and r["exact_over_mc"] is not None and abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
+            if good:
+                r = min(good, key=lambda r: r["policy_steps"] or math.inf)
+                cost = f"{r['policy_steps']:.2g} steps" if r["policy_steps"] else "cost not recorded"
+                hits.append(f"{case[0]} x{case[1]:g} (box {r['box']:g}, {r['n_states']} states, {cost}: "
+                            f"{r['mfpt_exact_seeds']:.3g} against {r['mc_mean']:.3g})")
+        out.append(f"- **{est}**: within {tol:.0%} of Monte Carlo, interval covering it, in {len(hits)} of "
+                   f"{len(cases)} cases" + (": " + "; ".join(hits) if hits else "") + ".")
+    fs = [r for r in rows if r["false_safe"]]
+    if fs:
+        out.append("- **False-safe** (never fails, rollouts fall): " + "; ".join(
+            f"{r['estimator']} {r['agent']} x{r['strength']:g} box {r['box']:g}" for r in fs) + ".")
+    return "\n".join(out)
 
 
 def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
     rows = estimate_rows(spec["cases"])
-    md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator", NOTE)
+    md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
+                   verdict_sentences(rows) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 
