@@ -134,6 +134,8 @@ def _bad_inputs(tmp):
                                  "--out-md", str(tmp / "t.md"))),
         ("bad JSON", ("table", "--which", "robustness", "--spec", "{", "--out-csv", str(tmp / "t.csv"),
                       "--out-md", str(tmp / "t.md"))),
+        ("analyse-policy on a text file", ("analyse-policy", text, "--dry-run")),
+        ("analyse-policy with a missing config", ("analyse-policy", FIXTURE, "--configfile", "missing.yaml", "--dry-run")),
         ("non-finite box", ("mesh", "--agent", FIXTURE, "--seeds", "x", "--profile", "{}", "--box", "nan", "--out", "m")),
     ]
 

@@ -54,6 +54,30 @@ def agent_name(path: str) -> str:
     return stem if stem[:1].isalpha() else f"agent-{stem}"
 
 
+def _stream(cmd: list[str], cwd: str) -> tuple[int, str]:
+    """Run ``cmd``, echoing its output to stderr as it comes (Snakemake's progress), and return its exit
+    status and output."""
+    kept = []
+    with subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) as p:
+        for line in p.stdout:
+            sys.stderr.write(line)
+            kept.append(line)
+    return p.returncode, "".join(kept)
+
+
+def failure_cause(output: str, root: str) -> str:
+    """One line for a failed workflow: the failing job's rule and the last line of its log (its own error
+    message), else Snakemake's last line."""
+    rule = re.search(r"Error in rule (\S+):", output)
+    log = re.search(r"log: (\S+) \(check log file", output)
+    if rule and log and os.path.exists(os.path.join(root, log.group(1))):
+        lines = [line for line in open(os.path.join(root, log.group(1))).read().splitlines() if line.strip()]
+        why = lines[-1].strip() if lines else "(empty log)"
+        return f"job {rule.group(1)} failed: {why} (log: {log.group(1)})"
+    lines = [line for line in output.splitlines() if line.strip()]
+    return f"the workflow failed: {lines[-1].strip() if lines else 'no output'}"
+
+
 def results_root(env_id: str) -> str:
     """Where the workflow writes a robot's results (rules/common.smk's RES): ``results`` for the default
     robot (Hopper-v5), ``results/<env_id>`` for any other."""
@@ -81,6 +105,14 @@ def run(path: str, name: str | None = None, strengths: list[float] | None = None
         raise ValueError(f"{path}: a policy is a fracmesh .npz or a Stable-Baselines3 .zip")
     root = workflow_root()
     name = check_name(name or agent_name(path))
+    if configfiles:
+        for c in configfiles:
+            if not os.path.isfile(c):
+                raise FileNotFoundError(f"--configfile {c} does not exist")
+    from fracmesh import robots
+    from fracmesh.agents import load_agent
+
+    load_agent(path, normalization, robots.get(env_id))  # a file that is not a policy fails here, in one line
     target = f"{results_root(env_id)}/agents/{name}/REPORT.md"
     report_dir = os.path.join(root, os.path.dirname(target))
     cfg_path = os.path.join(report_dir, "config.yaml")
@@ -89,8 +121,9 @@ def run(path: str, name: str | None = None, strengths: list[float] | None = None
     cmd = [snakemake_exe(), target,
            "--cores", str(cores), "--configfile", *configs, cfg_path] + (["-n"] if dry_run else [])
     print("fracmesh analyse-policy: " + " ".join(cmd), file=sys.stderr)
-    if subprocess.run(cmd, cwd=root).returncode != 0:
-        raise SystemExit(f"fracmesh analyse-policy: the workflow failed; see the logs under {root}/logs/")
+    rc, output = _stream(cmd, root)
+    if rc != 0:
+        raise SystemExit(f"fracmesh analyse-policy: {failure_cause(output, root)}")
     if dry_run:
         return report_dir
     if out:
