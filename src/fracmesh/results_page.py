@@ -31,6 +31,28 @@ FIGURES_OF = {"mesh_sizes": [], "mesh_dims": ["mesh_sizes"], "high_res": ["trans
               "learning_curves": ["learning_curves"], "cost": []}
 
 
+CAPTIONS = {  # what each figure shows, under it on the page
+    "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log); the slope is the reachable "
+                  "mesh dimension.",
+    "transition_matrix": "The high-resolution mesh's transition matrix (sparsity pattern, states in discovery order; "
+                         "column 0 is the absorbing failure state).",
+    "mass": "Mass concentration: the fraction of the transition mass (column sums of the transient block) carried by "
+            "the heaviest fraction of the states.",
+    "pca": "The mesh states in their top three principal components (normalised units); states carrying 99 % of the "
+           "failure flux in red.",
+    "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
+            "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); ∞ arrows: meshes that never fail; the "
+            "band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
+    "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
+                   "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
+    "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (squares; "
+                  "hollow triangles: censored, a lower bound), the mesh's exact MFPT with its 95 % interval (circles), "
+                  "∞: the mesh never fails.",
+    "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
+                       "D_m of the fractal runs' full-length rollouts.",
+}
+
+
 def _demote(md: str) -> str:
     """A table file under a section of the page: its title dropped, its other headings one level down."""
     lines = md.strip().splitlines()
@@ -79,6 +101,8 @@ def render(spec: dict, page_dir: str) -> str:
         for fig in FIGURES_OF[name]:
             if fig in spec["figures"]:
                 body.append(f"![{fig}]({os.path.relpath(spec['figures'][fig], page_dir)})")
+                if fig in CAPTIONS:
+                    body.append(f"*Figure ({fig}).* {CAPTIONS[fig]}")
         if body:
             out += [f"## {heading}", "", "\n\n".join(body), ""]
     if spec.get("notes") and os.path.exists(spec["notes"]):
