@@ -143,3 +143,18 @@ def test_alive_shift_is_applied_to_training_returns_only():
     plain = run_episodes(sim, pol, q, v, max_steps=50)
     shifted = run_episodes(sim, pol, q, v, max_steps=50, alive_shift=1.0)
     np.testing.assert_allclose(shifted.returns, plain.returns - plain.lengths)
+
+
+def test_a_checkpoint_of_other_inputs_is_discarded_not_resumed(tmp_path, capsys):
+    cfg = ars.ARSConfig.for_regime("standard", **TINY)
+    ck = str(tmp_path / "ck.npz")
+    ars.train(cfg, 1, 2, progress=False, checkpoint=ck, stop_after=1, fingerprint="agent A")
+    fresh = ars.train(cfg, 1, 2, progress=False, fingerprint="agent B")
+    got = ars.train(cfg, 1, 2, progress=False, checkpoint=ck, fingerprint="agent B")
+    assert "discarding checkpoint" in capsys.readouterr().err
+    np.testing.assert_array_equal(got.W, fresh.W)
+    # another seed with the same fingerprint is another run too
+    ars.train(cfg, 1, 2, progress=False, checkpoint=ck, stop_after=1, fingerprint="B")
+    other = ars.train(cfg, 2, 2, progress=False, checkpoint=ck, fingerprint="B")
+    assert "discarding checkpoint" in capsys.readouterr().err
+    np.testing.assert_array_equal(other.W, ars.train(cfg, 2, 2, progress=False, fingerprint="B").W)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import os
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -263,21 +264,34 @@ def train(
     stop_after: int | None = None,
     meta: dict | None = None,
     robot: Robot = HOPPER,
+    fingerprint: str = "",
 ) -> LinearPolicy:
     """Train a linear policy for ``robot`` for ``epochs`` epochs (total, counting a resumed checkpoint's) and return the policy.
 
     With ``checkpoint`` the state is saved every ``checkpoint_every`` epochs and a run
     restarted with the same arguments resumes from it, ending bit-identical to an
-    uninterrupted run. ``metrics`` is a CSV, one row per epoch. ``stop_after`` ends
-    the run early after that many epochs of this call (to test resuming).
+    uninterrupted run; a checkpoint whose ``fingerprint`` (a digest of the run's inputs,
+    ``fracmesh.fingerprint``) or seed differs is discarded with one line. ``metrics`` is a CSV, one
+    row per epoch. ``stop_after`` ends the run early after that many epochs of this call (to test
+    resuming).
     """
     from tqdm import tqdm
 
+    state = None
     if checkpoint and os.path.exists(checkpoint):
-        state = ARSState.load(checkpoint)
-    else:
+        try:
+            state = ARSState.load(checkpoint)
+            why = None if (state.meta.get("fingerprint", "") == fingerprint
+                           and state.meta.get("train_seed", seed) == seed) else "its inputs differ from this run's"
+        except ValueError as exc:
+            why = str(exc)
+        if why:
+            print(f"ars: discarding checkpoint {checkpoint}: {why}", file=sys.stderr)
+            os.remove(checkpoint)
+            state = None
+    if state is None:
         state = initial_state(cfg, seed, init, robot)
-        state.meta.update({"config": asdict(cfg), **(meta or {})})
+        state.meta.update({"config": asdict(cfg), **(meta or {}), "fingerprint": fingerprint, "train_seed": seed})
     if metrics:
         os.makedirs(os.path.dirname(metrics) or ".", exist_ok=True)
         _truncate_metrics(metrics, state.epoch)

@@ -71,8 +71,12 @@ def cmd_train_ars(a) -> None:
     robot = _robot(a)
     meta = {"regime": a.regime, "seed": a.seed, "versions": _versions(),
             "init": os.path.basename(os.path.dirname(a.init)) if a.init else None}
+    from fracmesh.fingerprint import STEP_MODULES, digest
+
+    fp = digest([a.init], STEP_MODULES + ("fracmesh.ars", "fracmesh.dimension"), regime=a.regime, seed=a.seed,
+                hyper=_json(a.hyper), env=robot.env_id)
     pol = ars.train(cfg, a.seed, a.epochs, init=init, checkpoint=a.checkpoint, metrics=a.metrics,
-                    nthread=a.threads, meta={**meta, "env": robot.env_id}, robot=robot)
+                    nthread=a.threads, meta={**meta, "env": robot.env_id}, robot=robot, fingerprint=fp)
     pol.save(a.out)
     if a.checkpoint and os.path.exists(a.checkpoint):
         os.remove(a.checkpoint)
