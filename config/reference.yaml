@@ -28,25 +28,23 @@ mfpt:                  # the paper's strength, and x30, where the best fractal n
   profile: random100
   strengths: [1, 30]
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
-  boxes: [0.9, 0.8, 0.7, 0.6, 0.5]   # x30 at 0.5: ~1700 states; 0.4 would pass the 2500-state cap
+  boxes: [0.9, 0.7, 0.5]   # x30 at 0.5: ~1450 states; 0.4 would pass the 2500-state cap
   estimators: [paper, sampled]       # Algorithm 1 beside the sampled cell map (10 arrivals x 10 fresh pushes a box)
 montecarlo: {rollouts: 1000, cap: 500, seed: 0}
 mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
 profiles:              # the robustness sweep's meshes: 25 of the same random pushes (its Monte Carlo draws afresh)
   random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}
-  random400: {kind: random_xz, n: 400, low: 5.0, high: 15.0, seed: 0}   # the convergence's push-count axis
 estimators:            # mesh estimators beside `paper` (fracmesh.cellmap), at the same cost per box (100 transitions)
   sampled: {samples_per_box: 10, pushes_per_sample: 10, push_seed: 0}
-  sampledk30: {samples_per_box: 30, pushes_per_sample: 3, push_seed: 0}
 convergence:           # MFPT against box size, push count and estimator (issue 19): computed by `make convergence`
   analyses: reference  # (config/convergence.yaml: analyses from results), redrawn here from the committed analyses
-  estimators: [paper, sampled, sampledk30]
+  estimators: [paper, sampled]
   cases:               # the paper estimator also with the further profiles' push sets at the coarsest box
-    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25, random400], boxes: [0.9, 0.7, 0.5, 0.4], rollouts: 1000, cap: 500}
-    - {agent: best_standard, strength: 20, profiles: [random100, random25], boxes: [0.9, 0.7, 0.5], rollouts: 1000, cap: 2000}
-    - {agent: zoo_ppo, strength: 10, profiles: [random100, random25], boxes: [1.0, 0.8, 0.6], rollouts: 1000, cap: 2000}
+    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25], boxes: [0.9, 0.7, 0.5], rollouts: 1000, cap: 500}
+    - {agent: best_standard, strength: 20, profiles: [random100, random25], boxes: [0.9, 0.7], rollouts: 1000, cap: 2000}
+    - {agent: zoo_ppo, strength: 10, profiles: [random100, random25], boxes: [1.0, 0.8], rollouts: 300, cap: 2000}
     - {agent: best_standard, strength: 10, profiles: [random100, random25], boxes: [1.0, 0.7], rollouts: 200, cap: 1000}  # false-safe at box 1.0, random25
-    - {agent: best_fractal_noise, strength: 20, profiles: [random100], boxes: [0.9, 0.7], rollouts: 100, cap: 1000}  # beyond Monte Carlo's reach
+    - {agent: best_fractal_noise, strength: 20, profiles: [random100], boxes: [0.9, 0.7], rollouts: 100, cap: 500}  # beyond Monte Carlo's reach
 robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3, zoo_ppo, zoo_sac]
   profile: random25

@@ -82,7 +82,7 @@ properties:
           required: [model]
           properties:
             model: {type: string, pattern: "\\.zip$"}
-            normalization: {type: string, pattern: "\\.(npz|pkl)$"}
+            normalization: {type: string, pattern: "(\\.(npz|pkl)|^none)$"}  # none: trained on raw observations
   apex:
     type: object
     additionalProperties: false

@@ -94,7 +94,7 @@ if config["best"]["box"] not in config["table_mesh_sizes"]["boxes"]:
 # external agents: `name: model` or `name: {model: ..., normalization: ...}`
 EXTERNAL = {k: v if isinstance(v, str) else v["model"] for k, v in config["external_agents"].items()}
 EXTERNAL_NORM = {k: v["normalization"] for k, v in config["external_agents"].items() if isinstance(v, dict) and "normalization" in v}
-for _name, _path in list(EXTERNAL.items()) + [(f"{k}.normalization", v) for k, v in EXTERNAL_NORM.items()]:
+for _name, _path in list(EXTERNAL.items()) + [(f"{k}.normalization", v) for k, v in EXTERNAL_NORM.items() if v != "none"]:
     if not os.path.exists(_path):
         raise ValueError(f"config: external_agents.{_name}: file {_path} does not exist")
 
@@ -143,10 +143,13 @@ def policy_path(agent):
 
 def agent_inputs(w):
     """A rule's agent files: the policy, and an external SB3 agent's explicit normalization file."""
-    return {"policy": policy_path(w.agent), **({"norm": EXTERNAL_NORM[w.agent]} if w.agent in EXTERNAL_NORM else {})}
+    norm = EXTERNAL_NORM.get(w.agent)
+    return {"policy": policy_path(w.agent), **({"norm": norm} if norm and norm != "none" else {})}
 
 
 def agent_options(w, input):
+    if EXTERNAL_NORM.get(w.agent) == "none":  # declared: a model trained on raw observations
+        return "--normalization none"
     return f"--normalization {shlex.quote(input.norm)}" if "norm" in input.keys() else ""
 
 

@@ -90,12 +90,12 @@ def test_a_model_files_env_id_is_never_made(tmp_path):
     with zipfile.ZipFile(path, "w") as z:
         for n, b in members.items():
             z.writestr(n, b)
-    code = (f"from fracmesh.baselines import SB3Policy; SB3Policy.load({path!r}); import sys; "
+    code = (f"from fracmesh.baselines import SB3Policy; SB3Policy.load({path!r}, 'none'); import sys; "
             "print('this' in sys.modules)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     assert "Zen of Python" not in p.stdout and p.stdout.strip().endswith("False")
-    assert SB3Policy.load(path).algo == "PPO"
+    assert SB3Policy.load(path, "none").algo == "PPO"
 
 
 def _bad_inputs(tmp):

@@ -5,6 +5,7 @@ import base64
 import io
 import json
 import os
+import shutil
 import pickle
 import zipfile
 
@@ -43,6 +44,16 @@ def test_zoo_ppo_loads_from_its_zip_alone_with_vecnormalize_and_hops():
 
 
 @needs_zoo
+@needs_zoo
+def test_a_zoo_model_without_its_statistics_is_an_error_unless_said_raw(tmp_path):
+    lone = str(tmp_path / "Hopper-v3.zip")
+    shutil.copy(zoo("ppo"), lone)  # the zip alone: its vecnormalize.pkl left behind
+    with pytest.raises(ValueError, match="no observation statistics beside it") as e:
+        SB3Policy.load(lone)
+    assert "\n" not in str(e.value) and "--normalization none" in str(e.value)
+    assert SB3Policy.load(lone, "none").norm is None
+
+
 def test_zoo_sac_loads_without_normalization():
     pol = load_agent(zoo("sac"))
     assert pol.algo == "SAC" and pol.norm is None
@@ -90,7 +101,7 @@ def test_every_algorithm_round_trips(tmp_path, algo):
     model.learn(steps)
     path = str(tmp_path / f"{algo}.zip")
     model.save(path)
-    pol = SB3Policy.load(path)
+    pol = SB3Policy.load(path, "none")  # trained on raw observations: said so
     assert pol.algo == algo
     obs = np.random.default_rng(0).normal(size=(9, 11))
     expected, _ = model.predict(obs.astype(np.float32), deterministic=True)

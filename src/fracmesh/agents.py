@@ -15,7 +15,7 @@ def load_agent(path: str, normalization: str | None = None, robot: Robot = HOPPE
     if not os.path.exists(path):
         raise FileNotFoundError(f"agent file {path} does not exist")
     if path.endswith(".npz"):
-        if normalization:
+        if normalization and normalization != "none":
             raise ValueError(f"{path}: a fracmesh linear policy keeps its own statistics; --normalization "
                              f"{normalization} is for an SB3 model (.zip)")
         if os.path.isdir(path):

@@ -87,8 +87,8 @@ def results_root(env_id: str) -> str:
 def overlay(path: str, name: str, strengths: list[float] | None, normalization: str | None, env_id: str) -> dict:
     """The config that adds ``path`` as agent ``name`` of robot ``env_id`` to the MFPT validation and the
     robustness sweep."""
-    agent = {"model": os.path.abspath(path), "normalization": os.path.abspath(normalization)} if normalization \
-        else os.path.abspath(path)
+    norm = normalization if normalization in (None, "none") else os.path.abspath(normalization)
+    agent = {"model": os.path.abspath(path), "normalization": norm} if norm else os.path.abspath(path)
     cfg = {"env": env_id, "external_agents": {name: agent}, "mfpt": {"agent": name}, "robustness": {"agents": [name]}}
     if strengths:
         cfg["mfpt"]["strengths"] = sorted(set(strengths))

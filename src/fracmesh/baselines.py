@@ -94,8 +94,8 @@ def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | 
         mean, var = keep.obs_stats if keep.obs_stats is not None else (env.obs_rms.mean, env.obs_rms.var)
         atomic.save_npz(norm, {"kind": "obs_norm", "clip_obs": env.clip_obs, "epsilon": env.epsilon},
                         mean=mean, var=var)
-    elif os.path.exists(norm):
-        os.remove(norm)
+    else:  # declared: this model acts on raw observations (fracmesh.baselines.read_normalization)
+        atomic.save_npz(norm, {"kind": "obs_norm", "raw": True})
     return {"algo": algo, "seed": seed, "timesteps": steps, "normalize": normalize,
             "evaluations": {"timesteps": [t for t, _ in keep.curve], "mean_return": [r for _, r in keep.curve],
                             "episodes": EVAL_EPISODES},
@@ -136,6 +136,9 @@ def norm_path(model_zip: str) -> str:
     return os.path.splitext(model_zip)[0] + "_norm.npz"
 
 
+NO_NORMALIZATION = "none"  # what a user says for a model trained on raw observations
+
+
 def find_normalization(model_zip: str) -> str | None:
     """The observation statistics beside a model: fracmesh's ``<stem>_norm.npz``, else rl-zoo's
     ``<stem>/vecnormalize.pkl``; None if neither exists."""
@@ -144,10 +147,14 @@ def find_normalization(model_zip: str) -> str | None:
 
 
 def read_normalization(path: str) -> ObsNorm | None:
-    """Observation statistics from a fracmesh ``.npz`` or a pickled VecNormalize (read safely)."""
+    """Observation statistics from a fracmesh ``.npz`` or a pickled VecNormalize (read safely); None for
+    a fracmesh ``.npz`` that declares the model raw (``{"raw": true}``, written by ``train_sb3``)."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"normalization file {path} does not exist")
     if path.endswith(".npz"):
+        meta, _ = atomic.load_npz(path, "obs_norm", ())
+        if meta.get("raw"):  # a model trained on raw observations, said so beside it
+            return None
         meta, arrays = atomic.load_npz(path, "obs_norm", ("mean", "var"))
         return ObsNorm(arrays["mean"], arrays["var"], float(meta["clip_obs"]), float(meta["epsilon"]))
     return sb3_files.read_vecnormalize(path)
@@ -178,7 +185,11 @@ class SB3Policy:
     @classmethod
     def load(cls, model_zip: str, normalization: str | None = None, robot: Robot = HOPPER) -> "SB3Policy":
         """Load ``model_zip`` (any SB3 / sb3-contrib algorithm for ``robot``, read safely) and its observation
-        statistics: ``normalization`` (``.npz`` or ``vecnormalize.pkl``), else found beside the model.
+        statistics: ``normalization`` (``.npz`` or ``vecnormalize.pkl``), else found beside the model;
+        ``normalization="none"`` for a model trained on raw observations (rl-zoo's own config.yml beside
+        the model says so too, when it has no ``normalize``). Statistics that are neither found nor
+        declared absent are an error: a zoo model without its VecNormalize acts on the wrong
+        inputs (it falls), which would read as a result.
 
         The mesh statistics are VecNormalize's where the model has them, else measured from the
         policy's own rollouts.
@@ -187,7 +198,11 @@ class SB3Policy:
 
         torch.set_num_threads(1)
         model, algo = sb3_files.load_model(model_zip, robot.obs_dim, robot.act_dim)
-        path = normalization or find_normalization(model_zip)
+        path = None if normalization == NO_NORMALIZATION else (normalization or find_normalization(model_zip))
+        if path is None and normalization != NO_NORMALIZATION and not sb3_files.zoo_trained_raw(model_zip):
+            raise ValueError(f"{model_zip}: no observation statistics beside it ({os.path.basename(norm_path(model_zip))}, "
+                             "or rl-zoo's <env>/vecnormalize.pkl); name them with --normalization FILE, or say "
+                             "--normalization none if the model was trained on raw observations")
         norm = read_normalization(path) if path else None
         if norm is not None and norm.mean.shape != (robot.obs_dim,):
             raise ValueError(f"{path}: statistics of shape {norm.mean.shape}, {robot.env_id} observes ({robot.obs_dim},)")

@@ -112,7 +112,8 @@ def _fingerprint(a, code: tuple[str, ...], **options) -> str:
     normalisation's and the seeds' content, the step's and the builder's code, and every option."""
     from fracmesh.fingerprint import STEP_MODULES, digest
 
-    return digest([a.agent, a.normalization, a.seeds], STEP_MODULES + code, env=a.env, apex=_json(a.apex),
+    norm = None if a.normalization in (None, "none") else a.normalization
+    return digest([a.agent, norm, a.seeds], STEP_MODULES + code, env=a.env, apex=_json(a.apex),
                   profile=_json(a.profile), strength=a.strength, box=a.box, **options)
 
 
@@ -334,7 +335,8 @@ EXAMPLES = """examples:
   fracmesh <command> --help                                            every option of a command"""
 OPTION_HELP = {
     "agent": "the policy file: a fracmesh linear policy (.npz) or a Stable-Baselines3 / rl-zoo model (.zip)",
-    "normalization": "an SB3 agent's observation statistics (fracmesh _norm.npz or vecnormalize.pkl), if not beside it",
+    "normalization": "an SB3 agent's observation statistics (fracmesh _norm.npz or vecnormalize.pkl), if not beside it; "
+                     "'none' for a model trained on raw observations (required then: missing statistics are an error)",
     "env": "the robot: a gymnasium id (Hopper-v5, Walker2d-v5)",
     "seeds": "the seed states file written by `fracmesh seeds`",
     "profile": 'JSON push profile, e.g. {"kind": "linear", "n": 25, "low": -15, "high": 15, "axis": "x"} or '

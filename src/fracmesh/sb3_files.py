@@ -174,3 +174,15 @@ def zoo_vecnormalize(model_zip: str) -> str | None:
     """rl-zoo's layout: ``<dir>/<env>.zip`` keeps its statistics in ``<dir>/<env>/vecnormalize.pkl``."""
     path = os.path.join(os.path.splitext(model_zip)[0], "vecnormalize.pkl")
     return path if os.path.exists(path) else None
+
+
+def zoo_trained_raw(model_zip: str) -> bool:
+    """rl-zoo's layout says the model was trained on raw observations: its ``<dir>/<env>/config.yml`` (the
+    hyperparameters it was trained with) has no ``normalize`` entry. Read as text: the file holds
+    Python-tagged YAML, which fracmesh never constructs."""
+    path = os.path.join(os.path.splitext(model_zip)[0], "config.yml")
+    if not os.path.isfile(path):
+        return False
+    with open(path, errors="replace") as f:
+        return not any(line.strip() in ("- - normalize", "normalize:") or line.strip().startswith("normalize:")
+                       for line in f)
