@@ -28,7 +28,7 @@ mfpt:                  # the paper's strength, and x30, where the best fractal n
   profile: random100
   strengths: [1, 30]
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
-  boxes: [0.9, 0.7, 0.5]   # x30 at 0.5: ~1450 states; 0.4 would pass the 2500-state cap
+  boxes: [0.9, 0.7]   # x30: 214 and 582 states; the sampled cell map goes finer as a convergence case
   estimators: [paper, sampled]       # Algorithm 1 beside the sampled cell map (10 arrivals x 10 fresh pushes a box)
 montecarlo: {rollouts: 1000, cap: 500, seed: 0}
 mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
@@ -40,13 +40,20 @@ convergence:           # MFPT against box size, push count and estimator (issue 
   analyses: reference  # (config/convergence.yaml: analyses from results), redrawn here from the committed analyses
   estimators: [paper, sampled]
   cases:               # the paper estimator also with the further profiles' push sets at the coarsest box
-    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25], boxes: [0.9, 0.7, 0.5], rollouts: 1000, cap: 500}
+    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25], boxes: [0.9, 0.7], rollouts: 1000, cap: 500}
+    - {agent: best_fractal_noise, strength: 30, profiles: [random100], boxes: [0.9, 0.7, 0.5, 0.4], estimators: [sampled], rollouts: 1000, cap: 500}
     - {agent: best_standard, strength: 20, profiles: [random100, random25], boxes: [0.9, 0.7], rollouts: 1000, cap: 2000}
-    - {agent: zoo_ppo, strength: 10, profiles: [random100, random25], boxes: [1.0, 0.8], rollouts: 300, cap: 2000}
-    - {agent: best_standard, strength: 10, profiles: [random100, random25], boxes: [1.0, 0.7], rollouts: 200, cap: 1000}  # false-safe at box 1.0, random25
+    - {agent: best_standard_noise, strength: 10, profiles: [random25], boxes: [1.0, 0.7], rollouts: 100, cap: 100}
+    - {agent: zoo_ppo, strength: 10, profiles: [random25], boxes: [1.0, 0.8], rollouts: 100, cap: 100}
+    - {agent: zoo_ppo, strength: 5, profiles: [random25], boxes: [1.0], rollouts: 100, cap: 100}                # false-safe
+    - {agent: best_standard, strength: 10, profiles: [random25], boxes: [1.0, 0.7], rollouts: 100, cap: 100}   # false-safe at 1.0
+    - {agent: ppo_s0, strength: 1, profiles: [random25], boxes: [1.0], rollouts: 100, cap: 100}              # false-safe
     - {agent: best_fractal_noise, strength: 20, profiles: [random100], boxes: [0.9, 0.7], rollouts: 100, cap: 500}  # beyond Monte Carlo's reach
 robustness:
-  agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3, zoo_ppo, zoo_sac]
+  # The SB3 agents (but rl-zoo's SAC, which falls within two hops) are left out: their policies step at
+  # ~2.5k policy steps/s here (torch per step), so their 5 strengths x (mesh, Monte Carlo, push-set Monte
+  # Carlo) cost over an hour; rl-zoo's PPO at x5 and x10 and our PPO at x1 are convergence cases instead.
+  agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, zoo_sac]
   profile: random25
   box: 1.0
   strengths: [1, 5, 10, 20, 30]

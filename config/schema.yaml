@@ -222,6 +222,7 @@ properties:
             strength: {$ref: "#/definitions/strength"}
             profiles: {type: array, items: {$ref: "#/definitions/profile_name"}, minItems: 1, uniqueItems: true}
             boxes: {$ref: "#/definitions/boxes"}
+            estimators: {$ref: "#/definitions/estimator_list"}  # this case's, instead of convergence.estimators
             rollouts: {type: integer, minimum: 2}
             cap: {type: integer, minimum: 1}
   montecarlo:

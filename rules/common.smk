@@ -81,7 +81,9 @@ ESTIMATORS = config.get("estimators", {})
 if "paper" in ESTIMATORS:
     raise ValueError("config: estimators.paper: `paper` is Algorithm 1 itself, not a configurable estimator")
 for _key, _names in [("mfpt.estimators", config["mfpt"].get("estimators", ["paper"])),
-                     ("convergence.estimators", config.get("convergence", {}).get("estimators", ["paper"]))]:
+                     ("convergence.estimators", config.get("convergence", {}).get("estimators", ["paper"]))] + [
+        (f"convergence.cases[{_i}].estimators", _c["estimators"])
+        for _i, _c in enumerate(config.get("convergence", {}).get("cases", [])) if "estimators" in _c]:
     for _name in _names:
         if _name != "paper" and _name not in ESTIMATORS:
             raise ValueError(f"config: {_key} names estimator {_name!r}, which is neither paper nor in estimators")
@@ -418,7 +420,8 @@ CV_ROOT = (CV.get("analyses") or RES).rstrip("/")
 def spec_convergence():
     """`make convergence`: MFPT against box size and push count for config `convergence.cases`."""
     return {"cases": [mfpt_case(c["agent"], c["profiles"][0], c["strength"], sorted(c["boxes"], reverse=True),
-                                CV.get("estimators", ["paper"]), c["profiles"][1:], CV_ROOT, pushset=False)
+                                c.get("estimators", CV.get("estimators", ["paper"])), c["profiles"][1:], CV_ROOT,
+                                pushset=False)
                       for c in CV.get("cases", [])]}
 
 
