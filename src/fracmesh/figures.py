@@ -45,7 +45,10 @@ def mfpt(spec: dict, fig) -> None:
     quiet = [c for c in cases if all(r["mfpt_exact_seeds"] is None and r["mc_censored"] == r["mc_n"]
                                      for r in rows if (r["agent"], r["strength"]) == c)]
     shown = [c for c in cases if c not in quiet]
-    axes = fig.subplots(1, max(len(shown), 1), squeeze=False)[0]
+    cols = min(4, max(len(shown), 1))
+    axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False)).ravel()
+    for ax in axes[len(shown):]:
+        ax.axis("off")
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
     for ax, case in zip(axes, shown):
         sub = [r for r in rows if (r["agent"], r["strength"]) == case]
@@ -259,9 +262,10 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
     wide = which in ("learning_curves", "robustness") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
-    n_cases = len(spec.get("cases", [])) if which in ("mfpt", "convergence") else 1
-    height = 2.6 * -(-len(spec.get("agents", {})) // 4) + 0.6 if which == "robustness" else 4.5
-    fig = plt.figure(figsize=(max(10, 3.6 * n_cases) if wide else 6, max(height, 3.2)))
+    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence") \
+        else len(spec.get("agents", {})) if which == "robustness" else 1
+    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "mfpt", "convergence") else 4.5
+    fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())
     else:

@@ -167,12 +167,16 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
 
 
 def decomposition_rows(cases: list[dict]) -> list[dict]:
-    """Per case and box of the paper estimator: each stage's MFPT and the split of its error."""
-    rows = []
+    """Per case and box of the paper estimator (each once: the MFPT validation's and the robustness sweep's
+    may share one): each stage's MFPT and the split of its error."""
+    rows, seen = [], set()
     for case in cases:
         mc = atomic.read_json(case["montecarlo"])
         push = atomic.read_json(case["montecarlo_pushset"][case["profile"]])
         for box, path in sorted(case["estimators"]["paper"].items(), key=lambda kv: -float(kv[0])):
+            if path in seen:
+                continue
+            seen.add(path)
             r = atomic.read_json(path)
             ok = r.get("status") == "ok" and r.get("complete")
             stages = {"mc_fresh": mc.get("mean") if verdict.mc_finite(mc) else None,
@@ -211,6 +215,8 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     """The paper estimator's MFPT error against Monte Carlo, split into causes, for every case."""
     df = pd.DataFrame(decomposition_rows(spec["cases"]))
     show = df.copy()
+    show["strength"] = show["strength"].map(_g)
+    show["box"] = show["box"].map(_g)
     for c in ("mc_fresh", "mc_pushset", "chain_mc", "exact_seeds", "eigen"):
         show[c] = show[c].map(lambda v: _g(v) if v is not None and pd.notna(v) else "n/a")
     for c in verdict.CAUSES:
