@@ -78,6 +78,13 @@ def test_smoke_produces_every_table_and_figure(smoke):
     # the 3250-return fixture agent falls under x15 pushes: a finite MFPT, confirmed by Monte Carlo
     assert fixture.loc[15.0, "failure_fraction"] > 0 and fixture.loc[15.0, "mfpt_exact_seeds"] > 1
     assert fixture.loc[15.0, "mc_mean"] > 1
+    assert fixture.loc[15.0, "exact_lo"] <= fixture.loc[15.0, "mfpt_exact_seeds"] <= fixture.loc[15.0, "exact_hi"]
+    # every mesh MFPT on the page has its interval and verdict; the decomposition splits what it can
+    for t in ("mfpt_validation", "mfpt_decomposition"):
+        md = open(os.path.join(smoke, f"results/tables/{t}.md")).read()
+        assert "[95 %]" in md or "Dominant cause" in md or "could be split" in md
+    valid = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_validation.csv"))
+    assert set(valid.estimator) == {"paper", "sampled"} and valid.exact_lo.notna().any()
     for f in ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness"):
         with open(os.path.join(smoke, f"results/figures/{f}.png"), "rb") as fh:
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"

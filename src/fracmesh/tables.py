@@ -253,6 +253,10 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"),
+                         "mfpt_exact_seeds": r.get("mfpt_exact_seeds") if ok else None,
+                         "exact_lo": (r.get("mfpt_exact_ci") or [None, None])[0] if ok else None,
+                         "exact_hi": (r.get("mfpt_exact_ci") or [None, None])[1] if ok else None,
+                         "mfpt_eigen": r.get("mfpt_eigen") if ok else None,
                          "mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), r.get("mfpt_exact_ci"),
                                                                     r.get("never_fail")) if ok else "n/a",
                          "mfpt_eigen [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_eigen"), r.get("mfpt_eigen_ci"),
@@ -269,7 +273,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).")
-    detail = _markdown(df, "Per agent and strength",
+    detail = _markdown(df.drop(columns=["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"]), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
                        "so there is no mesh. ∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
