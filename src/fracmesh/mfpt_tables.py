@@ -201,13 +201,15 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     split = df[df["dominant"].notna()]
     if split.empty:
         return "No case has a finite Monte Carlo mean and a failing mesh, so no error could be split."
-    shares = {c: float(split[f"share {c}"].median()) for c in verdict.CAUSES}
-    top = max(shares, key=shares.get)
+    logs = {c: split[f"factor {c}"].map(lambda f: abs(math.log(f))) for c in verdict.CAUSES}
+    total = sum(v.sum() for v in logs.values())
+    mass = {c: float(v.sum() / total) for c, v in logs.items()}
+    top = max(mass, key=mass.get)
     wins = int((split["dominant"] == top).sum())
     f = split[f"factor {top}"]
-    return (f"Dominant cause: **{top}**, the largest share of the log error in {wins} of {len(split)} split cases "
-            f"(median share {shares[top]:.0%}; its factor ranges {f.min():.2f}–{f.max():.2f}). Median shares: "
-            + ", ".join(f"{c} {v:.0%}" for c, v in shares.items())
+    return (f"Dominant cause: **{top}**, with {mass[top]:.0%} of the log error summed over the {len(split)} split "
+            f"cases (the largest share in {wins} of them; its factor ranges {f.min():.2f}–{f.max():.2f}). Shares of "
+            "the summed log error: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
             + f". {len(df) - len(split)} cases could not be split (column not split says why).")
 
 
