@@ -44,7 +44,6 @@ convergence:           # MFPT against box size, push count and estimator (issue 
     - {agent: best_fractal_noise, strength: 30, profiles: [random100], boxes: [0.9, 0.7, 0.5, 0.4], estimators: [sampled], rollouts: 1000, cap: 500}
     - {agent: best_standard, strength: 20, profiles: [random100, random25], boxes: [0.9, 0.7], rollouts: 1000, cap: 2000}
     - {agent: best_standard_noise, strength: 10, profiles: [random25], boxes: [1.0, 0.7], rollouts: 100, cap: 100}
-    - {agent: zoo_ppo, strength: 10, profiles: [random25], boxes: [1.0, 0.8], rollouts: 100, cap: 100}
     - {agent: zoo_ppo, strength: 5, profiles: [random25], boxes: [1.0], rollouts: 100, cap: 100}                # false-safe
     - {agent: best_standard, strength: 10, profiles: [random25], boxes: [1.0, 0.7], rollouts: 100, cap: 100}   # false-safe at 1.0
     - {agent: ppo_s0, strength: 1, profiles: [random25], boxes: [1.0], rollouts: 100, cap: 100}              # false-safe
