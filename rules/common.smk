@@ -406,9 +406,11 @@ def mfpt_case(agent, profile, strength, boxes, estimators, more_profiles=(), roo
     return case
 
 
-def spec_mfpt(agent=None):
+def spec_mfpt(agent=None, pushset=False):
+    """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition)."""
     agent = agent or MF["agent"]
-    return {"cases": [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS) for s in MF["strengths"]]}
+    return {"cases": [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset)
+                      for s in MF["strengths"]]}
 
 
 CV = config.get("convergence", {})
@@ -427,7 +429,7 @@ def spec_convergence():
 
 def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
-    cases = spec_mfpt()["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
+    cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
                                      for a in ROBUST_AGENTS for s in RB["strengths"]]
     return {"cases": cases}
 

@@ -25,7 +25,8 @@ pytestmark = [pytest.mark.slow, pytest.mark.cluster]
 SCRIPT = os.path.join(ROOT, "tests", "tools", "slurm-cluster.sh")
 SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
-OVERLAY = {"mesh": {"checkpoint_seconds": 1}}  # checkpoints every second: a cancelled mesh resumes
+OVERLAY = {"mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
+           "mfpt": {"estimators": ["paper"]}}  # the paper estimator only: the DAG below counts its 12 jobs
 CANCEL = "results/mesh/fixture/random100/x15/box1.npz"  # the longest job (~25 s): cancelled mid-build
 FAST = ["--slurm-init-seconds-before-status-checks", "2"]  # poll sacct soon (the default waits 40 s)
 
