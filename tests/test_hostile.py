@@ -20,20 +20,77 @@ def fracmesh(*args, cwd=None):
     return subprocess.run([os.path.join(BIN, "fracmesh"), *args], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
+def _env_zip(path):
+    """An untrained SB3 PPO model whose ``data`` names ``env: "this:Nope-v0"``: gymnasium.make would
+    import the module ``this``, which prints the Zen of Python."""
+    from stable_baselines3 import PPO
+
+    PPO("MlpPolicy", "Hopper-v5", n_steps=16, batch_size=8, device="cpu").save(path)
+    with zipfile.ZipFile(path) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    data = json.loads(members["data"])
+    data["env"] = "this:Nope-v0"
+    members["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(path, "w") as z:
+        for n, b in members.items():
+            z.writestr(n, b)
+    return path
+
+
+ZEN = "Beautiful is better than ugly"
+
+
 @pytest.mark.slow
-def test_a_file_name_is_a_path_not_a_command_in_the_workflow(tmp_path):
+def test_untrusted_files_through_the_workflow(tmp_path):
+    """Through an ``external_agents`` config and the rules' shell lines: a file name holding a command
+    and one holding a space are paths; a model file's env id is never made; a mesh checkpoint left by
+    one policy file is discarded, not resumed, once the file's content changes."""
+    from fracmesh.mesh import Mesh
+    from fracmesh.policies import LinearPolicy
+
     (tmp_path / "wf").mkdir()
     wf = copy_workflow(str(tmp_path / "wf"))
     shutil.copy(FIXTURE, os.path.join(wf, "p$(touch PWNED).npz"))
     shutil.copy(FIXTURE, os.path.join(wf, "a policy.npz"))
+    _env_zip(os.path.join(wf, "env $(touch PWNED).zip"))
     overlay = os.path.join(wf, "hostile.yaml")
     with open(overlay, "w") as f:
-        json.dump({"external_agents": {"evil": "p$(touch PWNED).npz", "spaced": "a policy.npz"}}, f)
-    snakemake(wf, "results/seeds/evil.npz", "results/seeds/spaced.npz", "--cores", "2",
-              "--configfile", "config/smoke.yaml", overlay)
+        json.dump({"external_agents": {"evil": "p$(touch PWNED).npz", "spaced": "a policy.npz",
+                                       "envzip": {"model": "env $(touch PWNED).zip", "normalization": "none"}},
+                   "mesh": {"max_states": 8, "checkpoint_seconds": 0}}, f)
+    mesh = "results/mesh/spaced/random100/x1/box0.05.npz"
+    run = snakemake(wf, "results/seeds/evil.npz", "results/seeds/envzip.npz", mesh, "--cores", "2",
+                    "--configfile", "config/smoke.yaml", overlay)
     assert not os.path.exists(os.path.join(wf, "PWNED"))
-    assert os.path.exists(os.path.join(wf, "results/seeds/evil.npz"))
-    assert os.path.exists(os.path.join(wf, "results/seeds/spaced.npz"))
+    for f in ("results/seeds/evil.npz", "results/seeds/envzip.npz", mesh, mesh + ".partial.npz"):
+        assert os.path.exists(os.path.join(wf, f)), f
+    assert ZEN not in run.stdout + run.stderr + open(os.path.join(wf, "logs/seed_states/envzip.log")).read()
+    # the size limit left the checkpoint; the agent file's content changes, and its mesh is rebuilt afresh
+    before = Mesh.load(os.path.join(wf, mesh)).meta["fingerprint"]
+    pol = LinearPolicy.load(FIXTURE)
+    LinearPolicy(-pol.W, pol.mu, pol.sigma, pol.bias).save(os.path.join(wf, "a policy.npz"))
+    snakemake(wf, mesh, "--cores", "2", "--configfile", "config/smoke.yaml", overlay)
+    log = open(os.path.join(wf, "logs/mesh/spaced/random100_x1_box0.05.log")).read()
+    assert "discarding checkpoint" in log and "resuming" not in log
+    assert Mesh.load(os.path.join(wf, mesh)).meta["fingerprint"] != before
+
+
+@pytest.mark.slow
+def test_analyse_policy_takes_a_hostile_file_name_as_a_path(tmp_path):
+    """``fracmesh analyse-policy 'p$(touch PWNED) x.npz'``, run for real on a tiny grid: its report, and no PWNED."""
+    (tmp_path / "wf").mkdir()
+    wf = copy_workflow(str(tmp_path / "wf"))
+    hostile = os.path.join(wf, "p$(touch PWNED) x.npz")
+    shutil.copy(FIXTURE, hostile)
+    tiny = os.path.join(wf, "tiny.yaml")
+    with open(tiny, "w") as f:
+        f.write("table_mesh_sizes: {boxes: [1.0]}\nbest: {box: 1.0}\nmfpt: {boxes: [1.0], estimators: [paper]}\n"
+                "seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}\n"
+                "montecarlo: {rollouts: 10, cap: 20}\nrobustness: {box: 1.0, strengths: [2], rollouts: 10, cap: 20}\n")
+    p = fracmesh("analyse-policy", hostile, "--strengths", "2", "--configfile", "config/policy.yaml", tiny, cwd=wf)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert not os.path.exists(os.path.join(wf, "PWNED"))
+    assert os.path.exists(os.path.join(wf, "results/agents/p-touch-PWNED-x/REPORT.md"))
 
 
 def test_a_name_that_leaves_results_is_refused_before_anything_is_written(tmp_path):
@@ -76,25 +133,14 @@ def test_a_checkpoint_is_not_resumed_for_another_policy(tmp_path):
 
 
 def test_a_model_files_env_id_is_never_made(tmp_path):
-    from stable_baselines3 import PPO
-
     from fracmesh.baselines import SB3Policy
 
-    path = str(tmp_path / "model.zip")
-    PPO("MlpPolicy", "Hopper-v5", n_steps=16, batch_size=8, device="cpu").save(path)
-    with zipfile.ZipFile(path) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    data = json.loads(members["data"])
-    data["env"] = "this:Nope-v0"  # gymnasium.make would import the module `this` (it prints the Zen of Python)
-    members["data"] = json.dumps(data).encode()
-    with zipfile.ZipFile(path, "w") as z:
-        for n, b in members.items():
-            z.writestr(n, b)
+    path = _env_zip(str(tmp_path / "model.zip"))
     code = (f"from fracmesh.baselines import SB3Policy; SB3Policy.load({path!r}, 'none'); import sys; "
             "print('this' in sys.modules)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    assert "Zen of Python" not in p.stdout and p.stdout.strip().endswith("False")
+    assert ZEN not in p.stdout and p.stdout.strip().endswith("False")
     assert SB3Policy.load(path, "none").algo == "PPO"
 
 

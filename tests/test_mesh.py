@@ -52,15 +52,29 @@ def test_resume_after_kill_is_identical(tmp_path, capsys):
             raise KeyboardInterrupt
         return rotation_2d(s, d)
 
+    def counting(step):
+        """``step`` counting the transitions it is asked for, as the apex map counts policy steps."""
+        def f(s, d):
+            f.n += len(s)
+            return step(s, d)
+        f.n = 0
+        return f
+
     ck = str(tmp_path / "ck.npz")
+    first = counting(dying)
     with pytest.raises(KeyboardInterrupt):
-        build_mesh(dying, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck, checkpoint_seconds=0.0, **TWO)
+        build_mesh(first, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck, checkpoint_seconds=0.0,
+                   counters=lambda: {"transitions": first.n}, **TWO)
     partial = Mesh.load(ck)
     assert not partial.complete and 0 < partial.expanded < ref.n_states
-    m = build_mesh(rotation_2d, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck, **TWO)
+    second = counting(rotation_2d)
+    m = build_mesh(second, seeds, PUSH_2D, 0.1, batch_states=4, checkpoint=ck,
+                   counters=lambda: {"transitions": second.n}, **TWO)
     np.testing.assert_array_equal(m.transitions, ref.transitions)
     np.testing.assert_array_equal(m.representatives, ref.representatives)
     assert m.complete
+    # the work recorded is an uninterrupted build's, though the second process did only part of it
+    assert m.meta["work"]["transitions"] == ref.transitions.size > second.n
     # a checkpoint of another build (another box, or another fingerprint) is discarded, not resumed
     ref2 = build_mesh(rotation_2d, seeds, PUSH_2D, 0.2, **TWO)
     for box, fp in ((0.1, "other"), (0.2, "")):

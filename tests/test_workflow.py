@@ -162,7 +162,7 @@ def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(smoke, tmp_path)
     if not os.path.exists(zoo_ppo):
         pytest.skip(f"{zoo_ppo} absent (shared/ not beside the checkout)")
     tiny = tmp_path / "tiny.yaml"
-    tiny.write_text("table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\nmfpt: {boxes: [0.6]}\n"
+    tiny.write_text("table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\nmfpt: {boxes: [0.6], estimators: [paper]}\n"
                     "montecarlo: {rollouts: 20, cap: 50}\nrobustness: {box: 0.6, strengths: [1, 2], rollouts: 20, cap: 50}\n")
     out = tmp_path / "report"
     p = subprocess.run([os.path.join(BIN, "fracmesh"), "analyse-policy", zoo_ppo, "--name", "zoo-ppo", "--strengths", "2",
@@ -174,7 +174,7 @@ def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(smoke, tmp_path)
     assert base.algorithm == "PPO" and base.source.startswith("external file") and base.eval_return >= 2000
     assert base.gait == "hops" and base["mesh_0.6"] > 0
     mfpt = pd.read_csv(out / "tables" / "mfpt_validation.csv")
-    assert list(mfpt.strength) == [2.0] and mfpt.mc_n.iloc[0] == 20
+    assert list(mfpt.strength) == [2.0] and list(mfpt.estimator) == ["paper"] and mfpt.mc_n.iloc[0] == 20
     page = (out / "REPORT.md").read_text()
     assert "## Robustness" in page and "figures/robustness.png" in page
     for f in ("mfpt", "robustness"):

@@ -14,23 +14,21 @@ The file keeps every sampled state, push and landing box, so any estimate can be
 from __future__ import annotations
 
 import os
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
-import scipy.sparse as sp
 
-from fracmesh import atomic
-from fracmesh.mesh import UNEXPANDED, StepFn, _Growable, _rows_as_bytes, box_keys
+from fracmesh.mesh import (UNEXPANDED, BoxMap, Counters, StepFn, _Growable, _rows_as_bytes, box_keys, open_checkpoint,
+                           work_so_far)
 
 Sampler = Callable[[np.random.Generator, int], np.ndarray]
 
 
 @dataclass
-class SampledMesh:
+class SampledMesh(BoxMap):
     """A sampled cell map. Box id i >= 1 is row i - 1 of ``keys``; sample q is row q of the rest.
 
     keys (S, m) int32; samples (Q, n) float64 states; sample_box (Q,) int32 box ids;
@@ -38,6 +36,11 @@ class SampledMesh:
     (landing box id, 0 = failure, -1 = not expanded); seeds (s, n); box_size, center (m,),
     scale (m,). ``complete`` is False when the build stopped at a limit (``expanded`` < Q).
     """
+
+    KIND: ClassVar[str] = "sampled_mesh"
+    ARRAYS: ClassVar[tuple[str, ...]] = ("keys", "samples", "sample_box", "pushes", "targets", "seeds", "center",
+                                         "scale")
+    OUTCOMES: ClassVar[str] = "targets"
 
     keys: np.ndarray
     samples: np.ndarray
@@ -52,43 +55,8 @@ class SampledMesh:
     complete: bool
     meta: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def n_states(self) -> int:
-        """Boxes reached (failure excluded), as a mesh's size."""
-        return len(self.keys)
-
-    @property
-    def failure_fraction(self) -> float:
-        t = self.targets[: self.expanded]
-        return float((t == 0).mean()) if t.size else float("nan")
-
-    def counts(self) -> sp.csr_matrix:
-        """(S+1, S+1) transition counts C_ij (row 0, failure, is absorbing: C_00 = 1)."""
-        if not self.complete or self.expanded < len(self.samples):
-            raise ValueError(f"sampled mesh is incomplete ({self.expanded} of {len(self.samples)} samples "
-                             "expanded): unexpanded boxes would look like boxes that never fail")
-        s, m = self.n_states, self.targets.shape[1]
-        rows = np.concatenate([[0], np.repeat(self.sample_box.astype(np.int64), m)])
-        cols = np.concatenate([[0], self.targets.ravel().astype(np.int64)])
-        c = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(s + 1, s + 1)).tocsr()
-        c.sum_duplicates()
-        return c
-
-    def save(self, path: str | os.PathLike) -> None:
-        meta = {**self.meta, "kind": "sampled_mesh", "box_size": self.box_size, "expanded": self.expanded,
-                "complete": self.complete}
-        atomic.save_npz(path, meta, keys=self.keys, samples=self.samples, sample_box=self.sample_box,
-                        pushes=self.pushes, targets=self.targets, seeds=self.seeds, center=self.center,
-                        scale=self.scale)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> "SampledMesh":
-        meta, a = atomic.load_npz(path, "sampled_mesh", ("keys", "samples", "sample_box", "pushes", "targets",
-                                                         "seeds", "center", "scale"))
-        meta.pop("kind")
-        box, expanded, complete = float(meta.pop("box_size")), int(meta.pop("expanded")), bool(meta.pop("complete"))
-        return cls(a["keys"], a["samples"], a["sample_box"], a["pushes"], a["targets"], a["seeds"], box,
-                   a["center"], a["scale"], expanded, complete, meta)
+    def _row_boxes(self) -> np.ndarray:
+        return self.sample_box
 
 
 class _Builder:
@@ -171,6 +139,7 @@ def build_sampled_mesh(
     fingerprint: str = "",
     progress: bool = False,
     meta: dict[str, Any] | None = None,
+    counters: Counters | None = None,
 ) -> SampledMesh:
     """The sampled cell map of ``step`` from ``initial_states`` (s, n): every box reachable from
     the seeds gets up to ``samples_per_box`` samples, each expanded with ``pushes_per_sample``
@@ -178,7 +147,7 @@ def build_sampled_mesh(
 
     ``key_of`` maps states to key points (default: the states). A checkpoint resumes only when
     its ``fingerprint`` (a digest of everything the result depends on) equals this build's;
-    otherwise it is discarded with one line saying so.
+    otherwise it is discarded with one line saying so. ``counters`` as for ``fracmesh.mesh.build_mesh``.
     """
     initial_states = np.asarray(initial_states, dtype=np.float64)
     if initial_states.ndim != 2 or len(initial_states) == 0:
@@ -196,20 +165,10 @@ def build_sampled_mesh(
     meta = {**(meta or {}), "fingerprint": fingerprint, "samples_per_box": samples_per_box,
             "pushes_per_sample": pushes_per_sample, "push_seed": seed}
     k_dim = np.asarray(sampler(np.random.default_rng(0), 1)).shape[1]
-    builder = None
-    if checkpoint and os.path.exists(checkpoint):
-        try:
-            saved = SampledMesh.load(checkpoint)
-            why = None if saved.meta.get("fingerprint") == fingerprint else "its inputs differ from this build's"
-        except ValueError as exc:
-            why = str(exc)
-        if why:
-            print(f"sampled mesh: discarding checkpoint {checkpoint}: {why}", file=sys.stderr)
-            os.remove(checkpoint)
-        else:
-            builder = _Builder.resume(saved, samples_per_box)
-            print(f"sampled mesh: resuming from {checkpoint}: {saved.n_states} boxes, {saved.expanded} samples "
-                  "expanded", file=sys.stderr)
+    saved = open_checkpoint(checkpoint, SampledMesh.load, lambda m: m.meta.get("fingerprint") == fingerprint,
+                            "sampled mesh")
+    work = work_so_far(saved, counters)
+    builder = None if saved is None else _Builder.resume(saved, samples_per_box)
     if builder is None:
         builder = _Builder(initial_states.shape[1], len(center), k_dim, samples_per_box, pushes_per_sample)
         builder.add(initial_states, keys_of(initial_states), np.zeros(len(initial_states), dtype=bool))
@@ -244,9 +203,13 @@ def build_sampled_mesh(
         bar.update(hi - lo)
         bar.set_postfix(boxes=builder.keys.n, queued=builder.samples.n - builder.expanded)
         if checkpoint and time.monotonic() - last_save > checkpoint_seconds:
+            if counters:
+                meta["work"] = work()
             builder.mesh(initial_states, box_size, center, scale, False, meta).save(checkpoint)
             last_save = time.monotonic()
     bar.close()
+    if counters:
+        meta["work"] = work()
     out = builder.mesh(initial_states, float(box_size), center, scale, not stopped, meta)
     if checkpoint and not stopped and os.path.exists(checkpoint):
         os.remove(checkpoint)

@@ -107,16 +107,12 @@ def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex
                     np.zeros((0, len(forces)), np.int32), seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
     sim = RobotBatch(min(batch_states * len(forces), 4096), nthread, robot)
     step = apex_map(sim, policy, apex)
-    t0 = time.perf_counter()
     mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma,
                       key_of=lambda states: key_points(states, robot),
                       batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
                       checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, fingerprint=fingerprint,
-                      progress=progress, meta=meta)
-    wall = time.perf_counter() - t0
-    mesh.meta.update(wall_s=wall, policy_steps=step.policy_steps, transitions=step.transitions,
-                     steps_per_transition=step.policy_steps / max(step.transitions, 1))
-    return mesh
+                      progress=progress, meta=meta, counters=_counters(step))
+    return _record_work(mesh)
 
 
 def make_sampled_mesh(policy: Policy, seeds: Seeds, profile: dict, strength: float, box: float, apex: ApexConfig, *,
@@ -135,15 +131,27 @@ def make_sampled_mesh(policy: Policy, seeds: Seeds, profile: dict, strength: flo
                            seeds.states, box, seeds.mu, seeds.sigma, 0, True, meta)
     sim = RobotBatch(min(batch_samples * pushes_per_sample, 4096), nthread, robot)
     step = apex_map(sim, policy, apex)
-    t0 = time.perf_counter()
     mesh = build_sampled_mesh(step, seeds.states, sampler, box, center=seeds.mu, scale=seeds.sigma,
                               samples_per_box=samples_per_box, pushes_per_sample=pushes_per_sample, seed=push_seed,
                               key_of=lambda states: key_points(states, robot), batch_samples=batch_samples,
                               max_states=max_states, max_seconds=max_seconds, checkpoint=checkpoint,
                               checkpoint_seconds=checkpoint_seconds, fingerprint=fingerprint, progress=progress,
-                              meta=meta)
-    mesh.meta.update(wall_s=time.perf_counter() - t0, policy_steps=step.policy_steps, transitions=step.transitions,
-                     steps_per_transition=step.policy_steps / max(step.transitions, 1))
+                              meta=meta, counters=_counters(step))
+    return _record_work(mesh)
+
+
+def _counters(step):
+    """The apex map's running totals and this process's wall seconds, for ``meta['work']``."""
+    t0 = time.perf_counter()
+    return lambda: {"wall_s": time.perf_counter() - t0, "policy_steps": step.policy_steps,
+                    "transitions": step.transitions}
+
+
+def _record_work(mesh):
+    """The build's work (summed over resumes) as the meta keys the cost and MFPT tables read."""
+    w = mesh.meta["work"]
+    mesh.meta.update(wall_s=w["wall_s"], policy_steps=w["policy_steps"], transitions=w["transitions"],
+                     steps_per_transition=w["policy_steps"] / max(w["transitions"], 1))
     return mesh
 
 

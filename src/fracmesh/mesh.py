@@ -17,7 +17,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -28,8 +28,64 @@ UNEXPANDED = -1
 _KEY_LIMIT = np.iinfo(np.int32).max
 
 
+class BoxMap:
+    """What a mesh and a sampled cell map share: a dataclass whose boxes 1..S have keys (S, m),
+    whose outcome rows ``OUTCOMES`` (R, K) hold landing ids (0 = failure, -1 = not expanded) of
+    the boxes ``_row_boxes()`` (R,), and whose first ``expanded`` rows are done; ``meta`` keeps
+    ``work``, the build's counters (policy steps, transitions, wall seconds) summed over resumes."""
+
+    KIND: ClassVar[str]
+    ARRAYS: ClassVar[tuple[str, ...]]
+    OUTCOMES: ClassVar[str]
+
+    def _row_boxes(self) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def n_states(self) -> int:
+        """Boxes reached, as the paper reports a mesh's size (failure state excluded)."""
+        return len(self.keys)
+
+    @property
+    def failure_fraction(self) -> float:
+        """Fraction of expanded transitions that end in failure."""
+        t = getattr(self, self.OUTCOMES)[: self.expanded]
+        return float((t == 0).mean()) if t.size else float("nan")
+
+    def counts(self):
+        """(S+1, S+1) sparse transition counts C_ij: transitions from box i landing in j (C_00 = 1,
+        failure absorbing). ValueError for an incomplete build, whose unexpanded boxes would look
+        like boxes that never fail."""
+        import scipy.sparse as sp
+
+        out = getattr(self, self.OUTCOMES)
+        if not self.complete or self.expanded < len(out):
+            raise ValueError(
+                f"{self.KIND.replace('_', ' ')} is incomplete ({self.expanded} of {len(out)} rows expanded): its "
+                "unexpanded boxes would look like boxes that never fail; rebuild it without a size or time limit")
+        s, k = self.n_states, out.shape[1]
+        rows = np.concatenate([[0], np.repeat(self._row_boxes().astype(np.int64), k)])
+        cols = np.concatenate([[0], out.ravel().astype(np.int64)])
+        c = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(s + 1, s + 1)).tocsr()
+        c.sum_duplicates()
+        return c
+
+    def save(self, path: str | os.PathLike) -> None:
+        meta = {**self.meta, "kind": self.KIND, "box_size": self.box_size, "expanded": self.expanded,
+                "complete": self.complete}
+        atomic.save_npz(path, meta, **{name: getattr(self, name) for name in self.ARRAYS})
+
+    @classmethod
+    def load(cls, path: str | os.PathLike):
+        """Load a file of this kind (no pickles); ValueError naming the file if it is not one."""
+        meta, a = atomic.load_npz(path, cls.KIND, cls.ARRAYS)
+        meta.pop("kind")
+        return cls(**a, box_size=float(meta.pop("box_size")), expanded=int(meta.pop("expanded")),
+                   complete=bool(meta.pop("complete")), meta=meta)
+
+
 @dataclass
-class Mesh:
+class Mesh(BoxMap):
     """A reachable mesh. State id i >= 1 is row i - 1 of the arrays.
 
     representatives (S, n) float64, keys (S, m) int32, transitions (S, K) int32
@@ -37,6 +93,11 @@ class Mesh:
     disturbances (K, k), box_size, center (m,), scale (m,). ``complete`` is False
     when the build stopped at a size or time limit (then ``expanded`` < S).
     """
+
+    KIND: ClassVar[str] = "mesh"
+    ARRAYS: ClassVar[tuple[str, ...]] = ("representatives", "keys", "transitions", "seeds", "disturbances",
+                                         "center", "scale")
+    OUTCOMES: ClassVar[str] = "transitions"
 
     representatives: np.ndarray
     keys: np.ndarray
@@ -50,50 +111,38 @@ class Mesh:
     complete: bool
     meta: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def n_states(self) -> int:
-        """Mesh size as the paper reports it (failure state excluded)."""
-        return len(self.representatives)
+    def _row_boxes(self) -> np.ndarray:
+        return np.arange(1, self.n_states + 1)
 
-    @property
-    def failure_fraction(self) -> float:
-        """Fraction of expanded transitions that end in failure."""
-        t = self.transitions[: self.expanded]
-        return float((t == 0).mean()) if t.size else float("nan")
 
-    def counts(self):
-        """(S+1, S+1) sparse transition counts C_ij: disturbances from i landing in j (C_00 = 1,
-        failure absorbing). ValueError for an incomplete mesh, whose unexpanded states would look
-        like states that never fail."""
-        import scipy.sparse as sp
+Counters = Callable[[], dict[str, float]]
 
-        if not self.complete or self.expanded < self.n_states:
-            raise ValueError(
-                f"mesh is incomplete ({self.expanded} of {self.n_states} states expanded): its unexpanded states "
-                "would look like states that never fail; rebuild it without a size or time limit")
-        s, k = self.transitions.shape
-        rows = np.concatenate([[0], np.repeat(np.arange(1, s + 1), k)])
-        cols = np.concatenate([[0], self.transitions.ravel().astype(np.int64)])
-        c = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(s + 1, s + 1)).tocsr()
-        c.sum_duplicates()
-        return c
 
-    def save(self, path: str | os.PathLike) -> None:
-        meta = {**self.meta, "kind": "mesh", "box_size": self.box_size, "expanded": self.expanded,
-                "complete": self.complete}
-        atomic.save_npz(path, meta, representatives=self.representatives, keys=self.keys,
-                        transitions=self.transitions, seeds=self.seeds, disturbances=self.disturbances,
-                        center=self.center, scale=self.scale)
+def open_checkpoint(path: str | None, load: Callable[[str], BoxMap], matches: Callable[[BoxMap], bool],
+                    what: str) -> BoxMap | None:
+    """The checkpoint at ``path`` if it exists and ``matches`` this build; otherwise None, after
+    one line on stderr saying why it was discarded (and removing it)."""
+    if not path or not os.path.exists(path):
+        return None
+    try:
+        saved = load(path)
+        why = None if matches(saved) else "its inputs differ from this build's"
+    except ValueError as exc:
+        saved, why = None, str(exc)
+    if why:
+        print(f"{what}: discarding checkpoint {path}: {why}", file=sys.stderr)
+        os.remove(path)
+        return None
+    print(f"{what}: resuming from {path}: {saved.n_states} boxes, {saved.expanded} rows expanded", file=sys.stderr)
+    return saved
 
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> "Mesh":
-        """Load a mesh file (no pickles); ValueError naming the file if it is not one."""
-        meta, a = atomic.load_npz(path, "mesh", ("representatives", "keys", "transitions", "seeds",
-                                                 "disturbances", "center", "scale"))
-        meta.pop("kind")
-        box, expanded, complete = float(meta.pop("box_size")), int(meta.pop("expanded")), bool(meta.pop("complete"))
-        return cls(a["representatives"], a["keys"], a["transitions"], a["seeds"], a["disturbances"],
-                   box, a["center"], a["scale"], expanded, complete, meta)
+
+def work_so_far(resumed: BoxMap | None, counters: Counters | None) -> Counters:
+    """The build's work counters: this process's ``counters()`` plus a resumed checkpoint's, so a
+    resumed build reports what an uninterrupted one would (its lost, redone work counted once)."""
+    base = dict(resumed.meta.get("work", {})) if resumed is not None else {}
+    here = counters or dict
+    return lambda: {k: base.get(k, 0) + v for k, v in here().items()}
 
 
 def box_keys(points: np.ndarray, center: np.ndarray, scale: np.ndarray, box_size: float) -> np.ndarray:
@@ -207,6 +256,7 @@ def build_mesh(
     fingerprint: str = "",
     progress: bool = False,
     meta: dict[str, Any] | None = None,
+    counters: Counters | None = None,
 ) -> Mesh:
     """Algorithm 1: the reachable mesh of ``step`` from ``initial_states`` (s, n) under
     ``disturbances`` (K, k), with boxes of side ``box_size`` in normalised key space.
@@ -218,7 +268,8 @@ def build_mesh(
     ``checkpoint_seconds`` and a restarted build resumes from it, but only when the checkpoint's
     ``fingerprint`` (a digest of everything the result depends on, ``fracmesh.fingerprint``) and
     its box, pushes, seeds and key statistics equal this build's; otherwise it is discarded with
-    one line saying why.
+    one line saying why. ``counters()`` (the step function's running totals in this process) are
+    kept in ``meta['work']``, summed over resumes (``work_so_far``).
     """
     initial_states = np.asarray(initial_states, dtype=np.float64)
     disturbances = np.asarray(disturbances, dtype=np.float64)
@@ -238,23 +289,11 @@ def build_mesh(
     if points0.shape != (len(initial_states),) + center.shape or scale.shape != center.shape:
         raise ValueError(f"key points {points0.shape}, center {center.shape} and scale {scale.shape} do not match")
     meta = {**(meta or {}), "fingerprint": fingerprint}
-    builder = None
-    if checkpoint and os.path.exists(checkpoint):
-        try:
-            saved = Mesh.load(checkpoint)
-            same = (saved.meta.get("fingerprint") == fingerprint and saved.box_size == box_size
-                    and _same(saved.disturbances, disturbances) and _same(saved.seeds, initial_states)
-                    and _same(saved.center, center) and _same(saved.scale, scale))
-            why = None if same else "its inputs differ from this build's"
-        except ValueError as exc:
-            why = str(exc)
-        if why:
-            print(f"mesh: discarding checkpoint {checkpoint}: {why}", file=sys.stderr)
-            os.remove(checkpoint)
-        else:
-            builder = _Builder.resume(saved)
-            print(f"mesh: resuming from {checkpoint}: {saved.n_states} states, {saved.expanded} expanded",
-                  file=sys.stderr)
+    saved = open_checkpoint(checkpoint, Mesh.load, lambda m: (
+        m.meta.get("fingerprint") == fingerprint and m.box_size == box_size and _same(m.disturbances, disturbances)
+        and _same(m.seeds, initial_states) and _same(m.center, center) and _same(m.scale, scale)), "mesh")
+    work = work_so_far(saved, counters)
+    builder = None if saved is None else _Builder.resume(saved)
     if builder is None:
         builder = _Builder(disturbances, float(box_size), center, scale, initial_states,
                            initial_states.shape[1], len(center), meta)
@@ -293,9 +332,13 @@ def build_mesh(
         bar.set_postfix(mesh=builder.reps.n, queued=builder.reps.n - builder.expanded,
                         trans_per_s=f"{transitions_done / max(elapsed, 1e-9):.0f}")
         if checkpoint and time.monotonic() - last_save > checkpoint_seconds:
+            if counters:
+                builder.meta["work"] = work()
             builder.mesh(False).save(checkpoint)
             last_save = time.monotonic()
     bar.close()
+    if counters:
+        builder.meta["work"] = work()
     mesh = builder.mesh(complete=not stopped)
     if checkpoint and not stopped and os.path.exists(checkpoint):
         os.remove(checkpoint)
