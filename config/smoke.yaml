@@ -1,8 +1,9 @@
 # A reduced grid that runs the whole DAG end to end in minutes on 2 cores (CI runs it).
 # Overlaid on config.yaml: only the keys named here change.
+threads: 1             # small batches gain little from a second thread: two jobs at a time instead
 ars:
   seeds: [0]
-  epochs: 25
+  epochs: 18
   fractal_epochs: 2
 sb3:
   seeds: [0]
@@ -19,7 +20,10 @@ table_mesh_sizes:
   boxes: [0.5, 0.4]
 best:
   box: 0.4
+profiles:
+  random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}
 larger_meshes:
+  profile: random25    # a quarter of the paper's 100 pushes: the same rules at a quarter of the cost
   agents:
     - {agent: best_fractal_noise, boxes: [0.6, 0.5, 0.4]}
     - {agent: fixture, boxes: [0.6, 0.5, 0.4]}
@@ -32,10 +36,12 @@ mfpt:
   agent: fixture
   strengths: [1, 15]
   boxes: [1.0, 0.8]
-montecarlo: {rollouts: 40, cap: 100}
+estimators:
+  sampled: {samples_per_box: 4, pushes_per_sample: 10, push_seed: 0}
+montecarlo: {rollouts: 40, cap: 60}
 robustness:
-  agents: [fixture, sb3]
+  agents: [fixture]   # an SB3 agent goes through the sweep in the analyse-policy test (rl-zoo's PPO)
   box: 1.0
   strengths: [1, 15]
   rollouts: 40
-  cap: 100
+  cap: 60

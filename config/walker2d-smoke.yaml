@@ -2,6 +2,7 @@
 # Overlaid on config.yaml, not on smoke.yaml (that one adds a Hopper fixture agent). Results go to
 # results/Walker2d-v5/, beside the Hopper's.
 env: Walker2d-v5
+threads: 1             # two jobs at a time (as config/smoke.yaml)
 ars:
   regimes: [standard, fractal]
   seeds: [0]
@@ -22,7 +23,10 @@ table_mesh_sizes:
   boxes: [0.5, 0.4]
 best:
   box: 0.4
+profiles:
+  random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}
 larger_meshes:
+  profile: random25
   agents:
     - {agent: best_fractal, boxes: [0.6, 0.5, 0.4]}
     - {agent: fixture, boxes: [0.6, 0.5, 0.4]}
@@ -35,9 +39,10 @@ mfpt:
   agent: fixture
   strengths: [1, 15]
   boxes: [1.0, 0.8]
+  estimators: [paper]   # the sampled cell map runs in the Hopper's smoke grid; here the robot is what is new
 montecarlo: {rollouts: 40, cap: 100}
 robustness:
-  agents: [fixture, best_standard, sb3]
+  agents: [fixture, best_standard]   # the SB3 baseline is in the baselines table; its torch policy steps slowly
   box: 1.0
   strengths: [1, 15]
   rollouts: 40

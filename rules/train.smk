@@ -15,6 +15,7 @@ rule train_ars:
         init=lambda w, input: f"--init {shlex.quote(input.init)}" if "init" in input.keys() else "",
         work=res("work/train/ars/{regime}/seed{seed}"),
     threads: config["threads"]
+    priority: 10  # the head of the longest chain (train, fine-tune, mesh, tables): started first
     conda:
         "../envs/fracmesh.yaml"
     log:
@@ -59,6 +60,7 @@ rule train_sb3:
         eval_every=config["sb3"]["eval_every"],
         hyper=lambda w: as_json(config["sb3"]["hyperparams"].get(w.algo, {})),
     threads: 1
+    priority: 10
     conda:
         "../envs/fracmesh.yaml"
     log:

@@ -52,3 +52,10 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     ys = [y for line in fig.axes[0].lines for y in line.get_ydata()]
     assert 9.0 / 11.0 in ys
     plt.close(fig)
+    # a ratio above the axis (35x: the 25-push mesh) is an arrow at the top, labelled with its value
+    high = write(tmp_path, "high.json", {"status": "ok", "complete": True, "n_states": 59, "mfpt_eigen": 380.0,
+                                         "mfpt_exact_seeds": 385.0, "mfpt_exact_ci": [30.0, 900.0], "never_fail": 0})
+    fig = plt.figure()
+    figures.mfpt({"cases": [{**case, "estimators": {"paper": {"0.5": ok, "1": high}}}]}, fig)
+    assert [t.get_text() for t in fig.axes[0].texts] == ["35x"]
+    plt.close(fig)

@@ -156,3 +156,12 @@ def test_chain_montecarlo_matches_the_exact_solve():
     mc = markov.chain_montecarlo(chain(T), np.array([3]), 4000, 10_000, np.random.default_rng(0))
     assert mc.n_censored == 0
     assert abs(mc.mean - 3 * (2 * L + 1 - 3)) < 4 * mc.stderr
+
+
+def test_chain_montecarlo_censors_walks_that_cannot_fail_without_walking_them():
+    # state 1 falls with p = 1/2 (else stays); states 2 and 3 swap forever: failure is unreachable from them
+    T = np.array([[1, 0, 0, 0], [0.5, 0.5, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0]], dtype=float)
+    mc = markov.chain_montecarlo(chain(T), np.array([1, 2]), 2000, 10**12, np.random.default_rng(0))
+    assert mc.n_censored == 1000  # the walks from 2, at a cap no loop could walk to
+    fell = mc.steps[mc.steps < 10**12]
+    assert len(fell) == 1000 and abs(fell.mean() - 2.0) < 0.2  # geometric with p = 1/2: mean 2

@@ -25,7 +25,8 @@ pytestmark = [pytest.mark.slow, pytest.mark.cluster]
 SCRIPT = os.path.join(ROOT, "tests", "tools", "slurm-cluster.sh")
 SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
-OVERLAY = {"mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
+OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: the test tells them apart
+           "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
            "mfpt": {"estimators": ["paper"]}}  # the paper estimator only: the DAG below counts its 12 jobs
 CANCEL = "results/mesh/fixture/random100/x15/box1.npz"  # the longest job (~25 s): cancelled mid-build
 FAST = ["--slurm-init-seconds-before-status-checks", "2"]  # poll sacct soon (the default waits 40 s)
@@ -118,7 +119,7 @@ def test_every_job_ran_on_slurm_with_the_rules_resources(on_cluster, cluster):
     prof = yaml.safe_load(open(os.path.join(ROOT, "profiles", "slurm", "config.yaml")))
     for j in done:
         rule = re.match(r"rule_([a-z_]+?)(_wildcards|$)", j["comment"]).group(1)
-        threads = 2 if rule in ("seed_states", "mesh", "montecarlo") else 1  # config threads: 2
+        threads = 2 if rule in ("seed_states", "mesh", "montecarlo") else 1  # OVERLAY threads: 2
         mem = prof["set-resources"].get(rule, {}).get("mem_mb", prof["default-resources"]["mem_mb"])
         assert (int(j["cpus"]), j["mem"]) == (threads, f"{mem}M"), j
     assert any(j["state"].startswith("CANCELLED") for j in jobs)  # the cancelled mesh ("CANCELLED by <uid>")

@@ -101,6 +101,23 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
 
 
+def test_the_trust_rule_is_counted_from_the_rows_and_excludes_a_fixed_push_set(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 1000, "censored": 0, "cap": 500})
+    # the paper's: converged and narrow, but to its push set's 16; the sampled: converged on the truth
+    paper = {"0.9": analysis(200, mfpt_exact_seeds=16.3, mfpt_exact_ci=[12.0, 21.0], never_fail=0),
+             "0.7": analysis(580, mfpt_exact_seeds=16.2, mfpt_exact_ci=[13.0, 20.0], never_fail=0)}
+    sampled = {"0.9": analysis(190, mfpt_exact_seeds=47.0, mfpt_exact_ci=[30.0, 70.0], never_fail=0),
+               "0.7": analysis(420, mfpt_exact_seeds=49.0, mfpt_exact_ci=[38.0, 62.0], never_fail=0)}
+    case = _case(tmp_path, mc, paper)
+    case["estimators"]["sampled"] = _case(tmp_path, mc, sampled, "sampled")["estimators"]["sampled"]
+    _, md = mfpt_tables.convergence({"cases": [case]})
+    assert "Of the 4 estimates above, 1 pass this rule; 1 of those" in md
+    assert "and 1 are within 15% of it with an interval covering it (sampled a x30 box 0.7 (0.98 of MC))" in md
+    assert "Of the paper estimator's, 1 pass checks 1–4 with a finite Monte Carlo mean, and 0 of them" in md
+
+
 def test_a_never_failing_mesh_whose_rollouts_fall_is_false_safe(tmp_path):
     from fracmesh import mfpt_tables
 

@@ -36,8 +36,8 @@ def test_full_grid_dry_run_plans_the_paper(workdir):
     counts = job_counts(snakemake(workdir, "-n", "all", "--quiet", "rules").stdout)
     assert counts.get("train_ars") == 40 and counts.get("train_sb3") == 2 and counts.get("select_best") == 4
     assert counts["mesh"] > 200 and counts["montecarlo"] > 20
-    for target in ("table_mesh_sizes", "table_mesh_dims", "figure_mfpt", "figure_pca", "figure_robustness", "baselines"):
-        snakemake(workdir, "-n", target, "--quiet")
+    snakemake(workdir, "-n", "table_mesh_sizes", "table_mesh_dims", "figure_mfpt", "figure_pca", "figure_robustness",
+              "baselines", "--quiet")  # each named target plans (one DAG for all: the full grid's takes ~15 s)
 
 
 def test_reference_plans_no_training_from_the_published_agents(workdir):
@@ -105,7 +105,7 @@ def test_best_agents_table_meshes_are_their_seeds_not_recomputed(smoke):
             assert copy == open(os.path.join(smoke, f"results/mesh/{chosen}/linear25/x1/box{box}.npz"), "rb").read()
             assert not os.path.exists(os.path.join(smoke, f"benchmarks/rules/mesh/best_{r}/linear25_x1_box{box}.tsv"))
     # the best agent's other meshes are its own jobs
-    assert os.path.exists(os.path.join(smoke, "results/mesh/best_fractal_noise/random100/x1/box0.6.npz"))
+    assert os.path.exists(os.path.join(smoke, "results/mesh/best_fractal_noise/random25/x1/box0.6.npz"))
 
 
 @pytest.fixture(scope="module")
@@ -202,7 +202,7 @@ def test_walker2d_smoke_runs_beside_the_hopper_and_overwrites_none_of_its_result
     assert base.loc["fixture", "gait"] == "walks" and base.loc["fixture", "eval_return"] > 1000
     from fracmesh.mesh import Mesh
 
-    mesh = Mesh.load(os.path.join(res, "mesh", "fixture", "random100", "x1", "box0.6.npz"))
+    mesh = Mesh.load(os.path.join(res, "mesh", "fixture", "random25", "x1", "box0.6.npz"))
     assert mesh.meta["env"] == "Walker2d-v5" and mesh.representatives.shape[1] == 18 and len(mesh.representatives) > 1
     robust = pd.read_csv(os.path.join(res, "tables", "robustness.csv"))
     assert set(robust.agent) >= {"fixture", "best_standard"}

@@ -60,6 +60,7 @@ def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | 
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import VecNormalize
 
     if algo not in ALGOS:
@@ -79,6 +80,7 @@ def train_sb3(algo: str, seed: int, out_zip: str, hyperparams: dict[str, Any] | 
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False, gamma=gamma)
     cls = {"ppo": PPO, "sac": SAC}[algo]
     model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hp)
+    model.set_logger(Logger(None, []))  # SB3's default logger makes a /tmp/SB3-<time> folder per run
     keep = _keep_best(env if normalize else None)
     evaluator = EvalCallback(eval_env, callback_after_eval=keep, n_eval_episodes=EVAL_EPISODES,
                              eval_freq=eval_every, deterministic=True, verbose=0)

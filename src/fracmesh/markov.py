@@ -228,12 +228,18 @@ def chain_montecarlo(T: sp.spmatrix, starts: np.ndarray, rollouts: int, cap: int
     state = np.asarray(starts, dtype=np.int64)[np.arange(rollouts) % len(starts)]
     steps = np.zeros(rollouts, dtype=np.int64)
     alive = state != 0
+    # a walk in a state that cannot reach failure never fails (its successors cannot either): censored
+    # at the cap without walking it, the same outcome the loop would reach
+    closed = np.isin(state, never_failing(T))
+    steps[closed] = cap
+    walking = alive & ~closed
     for _ in range(cap):
-        idx = np.flatnonzero(alive)
+        idx = np.flatnonzero(walking)
         if len(idx) == 0:
             break
         pos = np.searchsorted(grid, state[idx] + rng.random(len(idx)), side="right")
         state[idx] = T.indices[np.minimum(pos, len(grid) - 1)]
         steps[idx] += 1
-        alive[idx] = state[idx] != 0
+        walking[idx] = state[idx] != 0
+        alive[idx] = walking[idx]
     return MonteCarlo(steps, alive.copy(), cap)

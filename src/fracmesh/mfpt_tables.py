@@ -158,11 +158,59 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
     return "\n".join(out)
 
 
+NARROW = 2.0  # a 95 % interval whose upper end is within this factor of its lower end answers "how many hops"
+
+
+def passes_checks(row: dict) -> bool:
+    """A finite estimate, converged, with a narrow interval, not false-safe (what a table row can show)."""
+    ci = row.get("_ci")
+    return (row["mfpt_exact_seeds"] is not None and row.get("converged") is True and not row.get("false_safe")
+            and bool(ci) and ci[0] > 0 and ci[1] / ci[0] <= NARROW)
+
+
+def trustworthy(row: dict) -> bool:
+    """The rule the page gives users: the checks pass, on an estimator that draws pushes afresh (not the
+    paper's fixed push set, whose chain models other dynamics)."""
+    return passes_checks(row) and not row["estimator"].startswith("paper")
+
+
+def _record(rows: list[dict], tol: float) -> tuple[list[dict], list[dict]]:
+    """(rows checkable against a finite Monte Carlo mean, those within ``tol`` with a covering interval)."""
+    checked = [r for r in rows if r["exact_over_mc"] is not None]
+    return checked, [r for r in checked if abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
+
+
+def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
+    """When a user can trust a mesh MFPT, in plain words, and how that rule fared on these rows
+    against Monte Carlo (counted from the rows, not written by hand)."""
+    def listed(rs):
+        return "; ".join(f"{r['estimator']} {r['agent']} x{r['strength']:g} box {r['box']:g} "
+                         f"({r['exact_over_mc']:.2f} of MC)" for r in rs)
+
+    kept = [r for r in rows if trustworthy(r)]
+    checked, good = _record(kept, tol)
+    fared = (f"Of the {len(rows)} estimates above, {len(kept)} pass this rule; {len(checked)} of those have a finite "
+             f"Monte Carlo mean to check them by, and {len(good)} are within {tol:.0%} of it with an interval "
+             "covering it" + (f" ({listed(checked)})" if checked else "") + ".")
+    paper = [r for r in rows if passes_checks(r) and r["estimator"].startswith("paper")]
+    p_checked, p_good = _record(paper, tol)
+    if p_checked:
+        fared += (f" Of the paper estimator's, {len(p_checked)} pass checks 1–4 with a finite Monte Carlo mean, and "
+                  f"{len(p_good)} of them are within {tol:.0%} ({listed(p_checked)}).")
+    return ("**When to trust a mesh MFPT.** Read it as the robot's expected hops to a fall only if (1) it is "
+            f"*converged* (it moved less than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box), (2) its "
+            f"95 % interval is narrow (upper end within {NARROW:g}x of the lower), (3) it is not FALSE-SAFE, (4) it is "
+            "finite, and (5) its estimator draws pushes afresh (the sampled cell map). A mesh that never fails is "
+            "not evidence of safety: it says ≥ its interval's lower end, and a short Monte Carlo probe decides. The "
+            "paper's estimator models the finite push set it was built with, not the push distribution, so it can "
+            "converge tightly to another number (the decomposition table measures by how much). " + fared)
+
+
 def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
-                   verdict_sentences(rows) + "\n\n" + NOTE)
+                   verdict_sentences(rows) + "\n\n" + trust_guide(rows) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 
