@@ -54,6 +54,21 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "| standard | 0.4 | 100 | 120 | 140 |" in md
     assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
     assert std["geo_lo"] >= 100 and std["geo_hi"] <= 140
+    # the findings are the table's: fractal below standard, standard noise below standard, nothing survives Holm
+    assert "- standard vs fractal: fractal's geometric mean is below standard's at 1 of 1 boxes." in md
+    assert "- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 1 boxes." in md
+    assert "the smallest p is 0.1 (standard vs standard noise, box 0.4; 0.4 after Holm); 0 of 4 tests" in md
+
+
+def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_papers_side(tmp_path):
+    sizes = {"standard": {"0.4": [60, 70], "0.3": [100, 140]}, "fractal": {"0.4": [80, 90], "0.3": [20, 30]}}
+    spec = {"env": "Hopper-v5", "boxes": [0.4, 0.3], "order": ["standard", "fractal"],
+            "regimes": {r: {str(s): {b: write(tmp_path, f"{r}{s}{b}.json", analysis(v[s])) for b, v in per.items()}
+                            for s in range(2)} for r, per in sizes.items()}}
+    _, md = tables.mesh_sizes(spec)
+    assert "fractal's geometric mean is below standard's at 1 of 2 boxes (not at 0.4)." in md
+    # the paper's standard means are 64.9 (0.4) and 129 (0.3): ours 65 and 120
+    assert "- standard against the paper's means: ours below at boxes 0.3; at or above at 0.4." in md
 
 
 def test_holm_adjusts_a_family_step_down():

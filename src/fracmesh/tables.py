@@ -203,12 +203,51 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             if ts:
                 md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
                     "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
+    if tests:
+        md += ["", table_one_findings(df, tests)]
     text = ("# Table I: mesh sizes across seeds\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
             "bootstrap interval over seeds. An incomplete mesh (stopped by a size or time limit) counts with its "
             "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative.\n\n"
             + "\n".join(md) + "\n")
     return df, text
+
+
+def _boxes(bs: list[float]) -> str:
+    return ", ".join(f"{b:g}" for b in bs) or "none"
+
+
+def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05) -> str:
+    """Table I's comparative sentences, computed from its rows and tests (nothing written by hand):
+    where each comparison's geometric means order, where ours lie against the paper's means, and
+    which tests survive Holm's correction at ``alpha``."""
+    geo = {(r.regime, r.box): r.geo_mean for r in df.itertuples() if r.geo_mean is not None and pd.notna(r.geo_mean)}
+    boxes = sorted(df.box.unique(), reverse=True)
+    out = []
+    for label, _, ra, rb, _ in COMPARISONS:
+        both = [b for b in boxes if (ra, b) in geo and (rb, b) in geo]
+        if not both:
+            continue
+        lower = [b for b in both if geo[rb, b] < geo[ra, b]]
+        out.append(f"- {label}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
+                   f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
+                                                          if 0 < len(lower) < len(both) else "") + ".")
+    vs = df[df.paper.notna() & df["mean"].notna()]
+    for regime in dict.fromkeys(vs.regime):
+        g = vs[vs.regime == regime]
+        below = g[g["mean"] < g.paper].box.tolist()
+        above = g[g["mean"] >= g.paper].box.tolist()
+        out.append(f"- {regime.replace('_', ' ')} against the paper's means: ours below at boxes {_boxes(below)}; "
+                   f"at or above at {_boxes(above)}.")
+    ps = [t for t in tests if t["p_holm"] is not None]
+    if ps:
+        best = min(ps, key=lambda t: t["p_value"])
+        sig = [t for t in ps if t["p_holm"] < alpha]
+        out.append(f"- Tests: the smallest p is {best['p_value']:.3g} ({best['comparison']}, box {best['box']:g}; "
+                   f"{best['p_holm']:.3g} after Holm); {len(sig)} of {len(ps)} tests are significant at {alpha:g} "
+                   "after Holm" + (": " + "; ".join(f"{t['comparison']} at {t['box']:g}" for t in sig) if sig else "")
+                   + ".")
+    return "Findings (computed from this table):\n\n" + "\n".join(out)
 
 
 def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int]:
