@@ -257,7 +257,7 @@ MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [confi
 
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition")
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
-FIGURE_NAMES = ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
+FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
     f"{RES}/figures/convergence.{ext}" for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
@@ -525,6 +525,7 @@ TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustn
                "baselines": spec_baselines, "mfpt_validation": spec_mfpt, "mfpt_decomposition": spec_decomposition,
                "convergence": spec_convergence}
 FIGURE_SPECS = {
+    "table_one": spec_mesh_sizes,
     "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
     "mfpt": spec_mfpt,
     "convergence": spec_convergence,

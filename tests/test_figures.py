@@ -3,6 +3,7 @@
 import json
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from fracmesh import figures
 
@@ -58,4 +59,22 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     fig = plt.figure()
     figures.mfpt({"cases": [{**case, "estimators": {"paper": {"0.5": ok, "1": high}}}]}, fig)
     assert [t.get_text() for t in fig.axes[0].texts] == ["35x"]
+    plt.close(fig)
+
+
+def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean(tmp_path):
+    runs = {"standard": [(120, True), (2500, False)], "fractal": [(30, True), (40, True)]}
+    spec = {"env": "Hopper-v5", "boxes": [0.4, 0.3], "order": ["standard", "fractal"],
+            "regimes": {r: {str(s): {b: write(tmp_path, f"{r}{s}{b}.json", {"status": "ok", "n_states": n,
+                                                                           "complete": c})
+                                     for b in ("0.4", "0.3")} for s, (n, c) in enumerate(v)} for r, v in runs.items()}}
+    fig = plt.figure()
+    figures.table_one(spec, fig)
+    std, fra = fig.axes
+    assert len([t for t in std.texts if t.arrow_patch is not None]) == 2  # the capped seed, at both boxes
+    assert not fra.texts
+    paper = [line for line in std.lines if line.get_linestyle() == "--"]
+    assert len(paper) == 1 and list(paper[0].get_ydata()) == [64.9, 129.0, 289.2, 2975.2]
+    geo = [line for line in fra.lines if line.get_label() == "geometric mean (ours)"][0]
+    assert np.allclose(geo.get_ydata(), np.sqrt(30 * 40))
     plt.close(fig)

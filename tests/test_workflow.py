@@ -85,7 +85,7 @@ def test_smoke_produces_every_table_and_figure(smoke):
         assert "[95 %]" in md or "Dominant cause" in md or "could be split" in md
     valid = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_validation.csv"))
     assert set(valid.estimator) == {"paper", "sampled"} and valid.exact_lo.notna().any()
-    for f in ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness"):
+    for f in ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness"):
         with open(os.path.join(smoke, f"results/figures/{f}.png"), "rb") as fh:
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
         with open(os.path.join(smoke, f"results/figures/{f}.pdf"), "rb") as fh:
@@ -133,7 +133,7 @@ def test_the_report_front_page_shows_every_table_and_figure_in_a_browser(report,
     dom = subprocess.run([*run, "--dump-dom", f"file://{report}"], capture_output=True, text=True, timeout=120,
                          check=True).stdout
     rendered = re.sub(r"<script[^>]*>.*?</script>", "", dom, flags=re.S)
-    for figure in ("mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves"):
+    for figure in ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves"):
         assert re.search(rf'<img alt="{figure}" src="data:image/png;base64,', rendered), figure
     headings = re.findall(r"<h2[^>]*>(.*?)</h2>", rendered)
     for section in ("Table I", "Table II", "MFPT", "Robustness", "Every agent", "Learning curves", "Cost"):

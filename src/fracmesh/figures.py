@@ -32,6 +32,48 @@ def mesh_sizes(spec: dict, ax) -> None:
     ax.grid(True, which="both", alpha=0.3)
 
 
+def table_one(spec: dict, fig) -> None:
+    """Table I as points: per regime a panel of each seed's mesh size against box size (log axes),
+    an incomplete mesh (a lower bound) as an up-arrow, the geometric mean as a line, and the
+    paper's mean (Hopper only) as a dashed line. ``spec`` is Table I's (``tables.mesh_sizes``)."""
+    from fracmesh.tables import PAPER_MESH_SIZES, paper_values
+
+    paper = paper_values(spec, PAPER_MESH_SIZES)
+    regimes = spec.get("order", list(spec["regimes"]))
+    axes = np.atleast_1d(fig.subplots(1, len(regimes), sharey=True, squeeze=False)).ravel()
+    top = 1.0
+    for i, (ax, regime) in enumerate(zip(axes, regimes)):
+        boxes = sorted((float(b) for b in spec["boxes"]), reverse=True)
+        geo = []
+        for box in boxes:
+            rs = [atomic.read_json(paths[str(b)]) for paths in spec["regimes"][regime].values()
+                  for b in spec["boxes"] if float(b) == box]
+            ok = [r for r in rs if r["status"] == "ok" and r["n_states"] > 0]
+            full = [r["n_states"] for r in ok if r["complete"]]
+            low = [r["n_states"] for r in ok if not r["complete"]]
+            ax.plot([box] * len(full), full, "o", color=f"C{i}", alpha=0.6, mfc="none")
+            for n in low:
+                ax.annotate("", (box, n * 1.8), xytext=(box, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
+            ax.plot([box] * len(low), low, "^", color=f"C{i}")
+            geo.append(float(np.exp(np.mean(np.log([r["n_states"] for r in ok])))) if ok else np.nan)
+            top = max([top, *low, *full])
+        ax.plot(boxes, geo, "-", color=f"C{i}", label="geometric mean (ours)")
+        if regime in paper:
+            pb = sorted(paper[regime], reverse=True)
+            ax.plot(pb, [paper[regime][b] for b in pb], "k--", label="paper's mean")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xticks(boxes, [f"{b:g}" for b in boxes])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.invert_xaxis()
+        ax.set_title(regime.replace("_", " "), fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, loc="lower right")
+    axes[0].set_ylim(top=top * 3)  # room for the lower bounds' arrows
+    axes[0].set_ylabel("mesh size (states); ▲ with arrow: size cap, a lower bound")
+    fig.supxlabel("box size (training σ units), finer →", fontsize=9)
+
+
 def mfpt(spec: dict, fig) -> None:
     """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
     colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
@@ -258,13 +300,13 @@ def learning_curves(spec: dict, fig) -> None:
 
 
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
-FIGS = {"mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness}
+FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "robustness") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
+    wide = which in ("learning_curves", "robustness", "table_one") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
     panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence") \
         else len(spec.get("agents", {})) if which == "robustness" else 1
     height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "mfpt", "convergence") else 4.5

@@ -25,13 +25,16 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("learning_curves", "Learning curves"),
     ("cost", "Cost"),
 ]
-FIGURES_OF = {"mesh_sizes": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
+FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
               "mfpt_validation": ["mfpt"], "mfpt_decomposition": [], "convergence": ["convergence"],
               "robustness": ["robustness"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
 
 
 CAPTIONS = {  # what each figure shows, under it on the page
+    "table_one": "Table I as points: each seed's mesh size against box size, one panel per regime (log axes); ▲ with "
+                 "an arrow: a mesh stopped by the size cap, a lower bound; solid line: our geometric mean over seeds; "
+                 "dashed: the paper's mean.",
     "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log); the slope is the reachable "
                   "mesh dimension.",
     "transition_matrix": "The high-resolution mesh's transition matrix (sparsity pattern, states in discovery order; "
