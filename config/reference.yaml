@@ -23,6 +23,7 @@ larger_meshes:         # Table II: 100 random pushes, the same five boxes 2^(-1/
     - {agent: best_standard_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
     - {agent: best_fractal_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
 high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.05}
+pca: {agent: best_fractal_noise, profile: random100, strength: 30, box: 0.7}   # the x30 MFPT mesh: it has failures
 mfpt:                  # the paper's strength, and x30, where the best fractal noise agent falls after ~50 hops
   agent: best_fractal_noise   # (at x20 none of 1000 rollouts fell within 500 apexes; at x40 ~13)
   profile: random100

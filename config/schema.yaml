@@ -178,6 +178,15 @@ properties:
       profile: {$ref: "#/definitions/profile_name"}
       strength: {$ref: "#/definitions/strength", default: 1}
       box: {$ref: "#/definitions/box"}
+  pca:                 # the failure-state PCA figure's mesh (default: high_res's): one that has failures
+    type: object
+    additionalProperties: false
+    required: [agent, profile, strength, box]
+    properties:
+      agent: {$ref: "#/definitions/agent"}
+      profile: {$ref: "#/definitions/profile_name"}
+      strength: {$ref: "#/definitions/strength"}
+      box: {$ref: "#/definitions/box"}
   mfpt:
     type: object
     additionalProperties: false

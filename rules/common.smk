@@ -65,6 +65,7 @@ for _key, _name in [
     ("table_mesh_sizes.profile", config["table_mesh_sizes"]["profile"]),
     ("larger_meshes.profile", config["larger_meshes"]["profile"]),
     ("high_res.profile", config["high_res"]["profile"]),
+    ("pca.profile", config.get("pca", config["high_res"])["profile"]),
     ("mfpt.profile", config["mfpt"]["profile"]),
     ("robustness.profile", config["robustness"]["profile"]),
 ]:
@@ -179,6 +180,8 @@ def known_agent(agent, key):
 for _i, _a in enumerate(config["larger_meshes"]["agents"]):
     known_agent(_a["agent"], f"larger_meshes.agents[{_i}].agent")
 known_agent(config["high_res"]["agent"], "high_res.agent")
+if "pca" in config:
+    known_agent(config["pca"]["agent"], "pca.agent")
 known_agent(config["mfpt"]["agent"], "mfpt.agent")
 for _a in config["robustness"]["agents"]:
     known_agent(_a, "robustness.agents")
@@ -516,6 +519,12 @@ def spec_high_res():
     return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
 
 
+def spec_pca():
+    """The failure-state PCA's mesh: config `pca` (one with failures), else the high-resolution one."""
+    p = config.get("pca", HR)
+    return {"mesh": mesh_path(p["agent"], p["profile"], p.get("strength", 1), p["box"])}
+
+
 def spec_learning():
     """The training curves (metrics.csv) of every ARS run."""
     return {"order": REGIMES, "regimes": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS} for r in REGIMES}}
@@ -531,7 +540,7 @@ FIGURE_SPECS = {
     "convergence": spec_convergence,
     "transition_matrix": spec_high_res,
     "mass": spec_high_res,
-    "pca": spec_high_res,
+    "pca": spec_pca,
     "robustness": spec_robustness,
     "learning_curves": spec_learning,
 }

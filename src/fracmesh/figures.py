@@ -147,7 +147,14 @@ def transition_matrix(spec: dict, ax) -> None:
         return
     T = markov.transition_matrix(m)
     ax.spy(T, markersize=max(0.05, 200 / max(T.shape[0], 1)), color="k")
-    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}", fontsize=9)
+    col0 = T[1:, 0].nnz
+    ax.axvline(0, color="red", lw=2, alpha=0.5)
+    ax.text(0.02, 0.02, "← column 0: the absorbing failure state", color="red", fontsize=7, transform=ax.transAxes,
+            bbox={"fc": "white", "alpha": 0.85, "lw": 0})
+    ax.xaxis.set_label_position("top")
+    ax.set_xlabel("to state j (discovery order)")
+    ax.set_ylabel("from state i (discovery order)")
+    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}; {col0} states fail with some push", fontsize=9, y=-0.08)
 
 
 def mass(spec: dict, ax) -> None:
@@ -166,11 +173,19 @@ def mass(spec: dict, ax) -> None:
     ax.set_ylabel("% of transitions (probability mass)")
 
 
+def failure_flux_of(m: Mesh) -> np.ndarray | None:
+    """(S,) each state's share of the failures of the chain started at the seeds' boxes (None when
+    some states never fail)."""
+    from fracmesh.experiments import seed_box_ids
+
+    return markov.failure_flux(markov.transition_matrix(m), seed_box_ids(m))
+
+
 def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
     """(S,) bool: the fewest states that carry ``share`` of the failures of the chain started at
     the seeds (expected visits x failure probability); by failing-transition counts when some
     states never fail."""
-    flux = markov.failure_flux(markov.transition_matrix(m), np.arange(1, min(len(m.seeds), m.n_states) + 1))
+    flux = failure_flux_of(m)
     if flux is None:
         flux = (m.transitions == 0).sum(axis=1).astype(float)
     mask = np.zeros(m.n_states, dtype=bool)
@@ -182,28 +197,45 @@ def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
     return mask
 
 
-def principal_components(m: Mesh, k: int = 3) -> tuple[np.ndarray, float]:
-    """The mesh states' normalised key points on their top ``k`` principal components (S, k), and the
-    fraction of the variance those components carry."""
+def principal_components(m: Mesh, k: int = 3) -> tuple[np.ndarray, float, np.ndarray]:
+    """The mesh states' normalised key points on their top ``k`` principal components (S, k), the
+    fraction of the variance those components carry, and each one's share (k,)."""
     z = (key_points(m.representatives, robot_of(m)) - m.center) / m.scale
     z = z - z.mean(axis=0)
     _, s, vt = np.linalg.svd(z, full_matrices=False)
-    return z @ vt[:k].T, float((s[:k] ** 2).sum() / (s**2).sum())
+    share = s[:k] ** 2 / (s**2).sum()
+    return z @ vt[:k].T, float(share.sum()), share
 
 
 def pca(spec: dict, fig) -> None:
-    """Mesh states on the top 3 principal components; red: states carrying 99% of failures."""
+    """Mesh states on their top 3 principal components, coloured by their share of the failure flux
+    (log scale; grey: no failing push); ringed: the fewest states carrying 99 % of the failures. Each
+    axis names its share of the variance."""
+    import matplotlib.colors as mcolors
+
     m = Mesh.load(spec["mesh"])
     ax = fig.add_subplot(projection="3d")
     if m.n_states < 3:
         ax.set_title("too few states for PCA")
         return
-    pc, var = principal_components(m)
+    pc, var, share = principal_components(m)
+    flux = failure_flux_of(m)
+    if flux is None:  # some states never fail: failing-push counts stand in for the flux
+        flux = (m.transitions == 0).sum(axis=1).astype(float)
     red = failure_states(m)
-    ax.scatter(*pc[~red].T, s=2, c="tab:blue", alpha=0.4)
-    ax.scatter(*pc[red].T, s=6, c="red")
-    ax.set_title(f"top 3 PCs: {100 * var:.1f}% of variance; red: {red.sum()} states with 99% of failures"
-                 + ("" if red.any() else " (no failures)"), fontsize=8)
+    fails = flux > 0
+    ax.scatter(*pc[~fails].T, s=2, c="0.6", alpha=0.4, label="no failing push")
+    if fails.any():
+        c = flux[fails] / flux.sum()
+        pts = ax.scatter(*pc[fails].T, s=8, c=c, cmap="inferno_r", norm=mcolors.LogNorm(c.max() * 1e-6, c.max(), clip=True),
+                         label="fails: share of the failure flux")
+        fig.colorbar(pts, ax=ax, shrink=0.6, pad=0.1, label="share of failures (log)")
+        ax.scatter(*pc[red].T, s=40, facecolors="none", edgecolors="red", lw=0.6, label="99 % of failures")
+    for set_label, i in ((ax.set_xlabel, 0), (ax.set_ylabel, 1), (ax.set_zlabel, 2)):
+        set_label(f"PC{i + 1} ({100 * share[i]:.0f} % of variance)", fontsize=7)
+    ax.legend(fontsize=6, loc="upper left")
+    ax.set_title(f"{m.n_states} states at box {m.box_size:g}: the top 3 PCs carry {100 * var:.1f} % of the variance;\n"
+                 + (f"{red.sum()} states carry 99 % of the failures" if red.any() else "no failures"), fontsize=8)
 
 
 def robustness(spec: dict, fig) -> None:

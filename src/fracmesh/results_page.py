@@ -37,12 +37,15 @@ CAPTIONS = {  # what each figure shows, under it on the page
                  "dashed: the paper's mean.",
     "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log); the slope is the reachable "
                   "mesh dimension.",
-    "transition_matrix": "The high-resolution mesh's transition matrix (sparsity pattern, states in discovery order; "
-                         "column 0 is the absorbing failure state).",
     "mass": "Mass concentration: the fraction of the transition mass (column sums of the transient block) carried by "
             "the heaviest fraction of the states.",
-    "pca": "The mesh states in their top three principal components (normalised units); states carrying 99 % of the "
-           "failure flux in red.",
+    "pca": "The states of a mesh that has failures (config `pca`; the high-resolution mesh by default) on their top "
+           "three principal components (normalised units, each axis with its share of the variance), coloured by their "
+           "share of the failure flux of the chain started at the seeds (log scale; grey: no failing push); ringed in "
+           "red: the fewest states that carry 99 % of the failures.",
+    "transition_matrix": "The high-resolution mesh's transition matrix: a dot where state i (row) reaches state j "
+                         "(column) under some push, states in discovery order; column 0, marked, is the absorbing "
+                         "failure state.",
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
             "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); ∞ arrows: meshes that never fail; the "
             "band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
@@ -78,7 +81,7 @@ def high_res_numbers(mesh_path: str, analysis_path: str) -> str:
                      "the transition mass (the paper's figure: a small fraction of states holds most of it)")
     m = Mesh.load(mesh_path)
     if m.n_states >= 3:
-        _, var = principal_components(m)
+        _, var, _ = principal_components(m)
         lines.append(f"- PCA: the top 3 principal components carry {100 * var:.1f} % of the variance of the "
                      "normalised mesh states")
     if r.get("failure_fraction") is not None:
