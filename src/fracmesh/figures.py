@@ -314,12 +314,14 @@ def learning_curves(spec: dict, fig) -> None:
         epochs, v = _curves(runs, "eval_return")
         color = f"C{i}"
         ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)
-        ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=f"{regime} (n={len(v)})")
+        ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(v)} seeds")
         ax_r.fill_between(epochs, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=color, alpha=0.12)
         if regime.startswith("fractal"):
             epochs, d = _curves(runs, "full_dim")
             ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
-            ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=regime)
+            ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(d)} seeds")
+    ax_r.fill_between([], [], [], color="0.5", alpha=0.25, label="band: min–max over seeds")
+    ax_r.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
     ax_r.set_xlabel("epoch")
     ax_r.set_ylabel("evaluation return (noiseless)")
     ax_r.legend(fontsize=7)
