@@ -42,3 +42,16 @@ def test_results_page_sections_and_relative_figures(tmp_path):
     assert "# Table I: x" not in md and "![robustness](figs/robustness.png)" in md
     assert md.index("body one") < md.index("body two") < md.index("hand-written")
     assert "Table II" not in md  # no table, no section
+
+
+def test_the_page_summary_quotes_every_tables_generated_findings_and_nothing_else(tmp_path):
+    from fracmesh import findings
+
+    tree(tmp_path, {"t/mesh_sizes.md": f"# Table I\n\nrows\n\n{findings.block('- fractal below standard at 4 of 4 boxes.')}\n",
+                    "t/robustness.md": "# R\n\nhand-written remark\n"})
+    spec = {"title": "T", "config": "c.yaml", "agents": "a", "figures": {},
+            "tables": {"mesh_sizes": str(tmp_path / "t/mesh_sizes.md"), "robustness": str(tmp_path / "t/robustness.md")}}
+    md = results_page.render(spec, str(tmp_path))
+    summary = md[md.index("## Findings"):md.index("## Table I")]
+    assert "**Table I: mesh sizes across seeds and regimes.**\n\n- fractal below standard at 4 of 4 boxes." in summary
+    assert "hand-written remark" not in summary and "Robustness" not in summary

@@ -196,3 +196,14 @@ def test_table_csv_is_equal_across_last_bit_noise(tmp_path):
 
     one, two = write_with(0.9962974215534038, "one"), write_with(0.9962974215534033, "two")
     assert one == two and "0.9962974216" in one
+
+
+def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
+    df = pd.DataFrame({"agent": ["a"] * 2 + ["b"] * 2 + ["c"], "strength": [1.0, 10.0, 1.0, 10.0, 1.0],
+                       "n_states": [2.0, 5.0, 3.0, 4.0, 3.0], "failure_fraction": [0.0, 0.1, 0.0, 0.0, 0.0],
+                       "mc_mean": [50.0, 9.0, 40.0, 50.0, 50.0], "mc_n": [10] * 5, "mc_censored": [10, 0, 4, 10, 10],
+                       "verdict": ["-", "-", "FALSE-SAFE", "-", "-"]})
+    text = tables.onset_findings(tables.failure_onset(df), df)
+    assert "- Rollouts first fall at: b x1; a x10." in text
+    assert "- No rollout fell up to the strongest push tried: c." in text
+    assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text

@@ -13,7 +13,7 @@ from typing import Any
 
 import pandas as pd
 
-from fracmesh import atomic, verdict
+from fracmesh import atomic, findings, verdict
 
 
 def _num(x: Any) -> float | None:
@@ -129,7 +129,7 @@ def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict."""
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
-                   verdict_sentences(rows) + "\n\n" + NOTE)
+                   findings.block(verdict_sentences(rows)) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 
@@ -210,7 +210,7 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
-                   verdict_sentences(rows) + "\n\n" + trust_guide(rows) + "\n\n" + NOTE)
+                   findings.block(verdict_sentences(rows) + "\n\n" + trust_guide(rows)) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 
@@ -273,7 +273,7 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
         show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
         show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
     show = show.fillna("-")
-    note = (dominant_sentence(df) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
+    note = (findings.block(dominant_sentence(df)) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
             "(the truth); mc_pushset, the same drawing only from the profile's own fixed pushes (the mesh's); "
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
             "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 
-from fracmesh import atomic
+from fracmesh import atomic, findings
 from fracmesh.mesh import Mesh
 
 SECTIONS = [  # (table or figure name, heading), in the paper's order, then fracmesh's own
@@ -89,6 +89,20 @@ def high_res_numbers(mesh_path: str, analysis_path: str) -> str:
     return "\n".join(lines)
 
 
+def summary_of_findings(spec: dict) -> str:
+    """Every table's generated findings (``fracmesh.findings``), under its section's name: the page's
+    comparative claims, each computed from its table by code."""
+    parts = []
+    for name, heading in SECTIONS:
+        if name in spec["tables"]:
+            for text in findings.collect(open(spec["tables"][name]).read()):
+                parts.append(f"**{heading}.**\n\n{text}")
+    if not parts:
+        return ""
+    return ("Each paragraph below is generated from the table it names (the sections that follow), not written "
+            "by hand.\n\n" + "\n\n".join(parts))
+
+
 def render(spec: dict, page_dir: str) -> str:
     """The page's Markdown. ``spec``: title, config, agents (text), tables {name: md}, figures {name: png},
     high_res {mesh, analysis}, intro and notes (Markdown files, optional)."""
@@ -96,6 +110,9 @@ def render(spec: dict, page_dir: str) -> str:
     if spec.get("intro") and os.path.exists(spec["intro"]):
         out += [open(spec["intro"]).read().strip(), ""]
     out += [f"Config: `{spec['config']}`. Agents: {spec['agents']}.", ""]
+    summary = summary_of_findings(spec)
+    if summary:
+        out += ["## Findings", "", summary, ""]
     for name, heading in SECTIONS:
         body = []
         if name == "high_res" and spec.get("high_res"):

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, mfpt_tables, robots, verdict
+from fracmesh import atomic, findings, mfpt_tables, robots, verdict
 from fracmesh.dimension import fit_dimension
 from fracmesh.robots import HOPPER, Robot
 
@@ -247,7 +247,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05)
                    f"{best['p_holm']:.3g} after Holm); {len(sig)} of {len(ps)} tests are significant at {alpha:g} "
                    "after Holm" + (": " + "; ".join(f"{t['comparison']} at {t['box']:g}" for t in sig) if sig else "")
                    + ".")
-    return "Findings (computed from this table):\n\n" + "\n".join(out)
+    return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
 def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int]:
@@ -308,10 +308,11 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                                                        "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                                                        "complete": r.get("complete", True) if hops else True})})
     df = pd.DataFrame(rows)
-    onset = _markdown(failure_onset(df), "Robustness versus push strength",
+    first = failure_onset(df)
+    onset = _markdown(first, "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
-                      f"the agent {no_gait(robot)} at every strength, so it has neither).")
+                      f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     detail = _markdown(df.drop(columns=["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"]), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
                        "so there is no mesh. ∞ with never_fail > 0: some states never fail under this "
@@ -322,6 +323,21 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "interval does not cover the Monte Carlo mean. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
+
+
+def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
+    """The sweep's sentences, from its rows: the order in which the agents' rollouts first fall, and
+    where a mesh says never while the rollouts fall (false-safe)."""
+    falls = onset[onset.rollouts_fall_from.notna()].sort_values("rollouts_fall_from", kind="stable")
+    never = onset[onset.hops & onset.rollouts_fall_from.isna()].agent.tolist()
+    out = ["- Rollouts first fall at: " + ("; ".join(f"{r.agent} x{r.rollouts_fall_from:g}" for r in falls.itertuples())
+                                            or "no strength tried") + "."]
+    if never:
+        out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
+    fs = df[df.verdict.str.contains("FALSE-SAFE", na=False)] if "verdict" in df else df.iloc[:0]
+    out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
+               + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
+    return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
 def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
