@@ -6,6 +6,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fracmesh import atomic, markov  # noqa: E402
@@ -114,6 +115,9 @@ def mfpt(spec: dict, fig) -> None:
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
                 ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
                         color=color, label=f"{est}: 1/(1-λ₂)")
+            for r in pts:
+                if not r["complete"]:  # stopped by the size cap: no chain to solve
+                    ax.text(r["box"], 0.07, "incomplete\nmesh", ha="center", fontsize=6, color=color)
             inf = [r for r in pts if r["mfpt_exact_seeds"] is None and r["never_fail"]]
             for r in inf:
                 ax.annotate("∞", (r["box"], top), xytext=(r["box"], top / 3), ha="center", color=color,
@@ -123,7 +127,10 @@ def mfpt(spec: dict, fig) -> None:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(0.05, top * 1.5)
-        ax.invert_xaxis()
+        boxes = sorted({r["box"] for r in sub}, reverse=True)
+        ax.set_xlim(boxes[0] * 1.25, boxes[-1] / 1.25)  # coarse to fine, left to right
+        ax.set_xticks(boxes, [f"{b:g}" for b in boxes])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("box size (training σ units), finer →")
         ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
         mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {mc['mc_stderr']:.2g}") \
