@@ -27,6 +27,9 @@ def dry(tmp_path, overlay):
     ({"profiles": {"linear25": {"kind": "linear", "n": 25, "low": 15, "high": -15}}}, "profiles.linear25"),
     ({"best": {"box": 0.33}}, "best.box"),
     ({"external_agents": {"mine": "missing.npz"}}, "external_agents.mine"),
+    # an agent name becomes a wildcard and a folder: one that leaves results/ or holds a command is refused
+    ({"external_agents": {"../../config": "tests/data/hopper_ars_seed0.npz"}}, "'../../config' does not match"),
+    ({"external_agents": {"a$(touch PWNED)": "tests/data/hopper_ars_seed0.npz"}}, "'a$(touch PWNED)' does not match"),
     ({"high_res": {"agent": "nobody"}}, "high_res.agent"),
     ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
