@@ -57,7 +57,7 @@ def test_untrusted_files_through_the_workflow(tmp_path):
     with open(overlay, "w") as f:
         json.dump({"external_agents": {"evil": "p$(touch PWNED).npz", "spaced": "a policy.npz",
                                        "envzip": {"model": "env $(touch PWNED).zip", "normalization": "none"}},
-                   "mesh": {"max_states": 8, "checkpoint_seconds": 0}}, f)
+                   "mesh": {"max_states": 30, "batch_states": 1, "checkpoint_seconds": 0.001}}, f)
     mesh = "results/mesh/spaced/random100/x1/box0.05.npz"
     run = snakemake(wf, "results/seeds/evil.npz", "results/seeds/envzip.npz", mesh, "--cores", "2",
                     "--configfile", "config/smoke.yaml", overlay)
@@ -68,7 +68,7 @@ def test_untrusted_files_through_the_workflow(tmp_path):
     # the size limit left the checkpoint; the agent file's content changes, and its mesh is rebuilt afresh
     before = Mesh.load(os.path.join(wf, mesh)).meta["fingerprint"]
     pol = LinearPolicy.load(FIXTURE)
-    LinearPolicy(-pol.W, pol.mu, pol.sigma, pol.bias).save(os.path.join(wf, "a policy.npz"))
+    LinearPolicy(pol.W * 1.001, pol.mu, pol.sigma, pol.bias).save(os.path.join(wf, "a policy.npz"))  # still hops
     snakemake(wf, mesh, "--cores", "2", "--configfile", "config/smoke.yaml", overlay)
     log = open(os.path.join(wf, "logs/mesh/spaced/random100_x1_box0.05.log")).read()
     assert "discarding checkpoint" in log and "resuming" not in log

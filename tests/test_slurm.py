@@ -27,7 +27,8 @@ SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
 OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: the test tells them apart
            "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
-           "mfpt": {"estimators": ["paper"]}}  # the paper estimator only: the DAG below counts its 12 jobs
+           "mfpt": {"estimators": ["paper"]},  # the paper estimator only: the DAG below counts its 12 jobs
+           "montecarlo": {"rollouts": 20, "cap": 40}}  # short Monte Carlo: the jobs, not their numbers, are tested
 CANCEL = "results/mesh/fixture/random100/x15/box1.npz"  # the longest job (~25 s): cancelled mid-build
 FAST = ["--slurm-init-seconds-before-status-checks", "2"]  # poll sacct soon (the default waits 40 s)
 
