@@ -41,14 +41,16 @@ convergence:           # MFPT against box size, push count and estimator (issue 
   analyses: reference  # (config/convergence.yaml: analyses from results), redrawn here from the committed analyses
   estimators: [paper, sampled]
   cases:               # the paper estimator also with the further profiles' push sets at the coarsest box
-    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25], boxes: [0.9, 0.7], rollouts: 1000, cap: 500}
-    - {agent: best_standard_noise, strength: 10, profiles: [random25], boxes: [1.0], rollouts: 100, cap: 100}
+    # standard_noise_s2, standard_s3 and fractal_noise_s3 are the best agents of their regimes (results/select)
+    - {agent: best_fractal_noise, strength: 30, profiles: [random100, random25], boxes: [0.9, 0.7], estimators: [paper], rollouts: 1000, cap: 500}
+    - {agent: fractal_noise_s3, strength: 30, profiles: [random100], boxes: [0.9, 0.7, 0.5], estimators: [sampled], rollouts: 1000, cap: 500}
+    - {agent: standard_noise_s2, strength: 10, profiles: [random25], boxes: [1.0, 0.7, 0.5], rollouts: 1000, cap: 1000}
+    - {agent: standard_s3, strength: 20, profiles: [random100], boxes: [1.0, 0.7], rollouts: 1000, cap: 2000}
     - {agent: best_standard, strength: 10, profiles: [random25], boxes: [1.0, 0.7], rollouts: 100, cap: 100}   # false-safe at 1.0
     - {agent: ppo_s0, strength: 1, profiles: [random25], boxes: [1.0], estimators: [paper], rollouts: 100, cap: 100}  # false-safe
+    - {agent: zoo_ppo, strength: 5, profiles: [random25], boxes: [1.0], estimators: [paper], rollouts: 100, cap: 100}  # false-safe
     - {agent: best_fractal_noise, strength: 20, profiles: [random100], boxes: [0.9, 0.7], estimators: [sampled], rollouts: 100, cap: 500}  # beyond Monte Carlo's reach
-    # not finished this session (next: `make convergence` with these added back): the sampled cell map of the
-    # best fractal noise agent at x30 down to boxes 0.5 and 0.4; the best standard agent at x20 (random100,
-    # boxes 0.9 and 0.7, 1000 rollouts capped at 2000); rl-zoo's PPO at x5 (false-safe) and x10
+    - {agent: fractal_noise_s3, strength: 25, profiles: [random100], boxes: [0.9, 0.7], estimators: [sampled], rollouts: 100, cap: 500}
 robustness:
   # The SB3 agents (but rl-zoo's SAC, which falls within two hops) are left out: their policies step at
   # ~2.5k policy steps/s here (torch per step), so their 5 strengths x (mesh, Monte Carlo, push-set Monte

@@ -154,7 +154,12 @@ def test_changing_a_box_size_reruns_only_its_dependents(smoke):
         f.write(text)
     planned = set(job_counts(snakemake(smoke, "-n", "all", "--configfile", cfg, "--quiet", "rules").stdout))
     assert {"mesh", "analyse_mesh", "table"} <= planned
-    assert not planned & {"train_ars", "train_sb3", "seed_states", "montecarlo", "trajectory_dim", "figure"}
+    assert not planned & {"train_ars", "train_sb3", "seed_states", "montecarlo", "trajectory_dim"}
+    # of the figures, only Table I's own depends on its boxes
+    outputs = [line for line in snakemake(smoke, "-n", "all", "--configfile", cfg).stdout.splitlines()
+               if line.strip().startswith("output:")]
+    figures = {f for line in outputs for f in re.findall(r"results/figures/(\w+)\.png", line)}
+    assert figures == {"table_one"}
 
 
 def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(smoke, tmp_path):
