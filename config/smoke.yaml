@@ -30,18 +30,21 @@ larger_meshes:
 trajectory: {steps: 2000}
 high_res:
   agent: fixture
+  profile: random25
   strength: 15
   box: 1.0
 mfpt:
   agent: fixture
+  profile: random25
   strengths: [1, 15]
   boxes: [1.0, 0.8]
 estimators:
   sampled: {samples_per_box: 4, pushes_per_sample: 10, push_seed: 0}
-montecarlo: {rollouts: 40, cap: 60}
+montecarlo: {rollouts: 20, cap: 60}
 robustness:
   agents: [fixture]   # an SB3 agent goes through the sweep in the analyse-policy test (rl-zoo's PPO)
+  profile: random25
   box: 1.0
   strengths: [1, 15]
-  rollouts: 40
+  rollouts: 20
   cap: 60

@@ -33,17 +33,20 @@ larger_meshes:
 trajectory: {steps: 2000}
 high_res:
   agent: fixture
+  profile: random25
   strength: 15
   box: 1.0
 mfpt:
   agent: fixture
+  profile: random25
   strengths: [1, 15]
   boxes: [1.0, 0.8]
   estimators: [paper]   # the sampled cell map runs in the Hopper's smoke grid; here the robot is what is new
-montecarlo: {rollouts: 40, cap: 100}
+montecarlo: {rollouts: 20, cap: 100}
 robustness:
   agents: [fixture, best_standard]   # the SB3 baseline is in the baselines table; its torch policy steps slowly
+  profile: random25
   box: 1.0
   strengths: [1, 15]
-  rollouts: 40
+  rollouts: 20
   cap: 100

@@ -84,9 +84,11 @@ def test_analyse_policy_takes_a_hostile_file_name_as_a_path(tmp_path):
     shutil.copy(FIXTURE, hostile)
     tiny = os.path.join(wf, "tiny.yaml")
     with open(tiny, "w") as f:
-        f.write("table_mesh_sizes: {boxes: [1.0]}\nbest: {box: 1.0}\nmfpt: {boxes: [1.0], estimators: [paper]}\n"
-                "seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}\n"
-                "montecarlo: {rollouts: 10, cap: 20}\nrobustness: {box: 1.0, strengths: [2], rollouts: 10, cap: 20}\n")
+        f.write("profiles: {random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}}\n"
+                "table_mesh_sizes: {boxes: [1.0]}\nbest: {box: 1.0}\n"
+                "mfpt: {profile: random25, boxes: [1.0], estimators: [paper]}\n"
+                "seed_states: {n_initial: 4, drop: 3, keep: 2, seed: 0}\nmontecarlo: {rollouts: 10, cap: 20}\n"
+                "robustness: {profile: random25, box: 1.0, strengths: [2], rollouts: 10, cap: 20}\n")
     p = fracmesh("analyse-policy", hostile, "--strengths", "2", "--configfile", "config/policy.yaml", tiny, cwd=wf)
     assert p.returncode == 0, p.stderr[-3000:]
     assert not os.path.exists(os.path.join(wf, "PWNED"))

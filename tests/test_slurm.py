@@ -29,7 +29,7 @@ OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: t
            "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
            "mfpt": {"estimators": ["paper"]},  # the paper estimator only: the DAG below counts its 12 jobs
            "montecarlo": {"rollouts": 20, "cap": 40}}  # short Monte Carlo: the jobs, not their numbers, are tested
-CANCEL = "results/mesh/fixture/random100/x15/box1.npz"  # the longest job (~25 s): cancelled mid-build
+CANCEL = "results/mesh/fixture/random25/x15/box1.npz"  # the longest job (~10 s): cancelled mid-build
 FAST = ["--slurm-init-seconds-before-status-checks", "2"]  # poll sacct soon (the default waits 40 s)
 
 
@@ -89,7 +89,7 @@ def on_cluster(cluster, tmp_path_factory):
     run = subprocess.Popen([SNAKEMAKE, TARGET, "--profile", "profiles/slurm", *FAST, *CONFIG], cwd=d, env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     checkpoint = os.path.join(d, CANCEL + ".partial.npz")
-    wildcards = "rule_mesh_wildcards_fixture_random100_15_1"
+    wildcards = "rule_mesh_wildcards_fixture_random25_15_1"
     wait_for("a checkpoint of the mesh job", lambda: os.path.exists(checkpoint))
     queue = subprocess.run(["squeue", "-h", "-o", "%i|%k|%T"], env=env, capture_output=True, text=True, check=True).stdout
     job = next(dict(zip(("id", "comment", "state"), line.split("|"))) for line in queue.splitlines()
@@ -107,7 +107,7 @@ def test_a_cancelled_job_fails_alone_and_resumes_from_its_checkpoint(on_cluster)
     assert first["rc"] != 0 and "Error in rule mesh" in first["out"] and f"SLURM-job '{first['cancelled']}'" in first["out"]
     assert first["checkpoint"]  # the cancelled build left its checkpoint
     assert os.path.exists(os.path.join(d, "results/seeds/fixture.npz"))  # what other jobs finished is kept
-    log = open(os.path.join(d, "logs/mesh/fixture/random100_x15_box1.log")).read()
+    log = open(os.path.join(d, "logs/mesh/fixture/random25_x15_box1.log")).read()
     assert "mesh: resuming from" in log
 
 
@@ -141,7 +141,7 @@ def test_cluster_outputs_equal_the_local_run(on_cluster, local):
 
 def test_a_controller_restart_under_queued_jobs_does_not_stop_the_run(on_cluster, cluster):
     d, env = on_cluster["dir"], cluster["env"]
-    targets = [f"results/mesh/fixture/random100/x1/box{b}.npz" for b in (0.9, 0.7, 0.6)]
+    targets = [f"results/mesh/fixture/linear25/x1/box{b}.npz" for b in (0.9, 0.7, 0.6)]  # small: the restart is tested
     run = subprocess.Popen([SNAKEMAKE, *targets, "--profile", "profiles/slurm", *FAST, *CONFIG], cwd=d, env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wait_for("jobs in the queue", lambda: subprocess.run(["squeue", "-h"], env=env, capture_output=True,
@@ -154,7 +154,7 @@ def test_a_controller_restart_under_queued_jobs_does_not_stop_the_run(on_cluster
 
 def test_a_job_over_its_memory_fails_naming_the_rule_and_the_limit(on_cluster, cluster):
     d = on_cluster["dir"]
-    p = snakemake(d, "results/analysis/fixture/random100/x1/box0.9.json", "--profile", "profiles/slurm", *FAST,
+    p = snakemake(d, "results/analysis/fixture/linear25/x1/box0.9.json", "--profile", "profiles/slurm", *FAST,
                   *CONFIG, "--set-resources", "analyse_mesh:mem_mb=40", env=cluster["env"], check=False, timeout=600)
     out = p.stdout + p.stderr
     # Snakemake names the rule, its mem_mb=40 request and the job's SLURM log, where SLURM names the limit

@@ -167,8 +167,10 @@ def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(smoke, tmp_path)
     if not os.path.exists(zoo_ppo):
         pytest.skip(f"{zoo_ppo} absent (shared/ not beside the checkout)")
     tiny = tmp_path / "tiny.yaml"
-    tiny.write_text("table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\nmfpt: {boxes: [0.6], estimators: [paper]}\n"
-                    "montecarlo: {rollouts: 20, cap: 50}\nrobustness: {box: 0.6, strengths: [1, 2], rollouts: 20, cap: 50}\n")
+    tiny.write_text("profiles: {random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}}\n"
+                    "table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\n"
+                    "mfpt: {profile: random25, boxes: [0.6], estimators: [paper]}\nmontecarlo: {rollouts: 20, cap: 50}\n"
+                    "robustness: {profile: random25, box: 0.6, strengths: [1, 2], rollouts: 20, cap: 50}\n")
     out = tmp_path / "report"
     p = subprocess.run([os.path.join(BIN, "fracmesh"), "analyse-policy", zoo_ppo, "--name", "zoo-ppo", "--strengths", "2",
                         "--configfile", "config/policy.yaml", str(tiny), "--out", str(out)],
