@@ -165,3 +165,17 @@ def test_chain_montecarlo_censors_walks_that_cannot_fail_without_walking_them():
     assert mc.n_censored == 1000  # the walks from 2, at a cap no loop could walk to
     fell = mc.steps[mc.steps < 10**12]
     assert len(fell) == 1000 and abs(fell.mean() - 2.0) < 0.2  # geometric with p = 1/2: mean 2
+
+
+def test_the_exponential_fit_of_censored_rollouts_recovers_a_constant_rate():
+    from fracmesh.montecarlo import exponential_fit
+
+    # total 1000 steps over 10 rollouts, 4 falls: MLE 250; exact interval from chi2 with 8 degrees of freedom
+    tau, lo, hi = exponential_fit(100.0, 10, 6)
+    assert tau == pytest.approx(250.0) and lo == pytest.approx(2000 / 17.5345, rel=1e-4) and hi == pytest.approx(2000 / 2.17973, rel=1e-4)
+    assert exponential_fit(100.0, 10, 10) is None
+    # geometric falls at rate 1/400, censored at 300: the fit finds ~400 where the mean is only a bound
+    rng = np.random.default_rng(0)
+    steps = np.minimum(rng.geometric(1 / 400, 20000), 300)
+    fit = exponential_fit(steps.mean(), len(steps), int((steps == 300).sum()))
+    assert steps.mean() < 300 and fit[1] < 400 < fit[2] and abs(fit[0] / 400 - 1) < 0.05

@@ -37,10 +37,16 @@ def _g(x: float) -> str:
 
 
 def mc_text(mc: dict) -> str:
+    """A Monte Carlo mean for a table cell; where rollouts were censored, the lower bound, and (if some
+    fell) the constant-rate extrapolation with its interval (``montecarlo.exponential_fit``)."""
+    from fracmesh.montecarlo import exponential_fit
+
     if mc.get("status") != "ok":
         return "n/a"
     if mc.get("censored"):
-        return f"≥ {_g(mc['mean'])} ({mc['censored']}/{mc['n']} censored at {mc['cap']})"
+        fit = exponential_fit(mc["mean"], mc["n"], mc["censored"])
+        extra = f"; exp. fit {_g(fit[0])} [{_g(fit[1])}, {_g(fit[2])}]" if fit else ""
+        return f"≥ {_g(mc['mean'])} ({mc['censored']}/{mc['n']} censored at {mc['cap']}{extra})"
     return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"
 
 
@@ -119,7 +125,8 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "maximum-likelihood chain never fails, and ≥ is the posterior's lower end. paper: Algorithm 1, one "
         "representative per box and the profile's fixed pushes; sampled: up to k arrival states per box, each "
         "expanded with M pushes drawn afresh (fracmesh.cellmap). Monte Carlo: fresh pushes every apex; ≥ where "
-        "rollouts were censored (a lower bound). Verdicts: converged / not converged: the exact MFPT moved less / "
+        "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
+        "a constant fall rate assumed, not measured) where some fell. Verdicts: converged / not converged: the exact MFPT moved less / "
         f"more than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box; FALSE-SAFE: the mesh has states "
         "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not cover the "
         "Monte Carlo mean (or stays below its lower bound).")

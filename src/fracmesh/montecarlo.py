@@ -56,6 +56,20 @@ class MonteCarlo:
                 "censored": self.n_censored, "lower_bound": self.lower_bound}
 
 
+def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
+    """MFPT from censored rollouts under a constant fall rate: the exponential MLE T / d (T the total
+    steps of all ``n`` rollouts, ``mean`` x n; d = n - ``censored`` falls) with its exact ``level``
+    interval [2T / chi2(1 - a/2; 2d), 2T / chi2(a/2; 2d)]. A model, not a measurement: it extrapolates
+    the falls seen before the cap. None without a fall."""
+    from scipy.stats import chi2
+
+    falls = n - censored
+    if falls <= 0:
+        return None
+    total, a = mean * n, 1 - level
+    return total / falls, 2 * total / chi2.ppf(1 - a / 2, 2 * falls), 2 * total / chi2.ppf(a / 2, 2 * falls)
+
+
 def steps_to_failure(
     step: StepFn,
     starts: np.ndarray,
