@@ -145,8 +145,10 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
     mean some estimate came within ``tol`` with an interval covering it, at which box, states and cost;
     and the false-safe estimates."""
     out = []
-    cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows if r["exact_over_mc"] is not None))
+    finite = {(r["agent"], r["strength"]) for r in rows if r["mc_mean"] is not None and not r["mc_censored"]}
     for est in dict.fromkeys(r["estimator"] for r in rows):
+        cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows
+                                   if r["estimator"] == est and (r["agent"], r["strength"]) in finite))
         hits = []
         for case in cases:
             good = [r for r in rows if (r["agent"], r["strength"]) == case and r["estimator"] == est
@@ -199,6 +201,15 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
     fared = (f"Of the {len(rows)} estimates above, {len(kept)} pass this rule; {len(checked)} of those have a finite "
              f"Monte Carlo mean to check them by, and {len(good)} are within {tol:.0%} of it with an interval "
              "covering it" + (f" ({listed(checked)})" if checked else "") + ".")
+    fresh = [r for r in rows if not r["estimator"].startswith("paper") and not trustworthy(r)]
+    if fresh:
+        why = {"no convergence shown (not converged, or the coarsest box)": sum(r.get("converged") is not True for r in fresh),
+               f"interval wider than {NARROW:g}x": sum(not r.get("_ci") or r["_ci"][0] <= 0
+                                                       or r["_ci"][1] / r["_ci"][0] > NARROW for r in fresh),
+               "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
+               "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
+        fared += (f" The other {len(fresh)} sampled estimates fail on: "
+                  + ", ".join(f"{k} {v}" for k, v in why.items() if v) + " (an estimate can fail on several).")
     paper = [r for r in rows if passes_checks(r) and r["estimator"].startswith("paper")]
     p_checked, p_good = _record(paper, tol)
     if p_checked:
