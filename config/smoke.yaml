@@ -30,12 +30,10 @@ larger_meshes:
 trajectory: {steps: 2000}
 high_res:
   agent: fixture
-  profile: random25
   strength: 15
   box: 1.0
-mfpt:
+mfpt:                  # the paper's 100 pushes: the fixture falls under x15 (its 25-push set is benign up to x20)
   agent: fixture
-  profile: random25
   strengths: [1, 15]
   boxes: [1.0, 0.8]
 estimators:
@@ -43,7 +41,6 @@ estimators:
 montecarlo: {rollouts: 20, cap: 60}
 robustness:
   agents: [fixture]   # an SB3 agent goes through the sweep in the analyse-policy test (rl-zoo's PPO)
-  profile: random25
   box: 1.0
   strengths: [1, 15]
   rollouts: 20
