@@ -35,7 +35,7 @@ high_res:
 mfpt:                  # the paper's 100 pushes: the fixture falls under x15 (its 25-push set is benign up to x20)
   agent: fixture
   strengths: [1, 15]
-  boxes: [1.0, 0.8]
+  boxes: [1.0]         # one box: the convergence verdicts have their own tests (tests/test_verdict.py, test_tables.py)
 estimators:
   sampled: {samples_per_box: 4, pushes_per_sample: 10, push_seed: 0}
 montecarlo: {rollouts: 20, cap: 60}

@@ -28,8 +28,8 @@ profiles:
 larger_meshes:
   profile: random25
   agents:
-    - {agent: best_fractal, boxes: [0.6, 0.5, 0.4]}
-    - {agent: fixture, boxes: [0.6, 0.5, 0.4]}
+    - {agent: best_fractal, boxes: [0.6, 0.5]}
+    - {agent: fixture, boxes: [0.6, 0.5]}
 trajectory: {steps: 2000}
 high_res:
   agent: fixture
@@ -40,7 +40,7 @@ mfpt:
   agent: fixture
   profile: random25
   strengths: [1, 15]
-  boxes: [1.0, 0.8]
+  boxes: [1.0]
   estimators: [paper]   # the sampled cell map runs in the Hopper's smoke grid; here the robot is what is new
 montecarlo: {rollouts: 20, cap: 100}
 robustness:

@@ -1,8 +1,8 @@
 """The workflow on a real SLURM cluster (tests/tools/slurm-cluster.sh: munge, MariaDB, slurmdbd,
 slurmctld, slurmd on this machine), through `--profile profiles/slurm`, faults included.
 
-One target, the smoke config's MFPT validation of the fixture agent (seed states, 4 meshes, their
-analyses, 2 Monte Carlo runs, one table: 12 jobs), runs locally and on the cluster; every job must be
+One target, the smoke config's MFPT validation of the fixture agent (seed states, 2 meshes, their
+analyses, 2 Monte Carlo runs, one table: 8 jobs), runs locally and on the cluster; every job must be
 a COMPLETED SLURM job with the rule's cpus and memory, and the outputs must equal the local ones. On
 the way a running mesh job is cancelled (and resumed from its checkpoint), the controller is
 restarted under queued jobs, and a job is given too little memory.
@@ -27,7 +27,7 @@ SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
 OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: the test tells them apart
            "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
-           # the paper estimator only (the DAG below counts its 12 jobs), on 100 pushes: the cancelled
+           # the paper estimator only (the DAG below counts its 8 jobs), on 100 pushes: the cancelled
            # mesh must still be running when the test finds it in the queue
            "mfpt": {"estimators": ["paper"], "profile": "random100"},
            "montecarlo": {"rollouts": 20, "cap": 40}}  # short Monte Carlo: the jobs, not their numbers, are tested
@@ -118,7 +118,7 @@ def test_every_job_ran_on_slurm_with_the_rules_resources(on_cluster, cluster):
     done = [j for j in jobs if j["state"] == "COMPLETED"]
     rules = {re.match(r"rule_([a-z_]+?)(_wildcards|$)", j["comment"]).group(1) for j in done}
     assert rules == {"seed_states", "mesh", "analyse_mesh", "montecarlo", "table"}
-    assert len({j["comment"] for j in done}) == 12  # each of the target's jobs completed on the cluster
+    assert len({j["comment"] for j in done}) == 8  # each of the target's jobs completed on the cluster
     prof = yaml.safe_load(open(os.path.join(ROOT, "profiles", "slurm", "config.yaml")))
     for j in done:
         rule = re.match(r"rule_([a-z_]+?)(_wildcards|$)", j["comment"]).group(1)
@@ -143,7 +143,7 @@ def test_cluster_outputs_equal_the_local_run(on_cluster, local):
 
 def test_a_controller_restart_under_queued_jobs_does_not_stop_the_run(on_cluster, cluster):
     d, env = on_cluster["dir"], cluster["env"]
-    targets = [f"results/mesh/fixture/linear25/x1/box{b}.npz" for b in (0.9, 0.7, 0.6)]  # small: the restart is tested
+    targets = [f"results/mesh/fixture/linear25/x1/box{b}.npz" for b in (2, 1.5, 1.2)]  # small: the restart is tested
     run = subprocess.Popen([SNAKEMAKE, *targets, "--profile", "profiles/slurm", *FAST, *CONFIG], cwd=d, env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wait_for("jobs in the queue", lambda: subprocess.run(["squeue", "-h"], env=env, capture_output=True,
@@ -156,7 +156,7 @@ def test_a_controller_restart_under_queued_jobs_does_not_stop_the_run(on_cluster
 
 def test_a_job_over_its_memory_fails_naming_the_rule_and_the_limit(on_cluster, cluster):
     d = on_cluster["dir"]
-    p = snakemake(d, "results/analysis/fixture/linear25/x1/box0.9.json", "--profile", "profiles/slurm", *FAST,
+    p = snakemake(d, "results/analysis/fixture/linear25/x1/box2.json", "--profile", "profiles/slurm", *FAST,
                   *CONFIG, "--set-resources", "analyse_mesh:mem_mb=40", env=cluster["env"], check=False, timeout=600)
     out = p.stdout + p.stderr
     # Snakemake names the rule, its mem_mb=40 request and the job's SLURM log, where SLURM names the limit
