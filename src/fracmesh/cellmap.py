@@ -203,12 +203,12 @@ def build_sampled_mesh(
         bar.update(hi - lo)
         bar.set_postfix(boxes=builder.keys.n, queued=builder.samples.n - builder.expanded)
         if checkpoint and time.monotonic() - last_save > checkpoint_seconds:
-            if counters:
+            if work:
                 meta["work"] = work()
             builder.mesh(initial_states, box_size, center, scale, False, meta).save(checkpoint)
             last_save = time.monotonic()
     bar.close()
-    if counters:
+    if work:
         meta["work"] = work()
     out = builder.mesh(initial_states, float(box_size), center, scale, not stopped, meta)
     if checkpoint and not stopped and os.path.exists(checkpoint):

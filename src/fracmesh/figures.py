@@ -44,11 +44,11 @@ def table_one(spec: dict, fig) -> None:
     axes = np.atleast_1d(fig.subplots(1, len(regimes), sharey=True, squeeze=False)).ravel()
     top = 1.0
     for i, (ax, regime) in enumerate(zip(axes, regimes)):
-        boxes = sorted((float(b) for b in spec["boxes"]), reverse=True)
+        boxes = sorted(spec["boxes"], key=float, reverse=True)
         geo = []
-        for box in boxes:
-            rs = [atomic.read_json(paths[str(b)]) for paths in spec["regimes"][regime].values()
-                  for b in spec["boxes"] if float(b) == box]
+        for b in boxes:
+            box = float(b)
+            rs = [atomic.read_json(paths[str(b)]) for paths in spec["regimes"][regime].values()]
             ok = [r for r in rs if r["status"] == "ok" and r["n_states"] > 0]
             full = [r["n_states"] for r in ok if r["complete"]]
             low = [r["n_states"] for r in ok if not r["complete"]]
@@ -58,13 +58,13 @@ def table_one(spec: dict, fig) -> None:
             ax.plot([box] * len(low), low, "^", color=f"C{i}")
             geo.append(float(np.exp(np.mean(np.log([r["n_states"] for r in ok])))) if ok else np.nan)
             top = max([top, *low, *full])
-        ax.plot(boxes, geo, "-", color=f"C{i}", label="geometric mean (ours)")
+        ax.plot([float(b) for b in boxes], geo, "-", color=f"C{i}", label="geometric mean (ours)")
         if regime in paper:
             pb = sorted(paper[regime], reverse=True)
             ax.plot(pb, [paper[regime][b] for b in pb], "k--", label="paper's mean")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xticks(boxes, [f"{b:g}" for b in boxes])
+        ax.set_xticks([float(b) for b in boxes], [f"{float(b):g}" for b in boxes])
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.invert_xaxis()
         ax.set_title(regime.replace("_", " "), fontsize=9)

@@ -137,12 +137,14 @@ def open_checkpoint(path: str | None, load: Callable[[str], BoxMap], matches: Ca
     return saved
 
 
-def work_so_far(resumed: BoxMap | None, counters: Counters | None) -> Counters:
+def work_so_far(resumed: BoxMap | None, counters: Counters | None) -> Counters | None:
     """The build's work counters: this process's ``counters()`` plus a resumed checkpoint's, so a
-    resumed build reports what an uninterrupted one would (its lost, redone work counted once)."""
+    resumed build reports what an uninterrupted one would (its lost, redone work counted once);
+    None without ``counters`` (nothing is recorded)."""
+    if counters is None:
+        return None
     base = dict(resumed.meta.get("work", {})) if resumed is not None else {}
-    here = counters or dict
-    return lambda: {k: base.get(k, 0) + v for k, v in here().items()}
+    return lambda: {k: base.get(k, 0) + v for k, v in counters().items()}
 
 
 def box_keys(points: np.ndarray, center: np.ndarray, scale: np.ndarray, box_size: float) -> np.ndarray:
@@ -332,12 +334,12 @@ def build_mesh(
         bar.set_postfix(mesh=builder.reps.n, queued=builder.reps.n - builder.expanded,
                         trans_per_s=f"{transitions_done / max(elapsed, 1e-9):.0f}")
         if checkpoint and time.monotonic() - last_save > checkpoint_seconds:
-            if counters:
+            if work:
                 builder.meta["work"] = work()
             builder.mesh(False).save(checkpoint)
             last_save = time.monotonic()
     bar.close()
-    if counters:
+    if work:
         builder.meta["work"] = work()
     mesh = builder.mesh(complete=not stopped)
     if checkpoint and not stopped and os.path.exists(checkpoint):

@@ -170,11 +170,16 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
 NARROW = 2.0  # a 95 % interval whose upper end is within this factor of its lower end answers "how many hops"
 
 
+def narrow(row: dict) -> bool:
+    """The row's 95 % interval has its upper end within ``NARROW`` x of its lower end."""
+    ci = row.get("_ci")
+    return bool(ci) and ci[0] > 0 and ci[1] / ci[0] <= NARROW
+
+
 def passes_checks(row: dict) -> bool:
     """A finite estimate, converged, with a narrow interval, not false-safe (what a table row can show)."""
-    ci = row.get("_ci")
     return (row["mfpt_exact_seeds"] is not None and row.get("converged") is True and not row.get("false_safe")
-            and bool(ci) and ci[0] > 0 and ci[1] / ci[0] <= NARROW)
+            and narrow(row))
 
 
 def trustworthy(row: dict) -> bool:
@@ -204,8 +209,7 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
     fresh = [r for r in rows if not r["estimator"].startswith("paper") and not trustworthy(r)]
     if fresh:
         why = {"no convergence shown (not converged, or the coarsest box)": sum(r.get("converged") is not True for r in fresh),
-               f"interval wider than {NARROW:g}x": sum(not r.get("_ci") or r["_ci"][0] <= 0
-                                                       or r["_ci"][1] / r["_ci"][0] > NARROW for r in fresh),
+               f"interval wider than {NARROW:g}x": sum(not narrow(r) for r in fresh),
                "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
                "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
         fared += (f" The other {len(fresh)} sampled estimates fail on: "
