@@ -23,10 +23,10 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [standard, standard_noise, fractal, fractal_noise]}
+        items: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}
       seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
       epochs: {type: integer, minimum: 1}
-      fractal_epochs: {type: integer, minimum: 1}
+      fractal_epochs: {type: integer, minimum: 1, description: "further epochs of the fine-tuned regimes (fractal, fractal_noise and the *_long controls)"}
       hyper:
         type: object
         additionalProperties: false

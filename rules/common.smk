@@ -103,7 +103,10 @@ for _name, _path in list(EXTERNAL.items()) + [(f"{k}.normalization", v) for k, v
 
 REGIMES = config["ars"]["regimes"]
 SEEDS = config["ars"]["seeds"]
-BASE_REGIME = {"fractal": "standard", "fractal_noise": "standard_noise"}
+ARS_REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise", "standard_long", "standard_noise_long")
+# the fine-tuned regimes and the agent each starts from (the *_long controls: as many epochs, plain reward)
+BASE_REGIME = {"fractal": "standard", "fractal_noise": "standard_noise",
+               "standard_long": "standard", "standard_noise_long": "standard_noise"}
 for _r, _b in BASE_REGIME.items():
     if _r in REGIMES and _b not in REGIMES:
         raise ValueError(f"config: ars.regimes has {_r} but not {_b}, which it is fine-tuned from")
@@ -139,7 +142,7 @@ def policy_path(agent):
     name, _, seed = agent.rpartition("_s")
     if name in ("ppo", "sac"):
         return trained_path("sb3", name, seed, "model.zip")
-    if name in ("standard", "standard_noise", "fractal", "fractal_noise"):
+    if name in ARS_REGIMES:
         return trained_path("ars", name, seed, "policy.npz")
     raise ValueError(f"unknown agent {agent!r}: not trained by this config and not in external_agents")
 
@@ -239,7 +242,7 @@ def as_json(obj):
 
 wildcard_constraints:
     agent=r"[A-Za-z][A-Za-z0-9_\-]*",
-    regime=r"standard|standard_noise|fractal|fractal_noise",
+    regime="|".join(ARS_REGIMES),
     algo=r"ppo|sac",
     seed=r"\d+",
     profile=r"[A-Za-z][A-Za-z0-9\-]*",
@@ -272,7 +275,7 @@ if config.get("convergence", {}).get("cases"):
 
 def ars_hyper(regime):
     h = dict(config["ars"]["hyper"])
-    if regime.endswith("noise"):
+    if "noise" in regime:
         h.update(action_noise=config["ars"]["noise"]["action"], obs_noise=config["ars"]["noise"]["obs"])
     return h
 

@@ -78,6 +78,18 @@ def test_fractal_epoch_reports_dimension_of_full_rollouts(hopping_policy):
     assert row["mean_dim"] >= row["full_dim"]  # the mean also counts early ends at n/2 = 5.5
 
 
+def test_the_long_control_logs_dimension_but_keeps_the_plain_reward(hopping_policy):
+    """standard_long: the same epoch as standard (same directions, same step), plus D_m in the metrics."""
+    rows, thetas = {}, {}
+    for regime in ("standard", "standard_long"):
+        cfg = ars.ARSConfig.for_regime(regime, n_directions=4, top_b=2, max_steps=400, eval_episodes=0)
+        st = ars.initial_state(cfg, 0, hopping_policy)
+        rows[regime] = ars.epoch(st, cfg, ars.RobotBatch(8, 1))
+        thetas[regime] = st.theta
+    np.testing.assert_array_equal(thetas["standard"], thetas["standard_long"])
+    assert np.isnan(rows["standard"]["full_dim"]) and 1.0 <= rows["standard_long"]["full_dim"] < 5.5
+
+
 def test_fine_tuning_starts_from_the_given_agent(hopping_policy):
     cfg = ars.ARSConfig.for_regime("fractal", **TINY)
     st = ars.initial_state(cfg, 0, hopping_policy)
@@ -94,6 +106,9 @@ def test_regimes_and_bad_config():
     assert ars.ARSConfig.for_regime("fractal_noise").action_noise == 0.01
     assert ars.ARSConfig.for_regime("fractal_noise").obs_noise == 0.001
     assert not ars.ARSConfig.for_regime("standard").fractal
+    long_noise = ars.ARSConfig.for_regime("standard_noise_long")  # the equal-training control
+    assert (long_noise.action_noise, long_noise.obs_noise, long_noise.fractal, long_noise.log_dim) == (0.01, 0.001, False, True)
+    assert ars.ARSConfig.for_regime("standard_long").action_noise == 0.0
     with pytest.raises(ValueError, match="regime must be one of"):
         ars.ARSConfig.for_regime("fancy")
     with pytest.raises(ValueError, match="top_b"):

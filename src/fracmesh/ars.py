@@ -9,7 +9,8 @@ perturbed rollouts saw, updated once per epoch (SB3's ``RunningMeanStd``).
 
 The fractal reward (Gillen & Byl 2020) divides each rollout's return by
 clip(D_m, 1, n/2) of its normalised observations after a transient; a rollout
-that ends early gets n/2 (n = 11).
+that ends early gets n/2 (n = 11). The ``*_long`` regimes are the equal-training
+control: the plain reward for as many further epochs, D_m only logged.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from fracmesh.robots import HOPPER, Robot
 from fracmesh.simulator import RobotBatch
 
 METRIC_FIELDS = ("epoch", "steps", "mean_return", "max_return", "eval_return", "mean_dim", "full_dim", "wall_s")
-REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise")
+REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise", "standard_long", "standard_noise_long")
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,7 @@ class ARSConfig:
     action_noise: float = 0.0
     obs_noise: float = 0.0
     fractal: bool = False
+    log_dim: bool = False  # compute each rollout's D_m for the metrics without changing the reward
     fractal_transient: int = 200
     mesh_init_box: float = 1e-2
     mesh_factor: float = 1.5
@@ -70,14 +72,17 @@ class ARSConfig:
 
     @classmethod
     def for_regime(cls, regime: str, **overrides) -> "ARSConfig":
-        """The paper's regimes: noise adds action N(0, 0.01), observation N(0, 0.001); fractal the reward."""
+        """The paper's regimes: noise adds action N(0, 0.01), observation N(0, 0.001); fractal the reward;
+        ``*_long`` (the equal-training control) keeps the plain reward and logs D_m."""
         if regime not in REGIMES:
             raise ValueError(f"regime must be one of {REGIMES}, got {regime!r}")
         base: dict = {}
-        if regime.endswith("noise"):
+        if "noise" in regime:
             base.update(action_noise=0.01, obs_noise=0.001)
         if regime.startswith("fractal"):
             base.update(fractal=True)
+        if regime.endswith("_long"):
+            base.update(log_dim=True)
         base.update(overrides)
         return cls(**base)
 
@@ -204,8 +209,9 @@ def epoch(state: ARSState, cfg: ARSConfig, sim: RobotBatch) -> dict:
     )
     rewards = ep.returns.copy()
     dims = None
-    if cfg.fractal:
+    if cfg.fractal or cfg.log_dim:
         dims = np.array([fractal_divisor(ep.observations[i], int(ep.lengths[i]), cfg, mu, sigma) for i in range(2 * n)])
+    if cfg.fractal:
         rewards = fractal_reward(rewards, dims)
     state.theta = update(state.theta, deltas, rewards[:n], rewards[n:], cfg)
     visited = np.concatenate([ep.observations[i, : ep.lengths[i]] for i in range(2 * n)])
