@@ -26,6 +26,10 @@ properties:
         items: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}
       seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
       epochs: {type: integer, minimum: 1}
+      regime_seeds:
+        type: object
+        description: "a regime's seeds where fewer than ars.seeds (its agents still being trained)"
+        additionalProperties: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
       fractal_epochs: {type: integer, minimum: 1, description: "further epochs of the fine-tuned regimes (fractal, fractal_noise and the *_long controls)"}
       hyper:
         type: object
@@ -140,6 +144,10 @@ properties:
       profile: {$ref: "#/definitions/profile_name"}
       strength: {$ref: "#/definitions/strength", default: 1}
       boxes: {$ref: "#/definitions/boxes"}
+      pooled_scale:
+        type: boolean
+        default: false
+        description: "also Table I with every ARS agent boxed in the pooled statistics of them all (tables/mesh_sizes_pooled)"
   best:
     type: object
     additionalProperties: false
@@ -162,6 +170,15 @@ properties:
           properties:
             agent: {$ref: "#/definitions/agent"}
             boxes: {$ref: "#/definitions/boxes"}
+      per_seed:
+        type: object
+        description: "Table II on every seed of these regimes (the first two are tested seed by seed)"
+        additionalProperties: false
+        required: [regimes, profile, boxes]
+        properties:
+          regimes: {type: array, minItems: 1, uniqueItems: true, items: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}}
+          profile: {$ref: "#/definitions/profile_name"}
+          boxes: {$ref: "#/definitions/boxes"}
   trajectory:
     type: object
     additionalProperties: false

@@ -64,6 +64,7 @@ _profiles = config["profiles"]
 for _key, _name in [
     ("table_mesh_sizes.profile", config["table_mesh_sizes"]["profile"]),
     ("larger_meshes.profile", config["larger_meshes"]["profile"]),
+    ("larger_meshes.per_seed.profile", config["larger_meshes"].get("per_seed", {}).get("profile", config["larger_meshes"]["profile"])),
     ("high_res.profile", config["high_res"]["profile"]),
     ("pca.profile", config.get("pca", config["high_res"])["profile"]),
     ("mfpt.profile", config["mfpt"]["profile"]),
@@ -103,6 +104,14 @@ for _name, _path in list(EXTERNAL.items()) + [(f"{k}.normalization", v) for k, v
 
 REGIMES = config["ars"]["regimes"]
 SEEDS = config["ars"]["seeds"]
+# a regime's seeds: ars.seeds, or fewer (ars.regime_seeds) while a regime's agents are still being trained
+SEEDS_OF = {r: config["ars"].get("regime_seeds", {}).get(r, SEEDS) for r in REGIMES}
+for _r, _s in config["ars"].get("regime_seeds", {}).items():
+    if _r not in REGIMES or not set(_s) <= set(SEEDS):
+        raise ValueError(f"config: ars.regime_seeds.{_r} must name a regime of ars.regimes and seeds of ars.seeds")
+for _r in config["larger_meshes"].get("per_seed", {}).get("regimes", []):
+    if _r not in REGIMES:
+        raise ValueError(f"config: larger_meshes.per_seed.regimes names {_r}, which is not in ars.regimes")
 ARS_REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise", "standard_long", "standard_noise_long")
 # the fine-tuned regimes and the agent each starts from (the *_long controls: as many epochs, plain reward)
 BASE_REGIME = {"fractal": "standard", "fractal_noise": "standard_noise",
@@ -111,11 +120,24 @@ for _r, _b in BASE_REGIME.items():
     if _r in REGIMES and _b not in REGIMES:
         raise ValueError(f"config: ars.regimes has {_r} but not {_b}, which it is fine-tuned from")
 SB3_AGENTS = [f"{a}_s{s}" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]]
-ARS_AGENTS = [f"{r}_s{s}" for r in REGIMES for s in SEEDS]
+ARS_AGENTS = [f"{r}_s{s}" for r in REGIMES for s in SEEDS_OF[r]]
 BEST_AGENTS = [f"best_{r}" for r in REGIMES]
 for _name in EXTERNAL:
     if _name in ARS_AGENTS + SB3_AGENTS + BEST_AGENTS or _name == "sb3":
         raise ValueError(f"config: external_agents.{_name} clashes with a trained agent's name")
+    if _name.endswith("-pooled"):
+        raise ValueError(f"config: external_agents.{_name}: a name ending in -pooled is an agent's pooled-scale view")
+
+# `<agent>-pooled`: the agent's meshes boxed in the pooled scale of Table I's ARS agents (fracmesh.scales),
+# a view with its own seed states file; its policy is the agent's.
+POOLED = "-pooled"
+UNPOOLED_AGENT = r"[A-Za-z][A-Za-z0-9_\-]*(?<!-pooled)"
+POOLED_SCALE = "scale/pooled.json"  # under RES: the pooled statistics of every ARS agent of Table I
+
+
+def base_agent(agent):
+    """The agent a name refers to: a pooled-scale view's own agent, else the name itself."""
+    return agent[: -len(POOLED)] if agent.endswith(POOLED) else agent
 
 
 def fmt(x):
@@ -135,6 +157,7 @@ def trained_path(kind, name, seed, file):
 
 def policy_path(agent):
     """The policy file of any agent name."""
+    agent = base_agent(agent)
     if agent in EXTERNAL:
         return EXTERNAL[agent]
     if agent.startswith("best_"):
@@ -149,12 +172,12 @@ def policy_path(agent):
 
 def agent_inputs(w):
     """A rule's agent files: the policy, and an external SB3 agent's explicit normalization file."""
-    norm = EXTERNAL_NORM.get(w.agent)
+    norm = EXTERNAL_NORM.get(base_agent(w.agent))
     return {"policy": policy_path(w.agent), **({"norm": norm} if norm and norm != "none" else {})}
 
 
 def agent_options(w, input):
-    if EXTERNAL_NORM.get(w.agent) == "none":  # declared: a model trained on raw observations
+    if EXTERNAL_NORM.get(base_agent(w.agent)) == "none":  # declared: a model trained on raw observations
         return "--normalization none"
     return f"--normalization {shlex.quote(input.norm)}" if "norm" in input.keys() else ""
 
@@ -207,6 +230,7 @@ CODE = {
     "summary": [f"{SRC}{x}" for x in ("summary.py", "cli.py")],
     "dims": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "dimension.py")],
     "select": [f"{SRC}cli.py"],
+    "scale": [f"{SRC}{x}" for x in ("scales.py", "agents.py", "cli.py")],
 }
 
 
@@ -261,7 +285,8 @@ if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
     raise ValueError(f"config: mfpt.caps has {len(MF['caps'])} values for {len(MF['strengths'])} mfpt.strengths")
 MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
 
-TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition")
+TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
+    ("mesh_sizes_pooled",) if TM.get("pooled_scale") else ())
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
@@ -319,16 +344,24 @@ def paths_in(obj):
     return [obj] if isinstance(obj, str) and obj.startswith((res(""), f"{TRAINED}/", f"{CV_ROOT}/")) else []
 
 
-def spec_mesh_sizes():
+def spec_mesh_sizes(suffix=""):
+    """Table I's analyses (regime -> seed -> box -> path); suffix POOLED: in the pooled scale."""
     return {
         "env": ENV,
         "boxes": TM["boxes"],
         "order": REGIMES,
         "regimes": {
-            r: {s: {str(b): analysis_path(f"{r}_s{s}", TM["profile"], TM["strength"], b) for b in TM["boxes"]} for s in SEEDS}
+            r: {s: {str(b): analysis_path(f"{r}_s{s}{suffix}", TM["profile"], TM["strength"], b) for b in TM["boxes"]}
+                for s in SEEDS_OF[r]}
             for r in REGIMES
         },
     }
+
+
+def spec_mesh_sizes_pooled():
+    """Table I in the pooled scale, with the per-agent table's analyses to say what changes."""
+    return {**spec_mesh_sizes(POOLED), "scale": "pooled", "per_agent": spec_mesh_sizes()["regimes"],
+            "pool": res(POOLED_SCALE)}
 
 
 def spec_larger():
@@ -342,8 +375,16 @@ def spec_larger():
                 "analyses": {fmt(b): analysis_path(a["agent"], LM["profile"], LM["strength"], b) for b in a["boxes"]},
             }
             for a in LM["agents"]
-        }
+        },
+        **({"per_seed": spec_dims_per_seed(LM["per_seed"])} if LM.get("per_seed") else {}),
     }
+
+
+def spec_dims_per_seed(ps):
+    """Table II on every seed (larger_meshes.per_seed): each regime's seeds, trajectory and meshes."""
+    return {r: {str(s): {"trajectory": f"{RES}/dims/{r}_s{s}.json",
+                         "analyses": {fmt(b): analysis_path(f"{r}_s{s}", ps["profile"], LM["strength"], b) for b in ps["boxes"]}}
+                for s in SEEDS_OF[r]} for r in ps["regimes"]}
 
 
 def spec_robustness(agents=None):
@@ -452,7 +493,7 @@ def page_texts(wildcards=None):
 
 def spec_results_page():
     """The results page: every table and figure, the high-resolution mesh and the notes on it."""
-    ars = ", ".join(f"{r} seeds {', '.join(map(str, SEEDS))}" for r in REGIMES)
+    ars = ", ".join(f"{r} seeds {', '.join(map(str, SEEDS_OF[r]))}" for r in REGIMES)
     others = ", ".join(SB3_AGENTS + [f"{k} ({v})" for k, v in EXTERNAL.items()])
     return {
         "title": config["results_page"]["title"],
@@ -489,7 +530,8 @@ def spec_cost():
     _RES = re.escape(RES)
     paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
     # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
-    paths |= {f"{RES}/seeds/{m.group(1)}.npz" for p in paths
+    # (a pooled view's seeds are a rescaled copy, not simulated: its own agent's count)
+    paths |= {f"{RES}/seeds/{base_agent(m.group(1))}.npz" for p in paths
               if (m := re.fullmatch(rf"{_RES}/(?:analysis|montecarlo|montecarlo_pushset)/([^/]+)/.+\.json", p))
               or (m := re.fullmatch(rf"{_RES}/sampled_analysis/[^/]+/([^/]+)/.+\.json", p))}
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "sampled_mesh": [], "montecarlo": [],
@@ -510,7 +552,7 @@ def spec_cost():
         elif m := re.fullmatch(rf"{_RES}/dims/(.+)\.json", p):
             stages["trajectory_dim"].append({"output": p, "benchmark": f"{BENCH}/trajectory_dim/{m.group(1)}.tsv"})
     for r in REGIMES:
-        for s in SEEDS:
+        for s in SEEDS_OF[r]:
             base = BASE_REGIME.get(r)
             stages["train_ars"].append({"metrics": trained_path("ars", r, s, "metrics.csv"),
                                         "base_metrics": trained_path("ars", base, s, "metrics.csv") if base else None})
@@ -530,10 +572,11 @@ def spec_pca():
 
 def spec_learning():
     """The training curves (metrics.csv) of every ARS run."""
-    return {"order": REGIMES, "regimes": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS} for r in REGIMES}}
+    return {"order": REGIMES, "regimes": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS_OF[r]}
+                                          for r in REGIMES}}
 
 
-TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_dims": spec_larger, "robustness": spec_robustness,
+TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_sizes_pooled": spec_mesh_sizes_pooled, "mesh_dims": spec_larger, "robustness": spec_robustness,
                "baselines": spec_baselines, "mfpt_validation": spec_mfpt, "mfpt_decomposition": spec_decomposition,
                "convergence": spec_convergence}
 FIGURE_SPECS = {

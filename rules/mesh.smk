@@ -38,7 +38,7 @@ ruleorder: best_mesh > mesh
 rule best_mesh:
     input:
         choice=res("select/best_{regime}.json"),
-        meshes=lambda w: [mesh_path(f"{w.regime}_s{s}", w.profile, w.strength, w.box) for s in SEEDS],
+        meshes=lambda w: [mesh_path(f"{w.regime}_s{s}", w.profile, w.strength, w.box) for s in SEEDS_OF[w.regime]],
         code=CODE["select"],
     output:
         res("mesh/best_{regime}/{profile}/x{strength}/box{box}.npz"),
@@ -47,7 +47,7 @@ rule best_mesh:
         strength=re.escape(fmt(TM["strength"])),
         box="|".join(re.escape(fmt(b)) for b in TM["boxes"]),
     params:
-        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
+        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS_OF[w.regime]),
     conda:
         "../envs/fracmesh.yaml"
     log:

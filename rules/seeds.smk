@@ -7,6 +7,8 @@ rule seed_states:
         code=CODE["sim"],
     output:
         res("seeds/{agent}.npz"),
+    wildcard_constraints:
+        agent=UNPOOLED_AGENT,  # a pooled view's seeds are rescaled, not simulated
     params:
         env=ENV,
         agent=agent_options,
@@ -44,3 +46,42 @@ rule trajectory_dim:
     shell:
         "fracmesh trajectory-dim --env {params.env:q} --agent {input.policy:q} {params.agent} --steps {params.t[steps]} --transient {params.t[transient]} "
         "--seed {params.t[seed]} --out {output:q} --threads 1 2> {log:q}"
+
+
+# One box scale for Table I's agents: the pooled statistics of every ARS agent (fracmesh.scales), and
+# each agent's seed states in it (the `<agent>-pooled` view: same states and policy, common boxes).
+rule pooled_scale:
+    input:
+        policies=[policy_path(a) for a in ARS_AGENTS],
+        code=CODE["scale"],
+    output:
+        res(POOLED_SCALE),
+    params:
+        env=ENV,
+        agents=ARS_AGENTS,
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("pooled_scale.log"),
+    shell:
+        "fracmesh pooled-scale --env {params.env:q} --agents {params.agents:q} --policies {input.policies:q} "
+        "--out {output:q} 2> {log:q}"
+
+
+rule rescale_seeds:
+    input:
+        seeds=res("seeds/{agent}.npz"),
+        scale=res(POOLED_SCALE),
+        code=CODE["scale"],
+    output:
+        res("seeds/{agent}-pooled.npz"),
+    wildcard_constraints:
+        agent=UNPOOLED_AGENT,
+    params:
+        env=ENV,
+    conda:
+        "../envs/fracmesh.yaml"
+    log:
+        logs("rescale_seeds/{agent}.log"),
+    shell:
+        "fracmesh rescale-seeds --env {params.env:q} --seeds {input.seeds:q} --scale {input.scale:q} --out {output:q} 2> {log:q}"

@@ -31,14 +31,14 @@ rule train_ars:
 
 rule select_best:
     input:
-        analyses=lambda w: [analysis_path(f"{w.regime}_s{s}", TM["profile"], TM["strength"], config["best"]["box"]) for s in SEEDS],
-        policies=lambda w: [policy_path(f"{w.regime}_s{s}") for s in SEEDS],
+        analyses=lambda w: [analysis_path(f"{w.regime}_s{s}", TM["profile"], TM["strength"], config["best"]["box"]) for s in SEEDS_OF[w.regime]],
+        policies=lambda w: [policy_path(f"{w.regime}_s{s}") for s in SEEDS_OF[w.regime]],
         code=CODE["select"],
     output:
         choice=res("select/best_{regime}.json"),
         policy=res("train/best/{regime}/policy.npz"),
     params:
-        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS),
+        agents=lambda w: " ".join(f"{w.regime}_s{s}" for s in SEEDS_OF[w.regime]),
     conda:
         "../envs/fracmesh.yaml"
     log:
@@ -75,5 +75,5 @@ rule train_sb3:
 
 rule train_all:
     input:
-        [f"{RES}/train/ars/{r}/seed{s}/{f}" for r in REGIMES for s in SEEDS for f in ("policy.npz", "metrics.csv")],
+        [f"{RES}/train/ars/{r}/seed{s}/{f}" for r in REGIMES for s in SEEDS_OF[r] for f in ("policy.npz", "metrics.csv")],
         [f"{RES}/train/sb3/{a}/seed{s}/model.zip" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]],

@@ -85,3 +85,27 @@ def test_copy_chosen_copies_the_chosen_agents_file_and_refuses_an_unknown_choice
     with pytest.raises(SystemExit, match="chose 'b_s0', which is not among --agents a_s0 a_s1"):
         main(["copy-chosen", "--choice", choice, "--agents", "a_s0", "a_s1", "--files", *files, "--out", str(tmp_path / "x")])
     assert not os.path.exists(tmp_path / "x")
+
+
+def test_pooled_scale_boxes_an_agents_mesh_in_common_units(tmp_path):
+    """pooled-scale over two agents, rescale-seeds, mesh: the same seed states, keyed in the pooled sigma."""
+    from fracmesh import scales
+    from fracmesh.mesh import Mesh
+    from fracmesh.policies import LinearPolicy
+
+    pols = [os.path.join(os.path.dirname(__file__), "data", "hopper_ars_seed0.npz"),
+            os.path.join(os.path.dirname(os.path.dirname(__file__)), "reference", "agents", "ars", "fractal", "seed1", "policy.npz")]
+    scale, seeds, pooled, mesh = (str(tmp_path / n) for n in ("scale.json", "s.npz", "sp.npz", "m.npz"))
+    main(["pooled-scale", "--agents", "a", "b", "--policies", *pols, "--out", scale])
+    ps = [LinearPolicy.load(p) for p in pols]
+    np.testing.assert_allclose(scales.load(scale, 11)[1], scales.pooled(np.array([p.mu for p in ps]), np.array([p.sigma for p in ps]))[1])
+    main(["seeds", "--agent", pols[0], "--n-initial", "2", "--drop", "3", "--keep", "1", "--out", seeds])
+    main(["rescale-seeds", "--seeds", seeds, "--scale", scale, "--out", pooled])
+    _, own = atomic.load_npz(seeds, "seeds", ("states", "sigma"))
+    _, com = atomic.load_npz(pooled, "seeds", ("states", "sigma"))
+    np.testing.assert_array_equal(own["states"], com["states"])
+    profile = json.dumps({"kind": "linear", "n": 5, "low": -15, "high": 15})
+    main(["mesh", "--agent", pols[0], "--seeds", pooled, "--profile", profile, "--box", "0.6", "--out", mesh])
+    np.testing.assert_allclose(Mesh.load(mesh).scale, scales.load(scale, 11)[1])
+    with pytest.raises(SystemExit, match="not a fracmesh scale file"):
+        main(["rescale-seeds", "--seeds", seeds, "--scale", seeds, "--out", pooled])

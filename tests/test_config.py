@@ -31,6 +31,12 @@ def dry(tmp_path, overlay):
     ({"external_agents": {"../../config": "tests/data/hopper_ars_seed0.npz"}}, "'../../config' does not match"),
     ({"external_agents": {"a$(touch PWNED)": "tests/data/hopper_ars_seed0.npz"}}, "'a$(touch PWNED)' does not match"),
     ({"high_res": {"agent": "nobody"}}, "high_res.agent"),
+    ({"external_agents": {"mine-pooled": "tests/data/hopper_ars_seed0.npz"}}, "external_agents.mine-pooled"),
+    ({"ars": {"regime_seeds": {"standard": [42]}}}, "ars.regime_seeds.standard"),
+    ({"ars": {"regimes": ["standard", "standard_long"], "regime_seeds": {"fractal": [0]}}}, "ars.regime_seeds.fractal"),
+    ({"larger_meshes": {"per_seed": {"regimes": ["fractal"], "profile": "linear25", "boxes": [0.4]}},
+      "ars": {"regimes": ["standard"]}}, "larger_meshes.per_seed.regimes"),
+    ({"table_mesh_sizes": {"pooled_scale": "yes"}}, "pooled_scale"),
     ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
 def test_bad_config_fails_before_any_job(tmp_path, overlay, named):

@@ -47,9 +47,11 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert std["mean"] == 120 and std["std"] == pytest.approx(20.0)  # sample std (n - 1)
     assert std["per_seed"] == "s0=100 s1=120 s2=140" and std["seeds"] == 3
     # paired (fine-tuned from the same seed): Wilcoxon, 3 pairs of one sign -> exact p = 2 / 2^3
-    assert std["p_fractal"] == pytest.approx(0.25) and std["p_noise"] == pytest.approx(0.1)
+    assert std["p_standard_vs_fractal"] == pytest.approx(0.25) and std["p_standard_vs_standard_noise"] == pytest.approx(0.1)
     # Holm over the table's 4 tests (0.1, 0.1, 0.25, 0.25): 0.4, 0.4, 0.5, 0.5
-    assert std["p_fractal_holm"] == pytest.approx(0.5) and std["p_noise_holm"] == pytest.approx(0.4)
+    assert std["p_standard_vs_fractal_holm"] == pytest.approx(0.5)
+    assert std["p_standard_vs_standard_noise_holm"] == pytest.approx(0.4)
+    assert np.isnan(df[df.regime == "fractal"].iloc[0]["p_standard_vs_standard_noise"])  # not in that test
     assert "| standard vs fractal | Wilcoxon (paired) | 0.25 / 0.5 |" in md
     assert "| standard | 0.4 | 100 | 120 | 140 |" in md
     assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
@@ -207,3 +209,60 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     assert "- Rollouts first fall at: b x1; a x10." in text
     assert "- No rollout fell up to the strongest push tried: c." in text
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text
+
+
+def _table_one_spec(tmp_path, sizes, tag=""):
+    return {r: {str(s): {"0.4": write(tmp_path, f"{tag}{r}{s}.json", analysis(v))} for s, v in enumerate(vals)}
+            for r, vals in sizes.items()}
+
+
+def test_table_one_tests_the_equal_training_control_seed_by_seed(tmp_path):
+    """standard_long (as many plain-reward epochs as fractal) against fractal: paired by seed."""
+    sizes = {"standard": [100, 120, 140], "fractal": [10, 20, 30], "standard_long": [50, 15, 60]}
+    df, md = tables.mesh_sizes({"boxes": [0.4], "regimes": _table_one_spec(tmp_path, sizes)})
+    frac = df[df.regime == "fractal"].iloc[0]
+    # differences 40, -5, 30: ranks 3, 1, 2 -> W- = 1, exact two-sided p = 2 * 2 / 8 = 0.5
+    assert frac["p_standard_long_vs_fractal"] == pytest.approx(0.5)
+    assert "| standard long vs fractal | Wilcoxon (paired) | 0.5 /" in md
+    assert "- standard long vs fractal: fractal's geometric mean is below standard long's at 1 of 1 boxes." in md
+    assert "standard vs standard noise" not in md  # a comparison is tested only where the table has both regimes
+
+
+def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
+    own = {"standard": [100, 120, 140], "fractal": [10, 20, 30]}
+    pooled = {"standard": [10, 12, 14], "fractal": [20, 30, 40]}  # in common units fractal is the larger
+    pool = write(tmp_path, "pool.json", {"kind": "pooled_scale", "agents": ["a", "b"], "mu": [0.0], "sigma": [0.5]})
+    spec = {"boxes": [0.4], "regimes": _table_one_spec(tmp_path, pooled, "p"), "per_agent": _table_one_spec(tmp_path, own),
+            "scale": "pooled", "pool": pool}
+    _, md = tables.mesh_sizes(spec)
+    assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of all 2 ARS agents")
+    assert "The common scale changes the order of standard vs fractal." in md
+    assert ("- standard vs fractal: the second's geometric mean is below at 1 of 1 boxes in each agent's own scale, "
+            "0 of 1 in the pooled scale (the order flips at 0.4).") in md
+    spec["per_agent"] = spec["regimes"]
+    assert "The common scale changes no comparison's order at any box." in tables.mesh_sizes(spec)[1]
+
+
+def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_seed(tmp_path):
+    """Meshes of exactly N = 10 (1/box)^D: the fit returns D; fractal noise lower at every seed."""
+    boxes = [0.4, 0.3, 0.2, 0.1]
+    dims = {"standard_noise": [3.0, 3.5, 4.0], "fractal_noise": [2.0, 2.5, 3.0]}
+
+    def agent(tag, d):
+        return {"trajectory": write(tmp_path, f"t{tag}.json", {"trajectory_dim": d / 2, "trajectory_dim_se": 0.01}),
+                "analyses": {str(b): write(tmp_path, f"{tag}_{b}.json", analysis(int(round(10 * (1 / b) ** d * 1000))))
+                             for b in boxes}}
+
+    per_seed = {r: {str(s): agent(f"{r}{s}", d) for s, d in enumerate(ds)} for r, ds in dims.items()}
+    spec = {"agents": {"best_fractal_noise": {**agent("best", 2.0), "regime": "fractal_noise"}}, "per_seed": per_seed}
+    df, md = tables.mesh_dims(spec)
+    seeds = df[df.kind == "seed"].set_index("agent")
+    assert seeds.loc["fractal_noise_s1", "reachable_dim"] == pytest.approx(2.5, abs=1e-3)
+    mean = df[(df.kind == "regime mean") & (df.agent == "standard_noise") & df.reachable_dim.notna()].iloc[0]
+    assert mean.reachable_dim == pytest.approx(3.5, abs=1e-3) and 3.0 <= mean.reachable_dim_lo <= mean.reachable_dim_hi <= 4.0
+    assert "## Table II on every seed: 4 boxes, 0.4, 0.3, 0.2, 0.1 (4x)" in md
+    # three pairs of one sign: exact two-sided Wilcoxon p = 0.25, Holm over the two columns 0.5
+    assert "- reachable dim: n = 3, p = 0.25 (Holm 0.5)" in md
+    assert "- reachable dim: fractal noise's mean 2.5 is below standard noise's 3.5 (p = 0.25, Holm 0.5)." in md
+    assert "- fractal noise reachable dim against the paper's 3.16: outside our interval" in md
+    assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it

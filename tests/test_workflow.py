@@ -40,6 +40,27 @@ def test_full_grid_dry_run_plans_the_paper(workdir):
               "baselines", "--quiet")  # each named target plans (one DAG for all: the full grid's takes ~15 s)
 
 
+def test_the_control_the_common_scale_and_table_two_on_every_seed_plan(workdir):
+    """Issue 20's additions to the DAG: standard_long fine-tuned from standard, the pooled-scale Table I
+    (one pooled scale of all ARS agents, each agent's seeds rescaled), Table II on every seed."""
+    import yaml
+
+    over = os.path.join(workdir, "config", "issue20.yaml")
+    with open(over, "w") as f:
+        yaml.safe_dump({"ars": {"regimes": ["standard", "standard_noise", "fractal", "fractal_noise", "standard_long"],
+                                "seeds": [0, 1, 2], "regime_seeds": {"standard_long": [0, 1]}},
+                        "table_mesh_sizes": {"pooled_scale": True},
+                        "larger_meshes": {"per_seed": {"regimes": ["standard_noise", "fractal_noise"], "profile": "linear25",
+                                                       "boxes": [0.4, 0.3, 0.25, 0.2]}}}, f)
+    targets = ["results/tables/mesh_sizes_pooled.md", "results/tables/mesh_dims.md", "--configfile", over]
+    out = snakemake(workdir, "-n", "-p", *targets).stdout
+    counts = job_counts(snakemake(workdir, "-n", *targets, "--quiet", "rules").stdout)
+    assert counts["pooled_scale"] == 1 and counts["rescale_seeds"] == 4 * 3 + 2  # every ARS agent, the control's 2 seeds
+    assert counts["train_ars"] == 4 * 3 + 2
+    assert "--regime standard_long --seed 1 --epochs 1000 --init results/train/ars/standard/seed1/policy.npz" in out
+    assert "results/analysis/fractal_noise_s2/linear25/x1/box0.25.json" in out  # Table II's extra box, every seed
+
+
 def test_reference_plans_no_training_from_the_published_agents(workdir):
     import yaml
 

@@ -107,6 +107,29 @@ def cmd_seeds(a) -> None:
     _save_seeds(a.out, s, robot)
 
 
+def cmd_pooled_scale(a) -> None:
+    """The pooled observation statistics of several agents (fracmesh.scales): one box scale for all their meshes."""
+    from fracmesh import scales
+    from fracmesh.agents import load_agent
+
+    robot = _robot(a)
+    pols = [load_agent(p, None, robot) for p in a.policies]
+    mu, sigma = scales.pooled(np.array([p.mu for p in pols]), np.array([p.sigma for p in pols]))
+    print(f"pooled-scale: {len(pols)} agents, sigma {np.array2string(sigma, precision=3)}", file=sys.stderr)
+    scales.save(a.out, mu, sigma, a.agents)
+
+
+def cmd_rescale_seeds(a) -> None:
+    """An agent's seed states with another box scale (a scale file of pooled-scale): the same states, boxed in common units."""
+    import dataclasses
+
+    from fracmesh import scales
+
+    robot = _robot(a)
+    mu, sigma = scales.load(a.scale, robot.obs_dim)
+    _save_seeds(a.out, dataclasses.replace(_load_seeds(a.seeds), mu=mu, sigma=sigma), robot)
+
+
 def _fingerprint(a, code: tuple[str, ...], **options) -> str:
     """The digest a checkpoint of this command must carry to be resumed: the agent's, its
     normalisation's and the seeds' content, the step's and the builder's code, and every option."""
@@ -454,6 +477,9 @@ def parser() -> argparse.ArgumentParser:
         eval_every=opt(POSITIVE, EVAL_EVERY), out=req(), summary=req(), env=env)
     cmd("seeds", cmd_seeds, agent=req(), normalization=norm, env=env, apex=opt(str, "{}"), n_initial=opt(POSITIVE, 10), drop=opt(NONNEG, 5),
         keep=opt(POSITIVE, 3), seed=opt(NONNEG, 0), out=req(), threads=threads)
+    cmd("pooled-scale", cmd_pooled_scale, agents={"nargs": "+", "required": True},
+        policies={"nargs": "+", "required": True}, out=req(), env=env)
+    cmd("rescale-seeds", cmd_rescale_seeds, seeds=req(), scale=req(), out=req(), env=env)
     cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL),
         apex=opt(str, "{}"), batch_states=opt(POSITIVE, 64), max_states=opt(POSITIVE, None), max_seconds=opt(POSITIVE_REAL, None),
         checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)

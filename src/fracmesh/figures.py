@@ -314,7 +314,7 @@ def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]
 
 def learning_curves(spec: dict, fig) -> None:
     """Evaluation return against epoch per regime (each run thin, mean line, min-max band), and D_m of the
-    fractal runs' full-length rollouts against epoch."""
+    full-length rollouts against epoch for the runs that logged it (fractal, and the *_long controls)."""
     ax_r, ax_d = fig.subplots(1, 2)
     for i, regime in enumerate(spec.get("order", spec["regimes"])):
         runs = spec["regimes"][regime]
@@ -323,8 +323,8 @@ def learning_curves(spec: dict, fig) -> None:
         ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)
         ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(v)} seeds")
         ax_r.fill_between(epochs, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=color, alpha=0.12)
-        if regime.startswith("fractal"):
-            epochs, d = _curves(runs, "full_dim")
+        epochs, d = _curves(runs, "full_dim")
+        if np.isfinite(d).any():
             ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
             ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(d)} seeds")
     ax_r.fill_between([], [], [], color="0.5", alpha=0.25, label="band: min–max over seeds")

@@ -15,7 +15,7 @@ import shutil
 
 PATTERNS = ("tables/*.csv", "tables/*.md", "figures/*.png", "RESULTS.md", "summary.md", "cost.md", "cost.csv",
             "analysis/**/*.json", "sampled_analysis/**/*.json", "montecarlo/**/*.json", "montecarlo_pushset/**/*.json",
-            "dims/*.json", "select/*.json")
+            "dims/*.json", "select/*.json", "scale/*.json")
 AGENT_PATTERNS = ("ars/*/seed*/policy.npz", "ars/*/seed*/metrics.csv", "sb3/*/seed*/model.zip",
                   "sb3/*/seed*/model_norm.npz", "sb3/*/seed*/summary.json")
 

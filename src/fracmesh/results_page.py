@@ -15,7 +15,8 @@ from fracmesh.mesh import Mesh
 
 SECTIONS = [  # (table or figure name, heading), in the paper's order, then fracmesh's own
     ("mesh_sizes", "Table I: mesh sizes across seeds and regimes"),
-    ("mesh_dims", "Table II: mesh dimensions of the best noise agents"),
+    ("mesh_sizes_pooled", "Table I in one scale: every agent boxed in the pooled statistics"),
+    ("mesh_dims", "Table II: mesh dimensions of the best noise agents and of every seed"),
     ("high_res", "The high-resolution mesh: transition matrix, mass concentration, failure states"),
     ("mfpt_validation", "MFPT: mesh estimates, their intervals and verdicts, against Monte Carlo"),
     ("mfpt_decomposition", "MFPT: where the paper estimator's error comes from"),
@@ -25,7 +26,7 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("learning_curves", "Learning curves"),
     ("cost", "Cost"),
 ]
-FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
+FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_sizes_pooled": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
               "mfpt_validation": ["mfpt"], "mfpt_decomposition": [], "convergence": ["convergence"],
               "robustness": ["robustness"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
@@ -55,7 +56,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "hollow triangles: censored, a lower bound), the mesh's exact MFPT with its 95 % interval (circles), "
                   "∞: the mesh never fails.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
-                       "D_m of the fractal runs' full-length rollouts.",
+                       "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and the "
+                       "equal-training *_long controls (plain reward, D_m only measured).",
 }
 
 

@@ -71,14 +71,23 @@ def _markdown(df: pd.DataFrame, title: str, note: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-# Table I's comparisons: (label, column, regime a, regime b, paired). A fractal agent is fine-tuned from
-# the standard agent of the same seed, so those pairs are tested seed by seed (Wilcoxon signed-rank);
-# the noise comparisons are between separately trained agents (Mann-Whitney U). Each regime is in one
-# fractal-reward comparison (p_fractal) and one training-noise comparison (p_noise).
-COMPARISONS = [("standard vs fractal", "p_fractal", "standard", "fractal", True),
-               ("standard noise vs fractal noise", "p_fractal", "standard_noise", "fractal_noise", True),
-               ("standard vs standard noise", "p_noise", "standard", "standard_noise", False),
-               ("fractal vs fractal noise", "p_noise", "fractal", "fractal_noise", False)]
+# Table I's comparisons: (label, regime a, regime b, paired), those whose regimes the table has. A
+# fine-tuned agent (fractal, or the *_long control of as many plain-reward epochs) starts from the
+# standard agent of the same seed, so pairs that share that start are tested seed by seed (Wilcoxon
+# signed-rank); the noise comparisons are between separately trained agents (Mann-Whitney U).
+COMPARISONS = [("standard vs fractal", "standard", "fractal", True),
+               ("standard noise vs fractal noise", "standard_noise", "fractal_noise", True),
+               ("standard vs standard noise", "standard", "standard_noise", False),
+               ("fractal vs fractal noise", "fractal", "fractal_noise", False),
+               ("standard long vs fractal", "standard_long", "fractal", True),
+               ("standard noise long vs fractal noise", "standard_noise_long", "fractal_noise", True),
+               ("standard vs standard long", "standard", "standard_long", True),
+               ("standard noise vs standard noise long", "standard_noise", "standard_noise_long", True)]
+
+
+def p_column(a: str, b: str) -> str:
+    """Table I's CSV column of the test between regimes a and b (filled on both regimes' rows)."""
+    return f"p_{a}_vs_{b}"
 
 
 def mann_whitney(a: list[float], b: list[float]) -> float | None:
@@ -115,14 +124,20 @@ def holm(ps: list[float | None]) -> list[float | None]:
     return out
 
 
+def mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
+    """Mean of values and its 95 % percentile-bootstrap interval (resampling seeds); None for no values."""
+    if not len(v):
+        return None
+    x = np.asarray(v, float)
+    boot = np.random.default_rng(seed).choice(x, size=(draws, len(x))).mean(axis=1)
+    lo, hi = np.quantile(boot, [0.025, 0.975])
+    return float(x.mean()), float(lo), float(hi)
+
+
 def geometric_mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
     """Geometric mean of positive values and its 95 % percentile-bootstrap interval (resampling seeds)."""
-    if not v:
-        return None
-    logs = np.log(np.asarray(v, float))
-    boot = np.random.default_rng(seed).choice(logs, size=(draws, len(logs))).mean(axis=1)
-    lo, hi = np.quantile(boot, [0.025, 0.975])
-    return float(np.exp(logs.mean())), float(np.exp(lo)), float(np.exp(hi))
+    g = mean_ci(np.log(np.asarray(v, float)), draws, seed) if len(v) else None
+    return tuple(float(np.exp(x)) for x in g) if g else None
 
 
 def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], int, int]:
@@ -138,12 +153,12 @@ def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, i
     return sizes, incomplete, no_hop
 
 
-def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
-    """Table I: mesh size per regime and box: mean, std, n, per-seed values; Mann-Whitney U between regimes."""
-    rows, per, paper = [], {}, paper_values(spec, PAPER_MESH_SIZES)
-    spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
-    for regime, seeds in spec["regimes"].items():
-        for box in spec["boxes"]:
+def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFrame, list[dict], dict]:
+    """Table I's rows (regime x box: mean, std, geometric mean with bootstrap interval, per-seed sizes),
+    its tests (COMPARISONS x box, Holm over all of them) and the per-seed sizes {(regime, box): {seed: n}}."""
+    rows, per = [], {}
+    for regime, seeds in regimes.items():
+        for box in boxes:
             sizes, incomplete, no_hop = _seed_sizes(seeds, box)
             per[regime, float(box)] = sizes
             v = list(sizes.values())
@@ -156,23 +171,34 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                          "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
     tests = []
-    for label, col, ra, rb, paired in COMPARISONS:
-        for b in spec["boxes"]:
+    for label, ra, rb, paired in COMPARISONS:
+        for b in boxes:
             if (ra, float(b)) not in per or (rb, float(b)) not in per:
                 continue
             a_, b_ = per[ra, float(b)], per[rb, float(b)]
             common = [k for k in a_ if k in b_]
             p = (wilcoxon([a_[k] for k in common], [b_[k] for k in common]) if paired
                  else mann_whitney(list(a_.values()), list(b_.values())))
-            tests.append({"comparison": label, "column": col, "a": ra, "b": rb, "box": float(b), "paired": paired,
+            tests.append({"comparison": label, "a": ra, "b": rb, "box": float(b), "paired": paired,
                           "n": len(common) if paired else f"{len(a_)}+{len(b_)}", "p_value": p})
     for t, h in zip(tests, holm([t["p_value"] for t in tests])):
         t["p_holm"] = h
-    for col in ("p_fractal", "p_noise"):
-        df[col] = [next((t["p_value"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
-                         and t["box"] == r.box), None) for r in df.itertuples()]
-        df[col + "_holm"] = [next((t["p_holm"] for t in tests if t["column"] == col and r.regime in (t["a"], t["b"])
-                                   and t["box"] == r.box), None) for r in df.itertuples()]
+    for label, ra, rb, _ in COMPARISONS:
+        ts = {t["box"]: t for t in tests if t["comparison"] == label}
+        if ts:
+            for key, suffix in (("p_value", ""), ("p_holm", "_holm")):
+                df[p_column(ra, rb) + suffix] = [ts[r.box][key] if r.regime in (ra, rb) and r.box in ts else None
+                                                 for r in df.itertuples()]
+    return df, tests, per
+
+
+def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
+    """Table I: mesh size per regime and box: mean, std, n, per-seed values; paired and unpaired tests
+    between regimes. With ``scale: pooled`` (every agent boxed in the pooled statistics) and
+    ``per_agent`` (the same table's analyses in each agent's own scale): what the common scale changes."""
+    paper = paper_values(spec, PAPER_MESH_SIZES)
+    spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
+    df, tests, per = table_one_stats(spec["regimes"], spec["boxes"], paper)
     md = ["| Training | n | " + " | ".join(f"d = {b:g}: ours (paper)" for b in spec["boxes"]) + " |",
           "|---|---|" + "---|" * len(spec["boxes"])]
     for regime in spec["regimes"]:
@@ -194,8 +220,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             md.append(f"| {regime} | {b:g} | " + " | ".join(str(sizes.get(str(k), "no hop")) for k in seeds) + " |")
     if tests:
         md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over all {len(tests)} tests of this table "
-               "(paired: Wilcoxon signed-rank, seed k's fractal agent against the standard agent it was fine-tuned from; "
-               "unpaired: Mann-Whitney U):", "",
+               "(paired: Wilcoxon signed-rank over the seeds both regimes have, where both agents of seed k start "
+               "from seed k's standard agent or one is fine-tuned from the other; unpaired: Mann-Whitney U):", "",
                "| comparison | test | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
                "|---|---|" + "---|" * len(spec["boxes"])]
         for label, *_, paired in COMPARISONS:
@@ -205,12 +231,59 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                     "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
     if tests:
         md += ["", table_one_findings(df, tests)]
-    text = ("# Table I: mesh sizes across seeds\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
+    title = "Table I: mesh sizes across seeds"
+    if spec.get("per_agent"):
+        df0, tests0, _ = table_one_stats(spec["per_agent"], spec["boxes"], paper)
+        md += ["", scale_change_findings(df0, tests0, df, tests)]
+        pool = atomic.read_json(spec["pool"]) if spec.get("pool") else {}
+        title = (f"Table I in one scale: every agent boxed in the pooled statistics of all {len(pool.get('agents', []))} "
+                 "ARS agents (fracmesh.scales)\n\nPooled σ per observation dimension: "
+                 + ", ".join(_sig(x) for x in pool.get("sigma", [])) + ". The paper's values are in each agent's own "
+                 "scale, as ours in the per-agent Table I.")
+    text = (f"# {title}\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
             "bootstrap interval over seeds. An incomplete mesh (stopped by a size or time limit) counts with its "
             "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative.\n\n"
             + "\n".join(md) + "\n")
     return df, text
+
+
+def _orders(df: pd.DataFrame) -> dict[tuple[str, float], bool]:
+    """{(comparison, box): whether regime b's geometric mean is below regime a's} of a Table I."""
+    geo = {(r.regime, r.box): r.geo_mean for r in df.itertuples() if r.geo_mean is not None and pd.notna(r.geo_mean)}
+    return {(label, b): geo[rb, b] < geo[ra, b] for label, ra, rb, _ in COMPARISONS
+            for b in sorted(df.box.unique(), reverse=True) if (ra, b) in geo and (rb, b) in geo}
+
+
+def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.DataFrame, pooled_tests: list[dict],
+                          alpha: float = 0.05) -> str:
+    """What boxing every agent in one scale changes: per comparison, at how many boxes the second regime's
+    geometric mean is below the first's in each agent's own scale and in the pooled one, and which tests
+    survive Holm in each (computed from the two tables)."""
+    a, b = _orders(own), _orders(pooled)
+    out, changed = [], []
+    for label, *_ in COMPARISONS:
+        keys = [k for k in a if k[0] == label and k in b]
+        if not keys:
+            continue
+        na, nb = sum(a[k] for k in keys), sum(b[k] for k in keys)
+        flips = [k[1] for k in keys if a[k] != b[k]]
+        if flips:
+            changed.append(label)
+        out.append(f"- {label}: the second's geometric mean is below at {na} of {len(keys)} boxes in each agent's "
+                   f"own scale, {nb} of {len(keys)} in the pooled scale"
+                   + (f" (the order flips at {_boxes(flips)})" if flips else "") + ".")
+    sig = [{(t["comparison"], t["box"]) for t in ts if t["p_holm"] is not None and t["p_holm"] < alpha}
+           for ts in (own_tests, pooled_tests)]
+    out.append(f"- Tests significant at {alpha:g} after Holm: {len(sig[0])} in the own scales, {len(sig[1])} in the "
+               "pooled scale" + (f" (only pooled: {'; '.join(f'{c} at {x:g}' for c, x in sorted(sig[1] - sig[0]))})"
+                                 if sig[1] - sig[0] else "")
+               + (f" (only own: {'; '.join(f'{c} at {x:g}' for c, x in sorted(sig[0] - sig[1]))})"
+                  if sig[0] - sig[1] else "") + ".")
+    verdict = ("The common scale changes the order of " + ", ".join(changed) + "." if changed
+               else "The common scale changes no comparison's order at any box.")
+    return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
+                          + "\n".join(out))
 
 
 def _boxes(bs: list[float]) -> str:
@@ -221,14 +294,12 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05)
     """Table I's comparative sentences, computed from its rows and tests (nothing written by hand):
     where each comparison's geometric means order, where ours lie against the paper's means, and
     which tests survive Holm's correction at ``alpha``."""
-    geo = {(r.regime, r.box): r.geo_mean for r in df.itertuples() if r.geo_mean is not None and pd.notna(r.geo_mean)}
-    boxes = sorted(df.box.unique(), reverse=True)
-    out = []
-    for label, _, ra, rb, _ in COMPARISONS:
-        both = [b for b in boxes if (ra, b) in geo and (rb, b) in geo]
+    orders, out = _orders(df), []
+    for label, ra, rb, _ in COMPARISONS:
+        both = [b for (c, b) in orders if c == label]
         if not both:
             continue
-        lower = [b for b in both if geo[rb, b] < geo[ra, b]]
+        lower = [b for b in both if orders[label, b]]
         out.append(f"- {label}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
                    f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
                                                           if 0 < len(lower) < len(both) else "") + ".")
@@ -265,20 +336,89 @@ def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float |
 
 
 def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
-    """Table II: trajectory mesh dimension and reachable mesh dimension of the best agents."""
-    rows = []
+    """Table II: trajectory mesh dimension and reachable mesh dimension of the best agents, and (with
+    ``per_seed``: regime -> seed -> {trajectory, analyses}) of every seed, with per-regime means, their
+    bootstrap intervals and the paired test between the regimes."""
+    rows, paper = [], paper_values(spec, PAPER_MESH_DIMS)
     for label, a in spec["agents"].items():
-        traj = atomic.read_json(a["trajectory"])
-        dim, se, n = reachable_dimension(a["analyses"])
-        paper = paper_values(spec, PAPER_MESH_DIMS).get(a.get("regime", ""), (None, None))
-        rows.append({"agent": label, "trajectory_dim": traj.get("trajectory_dim"),
-                     "trajectory_dim_se": traj.get("trajectory_dim_se"), "paper_trajectory_dim": paper[0],
-                     "reachable_dim": dim, "reachable_dim_se": se, "meshes": n, "paper_reachable_dim": paper[1]})
+        rows.append({"kind": "best", "agent": label, **_dims_row(a),
+                     **dict(zip(("paper_trajectory_dim", "paper_reachable_dim"), paper.get(a.get("regime", ""), (None, None))))})
+    per_seed = spec.get("per_seed") or {}
+    for regime, seeds in per_seed.items():
+        for seed, a in seeds.items():
+            rows.append({"kind": "seed", "agent": f"{regime}_s{seed}", "regime": regime, "seed": seed, **_dims_row(a)})
     df = pd.DataFrame(rows)
-    return df, _markdown(df, "Table II: mesh dimensions of the best agents",
-                         "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
-                         "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes. "
-                         "_se: the standard error of each slope.")
+    best = df[df.kind == "best"].drop(columns=[c for c in ("kind", "regime", "seed") if c in df])
+    md = _markdown(best, "Table II: mesh dimensions of the best agents",
+                   "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
+                   "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes. "
+                   "_se: the standard error of each slope.")
+    if per_seed:
+        df, text = _dims_per_seed(df, per_seed, paper)
+        md += "\n" + text
+    return df, md
+
+
+def _dims_row(a: dict) -> dict:
+    traj = atomic.read_json(a["trajectory"])
+    dim, se, n = reachable_dimension(a["analyses"])
+    return {"trajectory_dim": traj.get("trajectory_dim"), "trajectory_dim_se": traj.get("trajectory_dim_se"),
+            "reachable_dim": dim, "reachable_dim_se": se, "meshes": n}
+
+
+def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict) -> tuple[pd.DataFrame, str]:
+    """Table II over every seed: the seeds' rows, each regime's mean [95 % bootstrap interval], and the
+    Wilcoxon signed-rank test between the first two regimes, seed by seed (Holm over the two columns)."""
+    seeds = df[df.kind == "seed"]
+    boxes = sorted({float(b) for ss in per_seed.values() for a in ss.values() for b in a["analyses"]}, reverse=True)
+    lines = ["", f"## Table II on every seed: {len(boxes)} boxes, {_boxes(boxes)} ({boxes[0] / boxes[-1]:.3g}x)", "",
+             "| agent | trajectory dim | reachable dim ± se | complete meshes |", "|---|---|---|---|"]
+    for r in seeds.itertuples():
+        lines.append(f"| {r.agent} | {_sig(r.trajectory_dim)} | {_sig(r.reachable_dim)} ± {_sig(r.reachable_dim_se, 2)} "
+                     f"| {r.meshes} |")
+    lines += ["", "| regime | n | trajectory dim: mean [95 %] (paper) | reachable dim: mean [95 %] (paper) |",
+              "|---|---|---|---|"]
+    means, summary = {}, []
+    for regime in per_seed:
+        g = seeds[seeds.regime == regime]
+        cells = []
+        for i, col in enumerate(("trajectory_dim", "reachable_dim")):
+            v = g[col].dropna().tolist()
+            m = mean_ci(v)
+            means[regime, col] = m
+            p = paper.get(regime, (None, None))[i]
+            cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({_fmt(p, 2)})")
+            summary.append({"kind": "regime mean", "agent": regime, "regime": regime, col: m[0] if m else None,
+                            f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None, "meshes": len(v)})
+        lines.append(f"| {regime} | {len(g)} | " + " | ".join(cells) + " |")
+    out = pd.concat([df, pd.DataFrame(summary)], ignore_index=True)
+    regimes = list(per_seed)
+    if len(regimes) >= 2:
+        ra, rb = regimes[:2]
+        tests = []
+        for col in ("trajectory_dim", "reachable_dim"):
+            a = seeds[seeds.regime == ra].set_index("seed")[col].dropna()
+            b = seeds[seeds.regime == rb].set_index("seed")[col].dropna()
+            common = [k for k in a.index if k in b.index]
+            tests.append((col, len(common), wilcoxon(a[common].tolist(), b[common].tolist())))
+        adj = holm([t[2] for t in tests])
+        lines += ["", f"Paired test, {ra} against {rb} seed by seed (Wilcoxon signed-rank; Holm over the two):", ""]
+        facts = []
+        for (col, n, p), h in zip(tests, adj):
+            lines.append(f"- {col.replace('_', ' ')}: n = {n}, p = " + ("n/a" if p is None else f"{p:.3g} (Holm {h:.3g})"))
+            ma, mb = means.get((ra, col)), means.get((rb, col))
+            if ma and mb:
+                facts.append(f"- {col.replace('_', ' ')}: {rb.replace('_', ' ')}'s mean {_sig(mb[0])} is "
+                             f"{'below' if mb[0] < ma[0] else 'at or above'} {ra.replace('_', ' ')}'s {_sig(ma[0])}"
+                             + ("" if p is None else f" (p = {p:.3g}, Holm {h:.3g})") + ".")
+        for regime in regimes:
+            for i, col in enumerate(("trajectory_dim", "reachable_dim")):
+                m, p = means.get((regime, col)), paper.get(regime, (None, None))[i]
+                if m and p is not None:
+                    facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {p:g}: "
+                                 + ("inside" if m[1] <= p <= m[2] else "outside") + f" our interval [{_sig(m[1])}, {_sig(m[2])}].")
+        lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join(facts))]
+    return out, "\n".join(lines) + "\n"
 
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
