@@ -13,7 +13,7 @@ $(BIN)/.installed: pyproject.toml
 
 REF := --configfile config/reference.yaml
 
-.PHONY: smoke paper test plan reference reference-train reference-publish convergence
+.PHONY: smoke paper test plan reference reference-train reference-publish reference-redraw convergence
 smoke: $(BIN)/.installed
 	$(BIN)/snakemake all --cores $(CORES) --configfile config/smoke.yaml
 	$(BIN)/snakemake --cores $(CORES) --configfile config/smoke.yaml --report results/report.html
@@ -46,6 +46,13 @@ convergence: $(BIN)/.installed
 # After `make reference`: publish the regenerated tables, figures and analyses to reference/.
 reference-publish: $(BIN)/.installed
 	$(BIN)/fracmesh publish --source results --to reference
+
+# Redraw reference/'s tables, figures and page from its committed JSONs (no simulation; after a change to
+# the tables' or figures' code, or results published by `make convergence` or a background run).
+reference-redraw: $(BIN)/.installed
+	mkdir -p results
+	$(BIN)/snakemake -n -p --forceall all $(REF) > results/redraw-plan.txt
+	$(BIN)/fracmesh redraw --plan results/redraw-plan.txt --published reference
 
 # Policy steps and hours per stage of a config's run (CONFIG=config/reference.yaml), on 2, 16 and 64 cores.
 CONFIG ?=

@@ -14,7 +14,7 @@ external_agents:       # rl-zoo's published Hopper-v3 agents, read from shared/ 
   zoo_ppo: ../shared/agents/rl-zoo/ppo/Hopper-v3_1/Hopper-v3.zip
   zoo_sac: ../shared/agents/rl-zoo/sac/Hopper-v3_1/Hopper-v3.zip
 # Analysis: the paper's protocol, with caps chosen so `make reference` fits 90 min on 2 cores.
-table_mesh_sizes: {profile: linear25, strength: 1, boxes: [0.4, 0.3, 0.2, 0.1]}
+table_mesh_sizes: {profile: linear25, strength: 1, boxes: [0.4, 0.3, 0.2, 0.1], pooled_scale: true}  # and in one scale
 best: {box: 0.1}
 larger_meshes:         # Table II: 100 random pushes, the same five boxes 2^(-1/3) apart for both agents, as small
   profile: random100   # as fits the budget (the best standard noise agent's mesh has ~100 states at 0.1)
@@ -22,6 +22,10 @@ larger_meshes:         # Table II: 100 random pushes, the same five boxes 2^(-1/
   agents:
     - {agent: best_standard_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
     - {agent: best_fractal_noise, boxes: [0.126, 0.1, 0.0794, 0.063, 0.05]}
+  per_seed:            # Table II on every seed: Table I's pushes at nine boxes over 4x (0.4-0.1: 100 pushes do not fit)
+    regimes: [standard_noise, fractal_noise]
+    profile: linear25
+    boxes: [0.4, 0.336, 0.3, 0.238, 0.2, 0.168, 0.141, 0.119, 0.1]
 high_res: {agent: best_fractal_noise, profile: random100, strength: 1, box: 0.05}
 pca: {agent: best_fractal_noise, profile: random100, strength: 30, box: 0.7}   # the x30 MFPT mesh: it has failures
 mfpt:                  # the paper's strength, and x30, where the best fractal noise agent falls after ~50 hops

@@ -55,3 +55,32 @@ def test_the_page_summary_quotes_every_tables_generated_findings_and_nothing_els
     summary = md[md.index("## Findings"):md.index("## Table I")]
     assert "**Table I: mesh sizes across seeds and regimes.**\n\n- fractal below standard at 4 of 4 boxes." in summary
     assert "hand-written remark" not in summary and "Robustness" not in summary
+
+
+def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
+    """From a dry-run plan: table/figure/page commands only, results/ inputs mapped to their published copies,
+    outputs written to the published folder, mesh figures skipped without their mesh."""
+    import json
+    import shlex
+
+    from fracmesh import redraw
+
+    published = {"reference/analysis/a.json"}
+    spec = json.dumps({"regimes": {"s": {"0": {"0.4": "results/analysis/a.json"}}}, "x": "results/analysis/missing.json"})
+    plan = "\n".join([
+        "fracmesh mesh --agent p.npz --out results/mesh/a.npz 2> logs/m.log",
+        f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
+        f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
+        "fracmesh figure --which pca --spec '{\"mesh\": \"results/mesh/b.npz\"}' --out-png results/figures/p.png 2> l",
+        "fracmesh results-page --spec '{}' --out results/RESULTS.md --front results/report/front.rst 2> l",
+    ])
+    cmds = redraw.redraw_commands(plan, exists=lambda p: p in published)
+    assert [c[1] for c in cmds] == ["table", "results-page"]  # the mesh is not redrawn; the figure has no mesh
+    table = cmds[0]
+    s = json.loads(table[table.index("--spec") + 1])
+    assert s["regimes"]["s"]["0"]["0.4"] == "reference/analysis/a.json" and s["x"] == "results/analysis/missing.json"
+    assert table[table.index("--out-md") + 1] == "reference/tables/m.md"
+    assert "--front" not in cmds[1]
+    with pytest.raises(ValueError, match="no table, figure or results-page command"):
+        (tmp_path / "plan.txt").write_text("fracmesh mesh --out x 2> y")
+        redraw.main(str(tmp_path / "plan.txt"), "results", "reference")

@@ -312,6 +312,14 @@ def cmd_compare(a) -> None:
     print(f"fracmesh compare: every published table in {a.published}/tables is reproduced in {a.ours}/tables")
 
 
+def cmd_redraw(a) -> None:
+    """Redraw a published run's tables, figures and page from its committed JSONs (fracmesh.redraw): the
+    table, figure and results-page commands of a forced dry-run plan, reading the published copies."""
+    from fracmesh import redraw
+
+    redraw.main(a.plan, a.results, a.published)
+
+
 def cmd_slurm_profile(a) -> None:
     """Write a SLURM profile whose per-rule memory comes from the benchmark files' measured peaks."""
     from fracmesh import slurm_profile
@@ -504,6 +512,7 @@ def parser() -> argparse.ArgumentParser:
     cmd("results-page", cmd_results_page, spec=req(), out=req(), front=opt(str, None))
     cmd("publish", cmd_publish, source=req(), to=req(), agents={"action": "store_true"})
     cmd("compare", cmd_compare, ours=req(), published=req())
+    cmd("redraw", cmd_redraw, plan=req(), results=opt(str, "results"), published=req())
     cmd("slurm-profile", cmd_slurm_profile, benchmarks=opt(str, "benchmarks/rules"), partition=opt(str, "compute"),
         account=opt(str, None), out=opt(str, "profiles/slurm/config.yaml"))
     cmd("agent-report", cmd_agent_report, spec=req(), out=req())

@@ -1,0 +1,69 @@
+"""Redraw a published run's tables, figures and page from its committed JSONs, simulating nothing.
+
+Input: the text of a forced Snakemake dry run with ``--printshellcmds`` of the same config. Its
+``fracmesh table``, ``figure`` and ``results-page`` commands are re-run with every ``results/``
+path that has a published copy (``reference/...``) read from it, and their outputs written under
+the published folder. Nothing else of the plan runs: a command is parsed with ``shlex`` and run
+without a shell, and only those three subcommands are accepted. A figure whose mesh was never
+published (meshes are not) is drawn only where the mesh exists under ``results/``, else skipped.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import subprocess
+import sys
+from typing import Callable
+
+SUBCOMMANDS = ("table", "figure", "results-page")
+_COMMAND = re.compile(rf"fracmesh (?:{'|'.join(SUBCOMMANDS)}) .*?(?= 2> )")
+
+
+def _published(x, results: str, published: str, exists: Callable[[str], bool]):
+    """A spec with each results/ path replaced by its published copy where that exists."""
+    if isinstance(x, dict):
+        return {k: _published(v, results, published, exists) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_published(v, results, published, exists) for v in x]
+    if isinstance(x, str) and x.startswith(results + "/"):
+        p = published + x[len(results):]
+        return p if exists(p) else x
+    return x
+
+
+def redraw_commands(plan: str, results: str = "results", published: str = "reference",
+                    exists: Callable[[str], bool] = os.path.exists) -> list[list[str]]:
+    """The argv lists that redraw ``published`` from a dry-run ``plan`` (each command once, in plan order)."""
+    out = []
+    for text in dict.fromkeys(m.group(0) for m in _COMMAND.finditer(plan)):
+        argv = shlex.split(text)  # ["fracmesh", one of SUBCOMMANDS, ...]: the pattern admits no other
+        new = argv[:2]
+        for prev, arg in zip(argv[1:], argv[2:]):
+            if prev == "--spec":
+                arg = json.dumps(_published(json.loads(arg), results, published, exists))
+            elif prev.startswith("--out") and arg.startswith(results + "/"):
+                arg = published + arg[len(results):]
+            new.append(arg)
+        if "--front" in new:  # the HTML report's front page belongs to results/, not to the published copy
+            i = new.index("--front")
+            del new[i : i + 2]
+        if argv[1] == "figure" and "mesh" in (spec := json.loads(new[new.index("--spec") + 1])) \
+                and not exists(spec["mesh"]):
+            print(f"redraw: skipping figure {new[new.index('--which') + 1]}: mesh {spec['mesh']} is not here",
+                  file=sys.stderr)
+            continue
+        out.append(new)
+    return out
+
+
+def main(plan_path: str, results: str, published: str) -> None:
+    with open(plan_path) as f:
+        commands = redraw_commands(f.read(), results.rstrip("/"), published.rstrip("/"))
+    if not commands:
+        raise ValueError(f"{plan_path}: no table, figure or results-page command in this plan")
+    for argv in commands:
+        print("redraw: " + " ".join(argv[:4]), file=sys.stderr)
+        subprocess.run([os.path.join(os.path.dirname(sys.executable), argv[0]), *argv[1:]], check=True)
