@@ -37,8 +37,9 @@ def test_plan_prices_each_planned_command():
 
 
 def test_plan_prices_an_agent_by_its_group():
-    assert [plan.agent_group(a) for a in ("fractal_noise_s3", "best_fractal_noise", "ppo_s0", "zoo_sac", "standard_s12")] == \
-        ["fractal_noise", "fractal_noise", "ppo", "sac", "standard"]
+    assert [plan.agent_group(a) for a in ("fractal_noise_s3", "best_fractal_noise", "ppo_s0", "zoo_sac", "standard_s12",
+                                          "standard_s2-pooled")] == \
+        ["fractal_noise", "fractal_noise", "ppo", "sac", "standard", "standard"]
     linear = {"kind": "linear"}
     # the paper's result, as the reference run measured it: fractal noise agents mesh smaller than standard ones
     assert plan.mesh_states(linear, 1, 0.1, "fractal_noise") < plan.mesh_states(linear, 1, 0.1, "standard")

@@ -98,6 +98,9 @@ def test_every_algorithm_round_trips(tmp_path, algo):
     cls = getattr(importlib.import_module(module), name)
     env = gym.make("Hopper-v5", max_episode_steps=50)
     model = cls("LinearPolicy" if algo == "ARS" else "MlpPolicy", env, seed=0, device="cpu", **kwargs)
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(None, []))  # no /tmp/SB3-<time> folder per test
     model.learn(steps)
     path = str(tmp_path / f"{algo}.zip")
     model.save(path)

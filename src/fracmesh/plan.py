@@ -60,8 +60,9 @@ APEXES_TO_FAILURE = {
 
 def agent_group(agent: str) -> str:
     """The group whose cost an agent's jobs are priced by: its ARS regime or SB3 algorithm
-    (``fractal_noise_s3``, ``best_fractal_noise`` -> ``fractal_noise``; ``ppo_s0``, ``zoo_ppo`` -> ``ppo``)."""
-    return re.sub(r"^(best_|zoo_)|_s\d+$", "", agent)
+    (``fractal_noise_s3``, ``best_fractal_noise``, its pooled-scale view ``fractal_noise_s3-pooled`` ->
+    ``fractal_noise``; ``ppo_s0``, ``zoo_ppo`` -> ``ppo``)."""
+    return re.sub(r"^(best_|zoo_)|_s\d+(-pooled)?$", "", agent)
 
 
 @dataclass
