@@ -60,6 +60,9 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "- standard vs fractal: fractal's geometric mean is below standard's at 1 of 1 boxes." in md
     assert "- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 1 boxes." in md
     assert "the smallest p is 0.1 (standard vs standard noise, box 0.4; 0.4 after Holm); 0 of 4 tests" in md
+    # 3 pairs all one way: p = 0.25 is the floor of 3 pairs, said so
+    assert ("- standard vs fractal: every seed's pair differs in the same direction at boxes 0.4, the smallest p that "
+            "3 pairs allow (0.25): no paired test of 3 seeds can pass 0.05.") in md
 
 
 def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_papers_side(tmp_path):
@@ -241,6 +244,9 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
             "0 of 1 in the pooled scale (the order flips at 0.4).") in md
     spec["per_agent"] = spec["regimes"]
     assert "The common scale changes no comparison's order at any box." in tables.mesh_sizes(spec)[1]
+    # the table rule's name for it (rules/common.smk TABLE_SPECS) is one the table command knows
+    tables.main("mesh_sizes_pooled", spec, str(tmp_path / "t.csv"), str(tmp_path / "t.md"))
+    assert (tmp_path / "t.md").read_text().startswith("# Table I in one scale")
 
 
 def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_seed(tmp_path):

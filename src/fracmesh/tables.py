@@ -318,6 +318,14 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05)
                    f"{best['p_holm']:.3g} after Holm); {len(sig)} of {len(ps)} tests are significant at {alpha:g} "
                    "after Holm" + (": " + "; ".join(f"{t['comparison']} at {t['box']:g}" for t in sig) if sig else "")
                    + ".")
+    # an exact two-sided Wilcoxon test of n pairs cannot go below 2 / 2^n (every pair in one direction)
+    floor = [t for t in ps if t["paired"] and t["p_value"] <= 2.0 / 2 ** t["n"] * (1 + 1e-9)]
+    for label in dict.fromkeys(t["comparison"] for t in floor):
+        ts = [t for t in floor if t["comparison"] == label]
+        out.append(f"- {label}: every seed's pair differs in the same direction at boxes {_boxes([t['box'] for t in ts])}, "
+                   f"the smallest p that {ts[0]['n']} pairs allow ({2.0 / 2 ** ts[0]['n']:.3g})"
+                   + (f": no paired test of {ts[0]['n']} seeds can pass {alpha:g}" if 2.0 / 2 ** ts[0]["n"] >= alpha else "")
+                   + ".")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
@@ -537,7 +545,7 @@ def mesh_cell(r: dict) -> str:
     return str(r["n_states"]) if r["complete"] else f">= {r['n_states']}"
 
 
-TABLES = {"mesh_sizes": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
+TABLES = {"mesh_sizes": mesh_sizes, "mesh_sizes_pooled": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
           "mfpt_validation": mfpt_tables.validation, "mfpt_decomposition": mfpt_tables.decomposition,
           "convergence": mfpt_tables.convergence}
 
