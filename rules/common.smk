@@ -376,7 +376,8 @@ def spec_larger():
             }
             for a in LM["agents"]
         },
-        **({"per_seed": spec_dims_per_seed(LM["per_seed"])} if LM.get("per_seed") else {}),
+        **({"per_seed": spec_dims_per_seed(LM["per_seed"]), "per_seed_order": LM["per_seed"]["regimes"]}
+           if LM.get("per_seed") else {}),
     }
 
 

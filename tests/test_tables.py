@@ -260,7 +260,8 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
                              for b in boxes}}
 
     per_seed = {r: {str(s): agent(f"{r}{s}", d) for s, d in enumerate(ds)} for r, ds in dims.items()}
-    spec = {"agents": {"best_fractal_noise": {**agent("best", 2.0), "regime": "fractal_noise"}}, "per_seed": per_seed}
+    spec = {"agents": {"best_fractal_noise": {**agent("best", 2.0), "regime": "fractal_noise"}}, "per_seed": per_seed,
+            "per_seed_order": ["standard_noise", "fractal_noise"]}
     df, md = tables.mesh_dims(spec)
     seeds = df[df.kind == "seed"].set_index("agent")
     assert seeds.loc["fractal_noise_s1", "reachable_dim"] == pytest.approx(2.5, abs=1e-3)
@@ -269,6 +270,7 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     assert "## Table II on every seed: 4 boxes, 0.4, 0.3, 0.2, 0.1 (4x)" in md
     # three pairs of one sign: exact two-sided Wilcoxon p = 0.25, Holm over the two columns 0.5
     assert "- reachable dim: n = 3, p = 0.25 (Holm 0.5)" in md
-    assert "- reachable dim: fractal noise's mean 2.5 is below standard noise's 3.5 (p = 0.25, Holm 0.5)." in md
+    assert ("- reachable dim: fractal noise's mean 2.5 is below standard noise's 3.5 (p = 0.25, Holm 0.5; every seed's "
+            "pair in the same direction, the smallest p 3 pairs allow).") in md
     assert "- fractal noise reachable dim against the paper's 3.16: outside our interval" in md
     assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it

@@ -362,7 +362,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
                    "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes. "
                    "_se: the standard error of each slope.")
     if per_seed:
-        df, text = _dims_per_seed(df, per_seed, paper)
+        df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"))
         md += "\n" + text
     return df, md
 
@@ -374,7 +374,7 @@ def _dims_row(a: dict) -> dict:
             "reachable_dim": dim, "reachable_dim_se": se, "meshes": n}
 
 
-def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict) -> tuple[pd.DataFrame, str]:
+def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[str] | None = None) -> tuple[pd.DataFrame, str]:
     """Table II over every seed: the seeds' rows, each regime's mean [95 % bootstrap interval], and the
     Wilcoxon signed-rank test between the first two regimes, seed by seed (Holm over the two columns)."""
     seeds = df[df.kind == "seed"]
@@ -387,7 +387,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict) -> tuple[pd.Da
     lines += ["", "| regime | n | trajectory dim: mean [95 %] (paper) | reachable dim: mean [95 %] (paper) |",
               "|---|---|---|---|"]
     means, summary = {}, []
-    for regime in per_seed:
+    for regime in order or per_seed:
         g = seeds[seeds.regime == regime]
         cells = []
         for i, col in enumerate(("trajectory_dim", "reachable_dim")):
@@ -400,7 +400,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict) -> tuple[pd.Da
                             f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None, "meshes": len(v)})
         lines.append(f"| {regime} | {len(g)} | " + " | ".join(cells) + " |")
     out = pd.concat([df, pd.DataFrame(summary)], ignore_index=True)
-    regimes = list(per_seed)
+    regimes = order or list(per_seed)
     if len(regimes) >= 2:
         ra, rb = regimes[:2]
         tests = []
@@ -416,9 +416,13 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict) -> tuple[pd.Da
             lines.append(f"- {col.replace('_', ' ')}: n = {n}, p = " + ("n/a" if p is None else f"{p:.3g} (Holm {h:.3g})"))
             ma, mb = means.get((ra, col)), means.get((rb, col))
             if ma and mb:
-                facts.append(f"- {col.replace('_', ' ')}: {rb.replace('_', ' ')}'s mean {_sig(mb[0])} is "
-                             f"{'below' if mb[0] < ma[0] else 'at or above'} {ra.replace('_', ' ')}'s {_sig(ma[0])}"
-                             + ("" if p is None else f" (p = {p:.3g}, Holm {h:.3g})") + ".")
+                side = "below" if mb[0] < ma[0] else "above" if mb[0] > ma[0] else "equal to"
+                floor = p is not None and p <= 2.0 / 2**n * (1 + 1e-9)
+                facts.append(f"- {col.replace('_', ' ')}: {rb.replace('_', ' ')}'s mean {_sig(mb[0])} is {side} "
+                             f"{ra.replace('_', ' ')}'s {_sig(ma[0])}"
+                             + ("" if p is None else f" (p = {p:.3g}, Holm {h:.3g}"
+                                + (f"; every seed's pair in the same direction, the smallest p {n} pairs allow" if floor else "")
+                                + ")") + ".")
         for regime in regimes:
             for i, col in enumerate(("trajectory_dim", "reachable_dim")):
                 m, p = means.get((regime, col)), paper.get(regime, (None, None))[i]
