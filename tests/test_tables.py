@@ -265,7 +265,10 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     df, md = tables.mesh_dims(spec)
     seeds = df[df.kind == "seed"].set_index("agent")
     assert seeds.loc["fractal_noise_s1", "reachable_dim"] == pytest.approx(2.5, abs=1e-3)
-    mean = df[(df.kind == "regime mean") & (df.agent == "standard_noise") & df.reachable_dim.notna()].iloc[0]
+    means = df[df.kind == "regime mean"].set_index("agent")
+    assert len(means) == 2  # one row per regime, both dimensions on it
+    mean = means.loc["standard_noise"]
+    assert mean.trajectory_dim == pytest.approx(1.75)
     assert mean.reachable_dim == pytest.approx(3.5, abs=1e-3) and 3.0 <= mean.reachable_dim_lo <= mean.reachable_dim_hi <= 4.0
     assert "## Table II on every seed: 4 boxes, 0.4, 0.3, 0.2, 0.1 (4x)" in md
     # three pairs of one sign: exact two-sided Wilcoxon p = 0.25, Holm over the two columns 0.5

@@ -389,15 +389,14 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
     means, summary = {}, []
     for regime in order or per_seed:
         g = seeds[seeds.regime == regime]
-        cells = []
+        cells, row = [], {"kind": "regime mean", "agent": regime, "regime": regime, "n": len(g)}
         for i, col in enumerate(("trajectory_dim", "reachable_dim")):
-            v = g[col].dropna().tolist()
-            m = mean_ci(v)
+            m = mean_ci(g[col].dropna().tolist())
             means[regime, col] = m
             p = paper.get(regime, (None, None))[i]
             cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({_fmt(p, 2)})")
-            summary.append({"kind": "regime mean", "agent": regime, "regime": regime, col: m[0] if m else None,
-                            f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None, "meshes": len(v)})
+            row.update({col: m[0] if m else None, f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None})
+        summary.append(row)
         lines.append(f"| {regime} | {len(g)} | " + " | ".join(cells) + " |")
     out = pd.concat([df, pd.DataFrame(summary)], ignore_index=True)
     regimes = order or list(per_seed)
