@@ -229,6 +229,10 @@ def test_table_one_tests_the_equal_training_control_seed_by_seed(tmp_path):
     assert "| standard long vs fractal | Wilcoxon (paired) | 0.5 /" in md
     assert "- standard long vs fractal: fractal's geometric mean is below standard long's at 1 of 1 boxes." in md
     assert "standard vs standard noise" not in md  # a comparison is tested only where the table has both regimes
+    # a regime with fewer seeds so far (ars.regime_seeds): its missing seeds are "-", the row as wide as the header
+    sizes["standard_long"] = sizes["standard_long"][:2]
+    md = tables.mesh_sizes({"boxes": [0.4], "regimes": _table_one_spec(tmp_path, sizes)})[1]
+    assert "| standard_long | 0.4 | 50 | 15 | - |" in md and "| Training | d | s0 | s1 | s2 |" in md
 
 
 def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):

@@ -212,12 +212,14 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             cells.append(cell)
         n = int(df[df.regime == regime].seeds.min())
         md.append(f"| {regime} | {n} | " + " | ".join(cells) + " |")
-    md += ["", "Per seed (states):", "", "| Training | d | " + " | ".join(f"s{k}" for k in next(iter(spec["regimes"].values()))) + " |",
-           "|---|---|" + "---|" * len(next(iter(spec["regimes"].values())))]
+    all_seeds = list(dict.fromkeys(str(k) for seeds in spec["regimes"].values() for k in seeds))
+    md += ["", "Per seed (states; -: the regime has no agent of that seed yet):", "",
+           "| Training | d | " + " | ".join(f"s{k}" for k in all_seeds) + " |", "|---|---|" + "---|" * len(all_seeds)]
     for regime, seeds in spec["regimes"].items():
         for b in spec["boxes"]:
             sizes = per[regime, float(b)]
-            md.append(f"| {regime} | {b:g} | " + " | ".join(str(sizes.get(str(k), "no hop")) for k in seeds) + " |")
+            md.append(f"| {regime} | {b:g} | " + " | ".join(
+                str(sizes.get(k, "no hop")) if k in map(str, seeds) else "-" for k in all_seeds) + " |")
     if tests:
         md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over all {len(tests)} tests of this table "
                "(paired: Wilcoxon signed-rank over the seeds both regimes have, where both agents of seed k start "
