@@ -3,6 +3,7 @@ description: fracmesh workflow configuration (see config/README.md)
 type: object
 additionalProperties: false
 definitions:
+  regime: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}  # fracmesh.ars.REGIMES
   box: {type: number, exclusiveMinimum: 0, maximum: 10}
   strength: {type: number, exclusiveMinimum: 0}
   boxes: {type: array, items: {$ref: "#/definitions/box"}, minItems: 1, uniqueItems: true}
@@ -23,7 +24,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}
+        items: {$ref: "#/definitions/regime"}
       seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
       epochs: {type: integer, minimum: 1}
       regime_seeds:
@@ -176,7 +177,7 @@ properties:
         additionalProperties: false
         required: [regimes, profile, boxes]
         properties:
-          regimes: {type: array, minItems: 1, uniqueItems: true, items: {enum: [standard, standard_noise, fractal, fractal_noise, standard_long, standard_noise_long]}}
+          regimes: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/regime"}}
           profile: {$ref: "#/definitions/profile_name"}
           boxes: {$ref: "#/definitions/boxes"}
   trajectory:

@@ -15,7 +15,8 @@ if os.path.exists(os.path.join(_BIN, "fracmesh")):
     os.environ.update(PATH=os.pathsep.join([_BIN, os.getenv("PATH", "")]))
 
 # The robot first: an unknown env is one line naming the choices (the schema's enum lists them).
-_ENVS = yaml.safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))["properties"]["env"]["enum"]
+_SCHEMA = yaml.safe_load(open(os.path.join(workflow.basedir, "config", "schema.yaml")))
+_ENVS = _SCHEMA["properties"]["env"]["enum"]
 if config.get("env", _ENVS[0]) not in _ENVS:
     raise ValueError(f"config: env {config['env']!r} is not a robot fracmesh knows: one of {', '.join(_ENVS)}")
 def _non_finite(obj, where="config"):
@@ -112,7 +113,7 @@ for _r, _s in config["ars"].get("regime_seeds", {}).items():
 for _r in config["larger_meshes"].get("per_seed", {}).get("regimes", []):
     if _r not in REGIMES:
         raise ValueError(f"config: larger_meshes.per_seed.regimes names {_r}, which is not in ars.regimes")
-ARS_REGIMES = ("standard", "standard_noise", "fractal", "fractal_noise", "standard_long", "standard_noise_long")
+ARS_REGIMES = tuple(_SCHEMA["definitions"]["regime"]["enum"])  # the schema's list (fracmesh.ars.REGIMES)
 # the fine-tuned regimes and the agent each starts from (the *_long controls: as many epochs, plain reward)
 BASE_REGIME = {"fractal": "standard", "fractal_noise": "standard_noise",
                "standard_long": "standard", "standard_noise_long": "standard_noise"}
@@ -360,8 +361,7 @@ def spec_mesh_sizes(suffix=""):
 
 def spec_mesh_sizes_pooled():
     """Table I in the pooled scale, with the per-agent table's analyses to say what changes."""
-    return {**spec_mesh_sizes(POOLED), "scale": "pooled", "per_agent": spec_mesh_sizes()["regimes"],
-            "pool": res(POOLED_SCALE)}
+    return {**spec_mesh_sizes(POOLED), "per_agent": spec_mesh_sizes()["regimes"], "pool": res(POOLED_SCALE)}
 
 
 def spec_larger():

@@ -107,5 +107,8 @@ def test_pooled_scale_boxes_an_agents_mesh_in_common_units(tmp_path):
     profile = json.dumps({"kind": "linear", "n": 5, "low": -15, "high": 15})
     main(["mesh", "--agent", pols[0], "--seeds", pooled, "--profile", profile, "--box", "0.6", "--out", mesh])
     np.testing.assert_allclose(Mesh.load(mesh).scale, scales.load(scale, 11)[1])
+    with pytest.raises(SystemExit, match="--agents names 1 agents for 2 --policies"):
+        main(["pooled-scale", "--agents", "a", "--policies", *pols, "--out", str(tmp_path / "bad.json")])
+    assert not os.path.exists(tmp_path / "bad.json")
     with pytest.raises(SystemExit, match="not a fracmesh scale file"):
         main(["rescale-seeds", "--seeds", seeds, "--scale", seeds, "--out", pooled])

@@ -61,6 +61,13 @@ def test_the_schema_offers_exactly_the_robots_of_fracmesh_robots():
     assert schema["properties"]["env"]["default"] == robots.HOPPER.env_id
 
 
+def test_the_schema_offers_exactly_the_regimes_of_fracmesh_ars():
+    from fracmesh import ars
+
+    schema = yaml.safe_load(open(os.path.join(ROOT, "config", "schema.yaml")))
+    assert schema["definitions"]["regime"]["enum"] == list(ars.REGIMES)  # the workflow reads its list from here
+
+
 def test_each_robot_writes_under_its_own_root(tmp_path):
     """Hopper paths stay results/..., Walker2d's are results/Walker2d-v5/..., logs and benchmarks too."""
     from fracmesh.analyse_policy import results_root

@@ -240,7 +240,7 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
     pooled = {"standard": [10, 12, 14], "fractal": [20, 30, 40]}  # in common units fractal is the larger
     pool = write(tmp_path, "pool.json", {"kind": "pooled_scale", "agents": ["a", "b"], "mu": [0.0], "sigma": [0.5]})
     spec = {"boxes": [0.4], "regimes": _table_one_spec(tmp_path, pooled, "p"), "per_agent": _table_one_spec(tmp_path, own),
-            "scale": "pooled", "pool": pool}
+            "pool": pool}
     _, md = tables.mesh_sizes(spec)
     assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of all 2 ARS agents")
     assert "The common scale changes the order of standard vs fractal." in md

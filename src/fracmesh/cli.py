@@ -112,6 +112,8 @@ def cmd_pooled_scale(a) -> None:
     from fracmesh import scales
     from fracmesh.agents import load_agent
 
+    if len(a.agents) != len(a.policies):
+        raise ValueError(f"--agents names {len(a.agents)} agents for {len(a.policies)} --policies")
     robot = _robot(a)
     pols = [load_agent(p, None, robot) for p in a.policies]
     mu, sigma = scales.pooled(np.array([p.mu for p in pols]), np.array([p.sigma for p in pols]))

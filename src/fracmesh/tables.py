@@ -112,6 +112,17 @@ def wilcoxon(a: list[float], b: list[float]) -> float | None:
     return float(_w(a, b, alternative="two-sided", zero_method="wilcox").pvalue)
 
 
+def wilcoxon_floor(n: int) -> float:
+    """The smallest two-sided p an exact Wilcoxon signed-rank test of n pairs can give: 2 / 2^n (every pair
+    differing in one direction)."""
+    return 2.0 / 2**n
+
+
+def at_wilcoxon_floor(p: float | None, n: int) -> bool:
+    """Whether a paired p is that floor (all n pairs in one direction)."""
+    return p is not None and p <= wilcoxon_floor(n) * (1 + 1e-9)
+
+
 def holm(ps: list[float | None]) -> list[float | None]:
     """Holm's step-down adjusted p-values of one family (None entries stay None)."""
     idx = [i for i, p in enumerate(ps) if p is not None]
@@ -194,8 +205,8 @@ def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFra
 
 def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     """Table I: mesh size per regime and box: mean, std, n, per-seed values; paired and unpaired tests
-    between regimes. With ``scale: pooled`` (every agent boxed in the pooled statistics) and
-    ``per_agent`` (the same table's analyses in each agent's own scale): what the common scale changes."""
+    between regimes. With ``per_agent`` (the table is in the pooled scale, ``pool`` its scale file, and these
+    are the same agents' analyses in each one's own scale): what the common scale changes."""
     paper = paper_values(spec, PAPER_MESH_SIZES)
     spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
     df, tests, per = table_one_stats(spec["regimes"], spec["boxes"], paper)
@@ -320,14 +331,13 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05)
                    f"{best['p_holm']:.3g} after Holm); {len(sig)} of {len(ps)} tests are significant at {alpha:g} "
                    "after Holm" + (": " + "; ".join(f"{t['comparison']} at {t['box']:g}" for t in sig) if sig else "")
                    + ".")
-    # an exact two-sided Wilcoxon test of n pairs cannot go below 2 / 2^n (every pair in one direction)
-    floor = [t for t in ps if t["paired"] and t["p_value"] <= 2.0 / 2 ** t["n"] * (1 + 1e-9)]
+    floor = [t for t in ps if t["paired"] and at_wilcoxon_floor(t["p_value"], t["n"])]
     for label in dict.fromkeys(t["comparison"] for t in floor):
         ts = [t for t in floor if t["comparison"] == label]
+        n, p_min = ts[0]["n"], wilcoxon_floor(ts[0]["n"])
         out.append(f"- {label}: every seed's pair differs in the same direction at boxes {_boxes([t['box'] for t in ts])}, "
-                   f"the smallest p that {ts[0]['n']} pairs allow ({2.0 / 2 ** ts[0]['n']:.3g})"
-                   + (f": no paired test of {ts[0]['n']} seeds can pass {alpha:g}" if 2.0 / 2 ** ts[0]["n"] >= alpha else "")
-                   + ".")
+                   f"the smallest p that {n} pairs allow ({p_min:.3g})"
+                   + (f": no paired test of {n} seeds can pass {alpha:g}" if p_min >= alpha else "") + ".")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
@@ -418,11 +428,11 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
             ma, mb = means.get((ra, col)), means.get((rb, col))
             if ma and mb:
                 side = "below" if mb[0] < ma[0] else "above" if mb[0] > ma[0] else "equal to"
-                floor = p is not None and p <= 2.0 / 2**n * (1 + 1e-9)
                 facts.append(f"- {col.replace('_', ' ')}: {rb.replace('_', ' ')}'s mean {_sig(mb[0])} is {side} "
                              f"{ra.replace('_', ' ')}'s {_sig(ma[0])}"
                              + ("" if p is None else f" (p = {p:.3g}, Holm {h:.3g}"
-                                + (f"; every seed's pair in the same direction, the smallest p {n} pairs allow" if floor else "")
+                                + (f"; every seed's pair in the same direction, the smallest p {n} pairs allow"
+                                   if at_wilcoxon_floor(p, n) else "")
                                 + ")") + ".")
         for regime in regimes:
             for i, col in enumerate(("trajectory_dim", "reachable_dim")):
