@@ -8,6 +8,12 @@ from fracmesh.simulator import RobotBatch
 
 DATA = os.path.join(os.path.dirname(__file__), "data")
 
+# Snakemake's SLURM plugin runs `scontrol show config` whenever Snakemake starts (its help text asks
+# for MinJobAge). Where SLURM is installed but no controller answers (as after tests/test_slurm.py),
+# that waits 9-10 s per Snakemake start; on an empty configuration it fails at once. Every Snakemake
+# the tests start inherits this; the cluster tests give theirs the cluster's own SLURM_CONF.
+os.environ["SLURM_CONF"] = os.path.join(os.path.dirname(__file__), "tools", "no-cluster.conf")
+
 
 @pytest.fixture(scope="session")
 def hopping_policy() -> LinearPolicy:
