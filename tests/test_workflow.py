@@ -12,7 +12,8 @@ import pytest
 
 from workflow_copy import BIN, ROOT, SHARED, copy_workflow, snakemake
 
-pytestmark = pytest.mark.slow
+# one xdist worker runs this file (`make test`: -n 2 --dist loadgroup): its tests share the smoke grid
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 
 
 def job_counts(out):
