@@ -74,6 +74,16 @@ def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_paper
     assert "fractal's geometric mean is below standard's at 1 of 2 boxes (not at 0.4)." in md
     # the paper's standard means are 64.9 (0.4) and 129 (0.3): ours 65 and 120
     assert "- standard against the paper's means: ours below at boxes 0.3; at or above at 0.4." in md
+    # a capped standard mesh at 0.3: its mean (120) is a lower bound below the paper's 129, so undetermined there,
+    # and fractal's smaller mean is unaffected; capped fractal meshes make fractal's lower mean a bound only
+    spec["regimes"]["standard"]["1"]["0.3"] = write(tmp_path, "capped.json", analysis(140, complete=False))
+    md = tables.mesh_sizes(spec)[1]
+    assert ("- standard against the paper's means: ours below at boxes none; at or above at 0.4; undetermined at 0.3 "
+            "(our mean there counts capped meshes, a lower bound below the paper's).") in md
+    assert "below standard's at 1 of 2 boxes (not at 0.4)." in md
+    spec["regimes"]["fractal"]["0"]["0.3"] = write(tmp_path, "capped2.json", analysis(20, complete=False))
+    assert ("at 1 of 2 boxes (not at 0.4); at 0.3 the smaller one counts capped meshes, so that order is a bound only."
+            in tables.mesh_sizes(spec)[1])
 
 
 def test_holm_adjusts_a_family_step_down():
@@ -117,7 +127,9 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert df.converged.tolist()[1:] == [False, True]
     assert df.covers_mc.tolist() == [False, True, True]
     assert "| 51 [44, 60] |" in md and "interval misses MC" in md and "converged" in md
-    assert "- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases: a x30 (box 0.7" in md
+    # of the two within 15 % (0.7 and 0.5), the converged one is named, with its interval and verdict
+    assert ("- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases (1 of them at a converged "
+            "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [44, 60] against 50; converged).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
 
 
@@ -212,6 +224,13 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     assert "- Rollouts first fall at: b x1; a x10." in text
     assert "- No rollout fell up to the strongest push tried: c." in text
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text
+    # a's x10 row: mesh 18 against Monte Carlo 9 (uncensored): optimistic; 10 rollouts capped at 60 resolve ~200
+    df["mfpt_exact_seeds"] = [None, 18.0, None, None, None]
+    df["mc_cap"] = 60
+    text = tables.onset_findings(tables.failure_onset(df), df)
+    assert ("- Mesh against Monte Carlo, where both are finite (1 rows): the mesh's exact MFPT is above Monte Carlo's "
+            "in 1 (optimistic, the unsafe side) and below in 0; mesh ÷ MC ranges 2–2.") in text
+    assert "a sweep with no fall bounds the fall rate below about 3/600 per apex" in text and "above ~200 cannot" in text
 
 
 def _table_one_spec(tmp_path, sizes, tag=""):
@@ -238,11 +257,12 @@ def test_table_one_tests_the_equal_training_control_seed_by_seed(tmp_path):
 def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
     own = {"standard": [100, 120, 140], "fractal": [10, 20, 30]}
     pooled = {"standard": [10, 12, 14], "fractal": [20, 30, 40]}  # in common units fractal is the larger
-    pool = write(tmp_path, "pool.json", {"kind": "pooled_scale", "agents": ["a", "b"], "mu": [0.0], "sigma": [0.5]})
+    pool = write(tmp_path, "pool.json", {"kind": "pooled_scale", "agents": ["standard_s0", "fractal_s0"], "mu": [0.0], "sigma": [0.5]})
     spec = {"boxes": [0.4], "regimes": _table_one_spec(tmp_path, pooled, "p"), "per_agent": _table_one_spec(tmp_path, own),
             "pool": pool}
     _, md = tables.mesh_sizes(spec)
-    assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of all 2 ARS agents")
+    assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of the 2 agents of "
+                         "standard, fractal (fracmesh.scales)")
     assert "The common scale changes the order of standard vs fractal." in md
     assert ("- standard vs fractal: the second's geometric mean is below at 1 of 1 boxes in each agent's own scale, "
             "0 of 1 in the pooled scale (the order flips at 0.4).") in md
@@ -273,11 +293,14 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     assert len(means) == 2  # one row per regime, both dimensions on it
     mean = means.loc["standard_noise"]
     assert mean.trajectory_dim == pytest.approx(1.75)
-    assert mean.reachable_dim == pytest.approx(3.5, abs=1e-3) and 3.0 <= mean.reachable_dim_lo <= mean.reachable_dim_hi <= 4.0
+    # the 95 % t interval of 3, 3.5, 4: 3.5 -+ t(0.975, 2) 0.5 / sqrt(3) = 3.5 -+ 4.3027 * 0.28868
+    assert mean.reachable_dim == pytest.approx(3.5, abs=1e-3)
+    assert (mean.reachable_dim_lo, mean.reachable_dim_hi) == pytest.approx((2.2579, 4.7421), abs=2e-3)
     assert "## Table II on every seed: 4 boxes, 0.4, 0.3, 0.2, 0.1 (4x)" in md
     # three pairs of one sign: exact two-sided Wilcoxon p = 0.25, Holm over the two columns 0.5
     assert "- reachable dim: n = 3, p = 0.25 (Holm 0.5)" in md
     assert ("- reachable dim: fractal noise's mean 2.5 is below standard noise's 3.5 (p = 0.25, Holm 0.5; every seed's "
             "pair in the same direction, the smallest p 3 pairs allow).") in md
-    assert "- fractal noise reachable dim against the paper's 3.16: outside our interval" in md
+    assert ("- fractal noise reachable dim against the paper's 3.16 (its best seed): outside our seeds' range [2, 3], "
+            "inside our mean's 95 % t interval [1.26, 3.74].") in md
     assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it

@@ -23,6 +23,9 @@ def test_false_safe_needs_a_never_failing_mesh_and_a_falling_monte_carlo():
 def test_covers_a_mean_or_reaches_above_a_lower_bound():
     assert verdict.covers([40, 60], {"status": "ok", "mean": 54.4, "censored": 0}) is True
     assert verdict.covers([10, 20], {"status": "ok", "mean": 54.4, "censored": 0}) is False
+    # Monte Carlo's own error counts: 1.5 ± 2 x 0.01 meets an interval that ends at 1.4999, not one at 1.4
+    assert verdict.covers([1.46, 1.4999], {"status": "ok", "mean": 1.5, "censored": 0, "stderr": 0.01}) is True
+    assert verdict.covers([1.3, 1.4], {"status": "ok", "mean": 1.5, "censored": 0, "stderr": 0.01}) is False
     assert verdict.covers([80, 3000], {"status": "ok", "mean": 100.0, "censored": 100}) is True
     assert verdict.covers([10, 90], {"status": "ok", "mean": 100.0, "censored": 100}) is False
 

@@ -128,8 +128,10 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
         "a constant fall rate assumed, not measured) where some fell. Verdicts: converged / not converged: the exact MFPT moved less / "
         f"more than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box; FALSE-SAFE: the mesh has states "
-        "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not cover the "
-        "Monte Carlo mean (or stays below its lower bound).")
+        "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not meet the "
+        f"Monte Carlo mean ± {verdict.MC_SE:g} standard errors (or stays below its lower bound). The point estimate "
+        "solves the chain of the observed counts, the interval the posterior's: where a mesh saw few falls, the "
+        "prior's failure weight pulls the interval below the point, and the point then says little.")
 
 
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -149,17 +151,23 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
     for est in dict.fromkeys(r["estimator"] for r in rows):
         cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows
                                    if r["estimator"] == est and (r["agent"], r["strength"]) in finite))
-        hits = []
+        hits, n_conv = [], 0
         for case in cases:
             good = [r for r in rows if (r["agent"], r["strength"]) == case and r["estimator"] == est
                     and r["exact_over_mc"] is not None and abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
             if good:
-                r = min(good, key=lambda r: r["policy_steps"] or math.inf)
+                # the cheapest at a converged box, else the cheapest
+                r = min(good, key=lambda r: (r.get("converged") is not True, r["policy_steps"] or math.inf))
                 cost = f"{r['policy_steps']:.2g} steps" if r["policy_steps"] else "cost not recorded"
+                ci = r.get("_ci")
+                conv = {True: "converged", False: "not converged"}.get(r.get("converged"), "convergence not shown")
                 hits.append(f"{case[0]} x{case[1]:g} (box {r['box']:g}, {r['n_states']} states, {cost}: "
-                            f"{r['mfpt_exact_seeds']:.3g} against {r['mc_mean']:.3g})")
+                            f"{r['mfpt_exact_seeds']:.3g}" + (f" [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else "")
+                            + f" against {r['mc_mean']:.3g}; {conv})")
+                n_conv += r.get("converged") is True
         out.append(f"- **{est}**: within {tol:.0%} of Monte Carlo, interval covering it, in {len(hits)} of "
-                   f"{len(cases)} cases" + (": " + "; ".join(hits) if hits else "") + ".")
+                   f"{len(cases)} cases" + (f" ({n_conv} of them at a converged box)" if hits else "")
+                   + (": " + "; ".join(hits) if hits else "") + ".")
     fs = [r for r in rows if r["false_safe"]]
     if fs:
         out.append("- **False-safe** (never fails, rollouts fall): " + "; ".join(

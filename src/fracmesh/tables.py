@@ -145,6 +145,18 @@ def mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, fl
     return float(x.mean()), float(lo), float(hi)
 
 
+def t_interval(v: list[float]) -> tuple[float, float, float] | None:
+    """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n)); None below 2 values.
+    Used where n is a handful of seeds: a percentile bootstrap of 5 values under-covers."""
+    from scipy.stats import t
+
+    if len(v) < 2:
+        return None
+    x = np.asarray(v, float)
+    h = t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+    return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
+
+
 def geometric_mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
     """Geometric mean of positive values and its 95 % percentile-bootstrap interval (resampling seeds)."""
     g = mean_ci(np.log(np.asarray(v, float)), draws, seed) if len(v) else None
@@ -249,8 +261,9 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         df0, tests0, _ = table_one_stats(spec["per_agent"], spec["boxes"], paper)
         md += ["", scale_change_findings(df0, tests0, df, tests)]
         pool = atomic.read_json(spec["pool"]) if spec.get("pool") else {}
-        title = (f"Table I in one scale: every agent boxed in the pooled statistics of all {len(pool.get('agents', []))} "
-                 "ARS agents (fracmesh.scales)\n\nPooled σ per observation dimension: "
+        regimes = ", ".join(dict.fromkeys(a.rsplit("_s", 1)[0] for a in pool.get("agents", [])))
+        title = (f"Table I in one scale: every agent boxed in the pooled statistics of the {len(pool.get('agents', []))} "
+                 f"agents of {regimes} (fracmesh.scales)\n\nPooled σ per observation dimension: "
                  + ", ".join(_sig(x) for x in pool.get("sigma", [])) + ". The paper's values are in each agent's own "
                  "scale, as ours in the per-agent Table I.")
     text = (f"# {title}\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
@@ -308,21 +321,30 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05)
     where each comparison's geometric means order, where ours lie against the paper's means, and
     which tests survive Holm's correction at ``alpha``."""
     orders, out = _orders(df), []
+    capped = {(r.regime, r.box): r.incomplete > 0 for r in df.itertuples()}
     for label, ra, rb, _ in COMPARISONS:
         both = [b for (c, b) in orders if c == label]
         if not both:
             continue
         lower = [b for b in both if orders[label, b]]
+        # where the smaller geometric mean counts capped meshes (lower bounds), the order may be the other way
+        unsure = [b for b in both if capped.get((rb if orders[label, b] else ra, b))]
         out.append(f"- {label}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
                    f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
-                                                          if 0 < len(lower) < len(both) else "") + ".")
+                                                          if 0 < len(lower) < len(both) else "")
+                   + (f"; at {_boxes(unsure)} the smaller one counts capped meshes, so that order is a bound only"
+                      if unsure else "") + ".")
     vs = df[df.paper.notna() & df["mean"].notna()]
     for regime in dict.fromkeys(vs.regime):
         g = vs[vs.regime == regime]
-        below = g[g["mean"] < g.paper].box.tolist()
+        # a mean over capped meshes is a lower bound: above the paper's it is above, below it says nothing
+        capped = g[(g["mean"] < g.paper) & (g.incomplete > 0)].box.tolist()
+        below = g[(g["mean"] < g.paper) & (g.incomplete == 0)].box.tolist()
         above = g[g["mean"] >= g.paper].box.tolist()
         out.append(f"- {regime.replace('_', ' ')} against the paper's means: ours below at boxes {_boxes(below)}; "
-                   f"at or above at {_boxes(above)}.")
+                   f"at or above at {_boxes(above)}"
+                   + (f"; undetermined at {_boxes(capped)} (our mean there counts capped meshes, a lower bound "
+                      "below the paper's)" if capped else "") + ".")
     ps = [t for t in tests if t["p_holm"] is not None]
     if ps:
         best = min(ps, key=lambda t: t["p_value"])
@@ -358,7 +380,7 @@ def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float |
 def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     """Table II: trajectory mesh dimension and reachable mesh dimension of the best agents, and (with
     ``per_seed``: regime -> seed -> {trajectory, analyses}) of every seed, with per-regime means, their
-    bootstrap intervals and the paired test between the regimes."""
+    95 % t intervals and the paired test between the regimes."""
     rows, paper = [], paper_values(spec, PAPER_MESH_DIMS)
     for label, a in spec["agents"].items():
         rows.append({"kind": "best", "agent": label, **_dims_row(a),
@@ -387,8 +409,9 @@ def _dims_row(a: dict) -> dict:
 
 
 def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[str] | None = None) -> tuple[pd.DataFrame, str]:
-    """Table II over every seed: the seeds' rows, each regime's mean [95 % bootstrap interval], and the
-    Wilcoxon signed-rank test between the first two regimes, seed by seed (Holm over the two columns)."""
+    """Table II over every seed: the seeds' rows, each regime's mean [95 % t interval], and the Wilcoxon
+    signed-rank test between the first two regimes, seed by seed (Holm over the two columns). The paper's
+    values are its best seed's (the smallest mesh), so each is set against our seeds' range and our mean."""
     seeds = df[df.kind == "seed"]
     boxes = sorted({float(b) for ss in per_seed.values() for a in ss.values() for b in a["analyses"]}, reverse=True)
     lines = ["", f"## Table II on every seed: {len(boxes)} boxes, {_boxes(boxes)} ({boxes[0] / boxes[-1]:.3g}x)", "",
@@ -396,15 +419,17 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
     for r in seeds.itertuples():
         lines.append(f"| {r.agent} | {_sig(r.trajectory_dim)} | {_sig(r.reachable_dim)} ± {_sig(r.reachable_dim_se, 2)} "
                      f"| {r.meshes} |")
-    lines += ["", "| regime | n | trajectory dim: mean [95 %] (paper) | reachable dim: mean [95 %] (paper) |",
+    lines += ["", "| regime | n | trajectory dim: mean [95 % t] (paper's best seed) | reachable dim: mean [95 % t] "
+              "(paper's best seed) |",
               "|---|---|---|---|"]
-    means, summary = {}, []
+    means, ranges, summary = {}, {}, []
     for regime in order or per_seed:
         g = seeds[seeds.regime == regime]
         cells, row = [], {"kind": "regime mean", "agent": regime, "regime": regime, "n": len(g)}
         for i, col in enumerate(("trajectory_dim", "reachable_dim")):
-            m = mean_ci(g[col].dropna().tolist())
+            m = t_interval(g[col].dropna().tolist())
             means[regime, col] = m
+            ranges[regime, col] = (g[col].min(), g[col].max())
             p = paper.get(regime, (None, None))[i]
             cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({_fmt(p, 2)})")
             row.update({col: m[0] if m else None, f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None})
@@ -438,8 +463,11 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
             for i, col in enumerate(("trajectory_dim", "reachable_dim")):
                 m, p = means.get((regime, col)), paper.get(regime, (None, None))[i]
                 if m and p is not None:
-                    facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {p:g}: "
-                                 + ("inside" if m[1] <= p <= m[2] else "outside") + f" our interval [{_sig(m[1])}, {_sig(m[2])}].")
+                    lo, hi = ranges[regime, col]
+                    facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {p:g} (its best "
+                                 "seed): " + ("inside" if lo <= p <= hi else "outside") + f" our seeds' range [{_sig(lo)}, "
+                                 f"{_sig(hi)}], " + ("inside" if m[1] <= p <= m[2] else "outside")
+                                 + f" our mean's 95 % t interval [{_sig(m[1])}, {_sig(m[2])}].")
         lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join(facts))]
     return out, "\n".join(lines) + "\n"
 
@@ -465,7 +493,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                                                                     r.get("never_fail")) if ok else "n/a",
                          "never_fail": r.get("never_fail"),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
-                         "mc_n": mc.get("n"), "mc_censored": mc.get("censored"),
+                         "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"),
                          "verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
                                                        "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
@@ -500,6 +528,20 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     fs = df[df.verdict.str.contains("FALSE-SAFE", na=False)] if "verdict" in df else df.iloc[:0]
     out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
                + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
+    both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)] if "mc_cap" in df else df.iloc[:0]
+    if len(both):
+        ratio = both.mfpt_exact_seeds / both.mc_mean
+        out.append(f"- Mesh against Monte Carlo, where both are finite ({len(both)} rows): the mesh's exact MFPT is above "
+                   f"Monte Carlo's in {int((ratio > 1).sum())} (optimistic, the unsafe side) and below in "
+                   f"{int((ratio < 1).sum())}; mesh ÷ MC ranges {ratio.min():.2g}–{ratio.max():.2g}. No row of this "
+                   "sweep passes the trust rule of the MFPT convergence table: each is one coarse box, with no "
+                   "convergence shown.")
+    capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
+    if len(capped):
+        n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
+        out.append(f"- Resolution: with {n} rollouts capped at {cap:g} apexes, a sweep with no fall bounds the fall "
+                   f"rate below about 3/{n * cap:g} per apex (95 %, the rule of three): an MFPT above ~{n * cap / 3:.3g} "
+                   "cannot be told from never.")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 

@@ -51,14 +51,18 @@ def mc_finite(mc: dict) -> bool:
     return mc.get("status") == "ok" and (mc.get("censored") or 0) == 0 and finite(mc.get("mean"))
 
 
+MC_SE = 2.0  # Monte Carlo's own uncertainty: its mean ± this many standard errors
+
+
 def covers(ci: list[float] | None, mc: dict) -> bool | None:
-    """Does the interval cover the Monte Carlo mean (an uncensored one), or, for a censored Monte Carlo
-    (a lower bound), reach above it?"""
+    """Does the interval meet the Monte Carlo mean ± MC_SE standard errors (an uncensored mean), or, for a
+    censored Monte Carlo (a lower bound), reach above its lower end (mean - MC_SE standard errors)?"""
     if not ci or mc.get("status") != "ok":
         return None
+    se = MC_SE * (mc.get("stderr") or 0.0)
     if mc_finite(mc):
-        return bool(ci[0] <= mc["mean"] <= ci[1])
-    return bool(ci[1] >= mc["mean"])
+        return bool(ci[0] <= mc["mean"] + se and ci[1] >= mc["mean"] - se)
+    return bool(ci[1] >= mc["mean"] - se)
 
 
 def decompose(mc_fresh: float | None, mc_pushset: float | None, chain_mc: float | None,
