@@ -122,7 +122,9 @@ for _r, _b in BASE_REGIME.items():
         raise ValueError(f"config: ars.regimes has {_r} but not {_b}, which it is fine-tuned from")
 SB3_AGENTS = [f"{a}_s{s}" for a in config["sb3"]["algos"] for s in config["sb3"]["seeds"]]
 ARS_AGENTS = [f"{r}_s{s}" for r in REGIMES for s in SEEDS_OF[r]]
-BEST_AGENTS = [f"best_{r}" for r in REGIMES]
+# the *_long controls are compared in Table I seed by seed; a "best" agent is picked for the paper's regimes only
+CONTROLS = tuple(r for r in BASE_REGIME if r.endswith("_long"))
+BEST_AGENTS = [f"best_{r}" for r in REGIMES if r not in CONTROLS]
 for _name in EXTERNAL:
     if _name in ARS_AGENTS + SB3_AGENTS + BEST_AGENTS or _name == "sb3":
         raise ValueError(f"config: external_agents.{_name} clashes with a trained agent's name")
@@ -133,7 +135,10 @@ for _name in EXTERNAL:
 # a view with its own seed states file; its policy is the agent's.
 POOLED = "-pooled"
 UNPOOLED_AGENT = r"[A-Za-z][A-Za-z0-9_\-]*(?<!-pooled)"
-POOLED_SCALE = "scale/pooled.json"  # under RES: the pooled statistics of every ARS agent of Table I
+POOLED_SCALE = "scale/pooled.json"  # under RES: the pooled statistics of the agents of POOL_AGENTS
+POOL_AGENTS = [f"{r}_s{s}" for r in REGIMES if r in config["table_mesh_sizes"]["pooled_regimes"] for s in SEEDS_OF[r]]
+if config["table_mesh_sizes"]["pooled_scale"] and not POOL_AGENTS:
+    raise ValueError("config: table_mesh_sizes.pooled_regimes names no regime of ars.regimes")
 
 
 def base_agent(agent):
@@ -504,7 +509,9 @@ def spec_results_page():
         "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
         "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES + (("convergence",) if CV.get("cases") else ())},
         "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES + (("convergence",) if CV.get("cases") else ())},
-        "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])},
+        "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"]),
+                     "label": mesh_label(HR)},
+        "pca": {**spec_pca(), "label": mesh_label(config.get("pca", HR))},
         "cost": res("cost.md"),
     }
 
@@ -563,6 +570,11 @@ def spec_cost():
 
 def spec_high_res():
     return {"mesh": mesh_path(HR["agent"], HR["profile"], HR["strength"], HR["box"])}
+
+
+def mesh_label(p):
+    """A mesh named in words: agent, push profile and strength, box."""
+    return f"{p['agent']}'s {p['profile']} ×{p.get('strength', 1):g} mesh at box {p['box']:g}"
 
 
 def spec_pca():

@@ -33,6 +33,16 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     assert "Monte Carlo, censored (≥)" in labels and "mesh exact MFPT [95 %]" in labels
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
+    # five agents on a 4-wide grid, one of them false-safe (never fails at x1 while its rollouts fall): every
+    # panel without one below it has its own x label, and the false-safe panel says so
+    spec = {"agents": {f"a{k}": {"1": {"analysis": safe if k == 2 else fails, "montecarlo": fell}} for k in range(5)}}
+    fig = plt.figure()
+    figures.robustness(spec, fig)
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert [bool(ax.get_xlabel()) for ax in shown] == [False, True, True, True, True]
+    assert [t.get_text() for t in shown[2].texts if "FALSE" in t.get_text()] == ["FALSE-SAFE at x1"]
+    assert not [t for ax in shown if ax is not shown[2] for t in ax.texts if "FALSE" in t.get_text()]
+    plt.close(fig)
 
 
 def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path):
@@ -77,4 +87,9 @@ def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean
     assert len(paper) == 1 and list(paper[0].get_ydata()) == [64.9, 129.0, 289.2, 2975.2]
     geo = [line for line in fra.lines if line.get_label() == "geometric mean (ours)"][0]
     assert np.allclose(geo.get_ydata(), np.sqrt(30 * 40))
+    # our arithmetic mean is drawn against the paper's (the same statistic); a mean over a capped mesh is a bound
+    assert np.allclose([line for line in std.lines if line.get_label() == "mean (ours)"][0].get_ydata(), (120 + 2500) / 2)
+    bound = [line for line in std.lines if line.get_label() == "mean over capped meshes: a lower bound"]
+    assert len(bound) == 1 and list(bound[0].get_xdata()) == [0.4, 0.3]
+    assert not [line for line in fra.lines if line.get_label() == "mean over capped meshes: a lower bound"]
     plt.close(fig)

@@ -84,3 +84,38 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
     with pytest.raises(ValueError, match="no table, figure or results-page command"):
         (tmp_path / "plan.txt").write_text("fracmesh mesh --out x 2> y")
         redraw.main(str(tmp_path / "plan.txt"), "results", "reference")
+
+
+def test_high_res_numbers_name_each_figures_mesh_and_measure_how_clustered_the_failures_are(tmp_path):
+    """A 6-state Hopper mesh whose failures all come from two nearly equal states: the PCA line names its
+    mesh, the paper's numbers stand beside ours, and the two failing states' spread is a small share."""
+    import json
+    import re
+
+    import numpy as np
+
+    from fracmesh.experiments import key_points
+    from fracmesh.mesh import Mesh, box_keys
+
+    rng = np.random.default_rng(0)
+    states = rng.normal(size=(6, 12))
+    states[5] = states[4] + 1e-3  # the two failing states: one spot
+    center, scale = np.zeros(11), np.ones(11)
+    keys = box_keys(key_points(states), center, scale, 0.01)
+    # 1 -> 2 -> 3 -> 4 -> 5 -> 6 -> 1 under push 0; push 1 stays, except at 5 and 6, where it fails
+    trans = np.array([[2, 1], [3, 2], [4, 3], [5, 4], [6, 0], [1, 0]], np.int32)
+    mesh = Mesh(states, keys, trans, states[:1], np.zeros((2, 2)), 0.01, center, scale, 6, True, {"env": "Hopper-v5"})
+    path = str(tmp_path / "m.npz")
+    mesh.save(path)
+    analysis = tmp_path / "a.json"
+    analysis.write_text(json.dumps({"status": "ok", "n_states": 6, "box_size": 0.01, "n_disturbances": 2,
+                                    "complete": True, "failure_fraction": 2 / 12, "states_for_90pct_mass": 0.5}))
+    text = results_page.high_res_numbers({"mesh": path, "analysis": str(analysis), "label": "A's mesh"},
+                                         {"mesh": path, "label": "B's mesh"})
+    assert ("- transition matrix and mass figures: A's mesh, 6 states at box 0.01, 2 pushes, complete, failing "
+            "transitions 16.67 %") in text
+    assert "- mass concentration: 50.0 % of the states carry 90 % of the transition mass (the paper: 20 %)" in text
+    assert "- PCA figure: B's mesh, 6 states at box 0.01; the top 3 principal components carry" in text
+    assert "(the paper: more than 97 %)" in text
+    spread = re.search(r"; 2 states \(33 %\) carry 99 % of the failures, spread over (\d+) % of the whole mesh's", text)
+    assert spread and int(spread.group(1)) < 5, text

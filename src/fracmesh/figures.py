@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fracmesh import atomic, markov  # noqa: E402
+from fracmesh import atomic, markov, verdict  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 
@@ -34,9 +34,11 @@ def mesh_sizes(spec: dict, ax) -> None:
 
 
 def table_one(spec: dict, fig) -> None:
-    """Table I as points: per regime a panel of each seed's mesh size against box size (log axes),
-    an incomplete mesh (a lower bound) as an up-arrow, the geometric mean as a line, and the
-    paper's mean (Hopper only) as a dashed line. ``spec`` is Table I's (``tables.mesh_sizes``)."""
+    """Table I as points: per regime a panel of each seed's mesh size against box size (log axes; seeds
+    spread a little along x so equal sizes stay visible), an incomplete mesh (a lower bound) as an
+    up-arrow, our arithmetic mean as a solid line against the paper's (Hopper only) dashed, a mean that
+    counts capped meshes marked ▲ (a lower bound), and the geometric mean dotted. ``spec`` is Table I's
+    (``tables.mesh_sizes``)."""
     from fracmesh.tables import PAPER_MESH_SIZES, paper_values
 
     paper = paper_values(spec, PAPER_MESH_SIZES)
@@ -45,26 +47,36 @@ def table_one(spec: dict, fig) -> None:
     top = 1.0
     for i, (ax, regime) in enumerate(zip(axes, regimes)):
         boxes = sorted(spec["boxes"], key=float, reverse=True)
-        geo = []
+        seeds = list(spec["regimes"][regime].values())
+        mean, geo, capped = [], [], []
         for b in boxes:
             box = float(b)
-            rs = [atomic.read_json(paths[str(b)]) for paths in spec["regimes"][regime].values()]
+            rs = [atomic.read_json(paths[str(b)]) for paths in seeds]
+            for k, r in enumerate(rs):
+                if r["status"] != "ok" or r["n_states"] <= 0:
+                    continue
+                x, n = box * (1 + 0.04 * (k - (len(rs) - 1) / 2)), r["n_states"]
+                if r["complete"]:
+                    ax.plot([x], [n], "o", color=f"C{i}", alpha=0.6, mfc="none")
+                else:
+                    ax.annotate("", (x, n * 1.8), xytext=(x, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
+                    ax.plot([x], [n], "^", color=f"C{i}")
+                top = max(top, n)
             ok = [r for r in rs if r["status"] == "ok" and r["n_states"] > 0]
-            full = [r["n_states"] for r in ok if r["complete"]]
-            low = [r["n_states"] for r in ok if not r["complete"]]
-            ax.plot([box] * len(full), full, "o", color=f"C{i}", alpha=0.6, mfc="none")
-            for n in low:
-                ax.annotate("", (box, n * 1.8), xytext=(box, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
-            ax.plot([box] * len(low), low, "^", color=f"C{i}")
+            mean.append(float(np.mean([r["n_states"] for r in ok])) if ok else np.nan)
             geo.append(float(np.exp(np.mean(np.log([r["n_states"] for r in ok])))) if ok else np.nan)
-            top = max([top, *low, *full])
-        ax.plot([float(b) for b in boxes], geo, "-", color=f"C{i}", label="geometric mean (ours)")
+            capped.append(any(not r["complete"] for r in ok))
+        xs = [float(b) for b in boxes]
+        ax.plot(xs, mean, "-", color=f"C{i}", label="mean (ours)")
+        ax.plot([x for x, c in zip(xs, capped) if c], [m for m, c in zip(mean, capped) if c], "^", color=f"C{i}",
+                ms=9, mfc="white", label="mean over capped meshes: a lower bound" if any(capped) else None)
+        ax.plot(xs, geo, ":", color=f"C{i}", lw=1, label="geometric mean (ours)")
         if regime in paper:
             pb = sorted(paper[regime], reverse=True)
             ax.plot(pb, [paper[regime][b] for b in pb], "k--", label="paper's mean")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xticks([float(b) for b in boxes], [f"{float(b):g}" for b in boxes])
+        ax.set_xticks(xs, [f"{x:g}" for x in xs])
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.invert_xaxis()
         ax.set_title(regime.replace("_", " "), fontsize=9)
@@ -110,7 +122,7 @@ def mfpt(spec: dict, fig) -> None:
                 ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
                             color=color, capsize=3, label=f"{est}: exact m [95 %]")
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
-                    ax.annotate(f"{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center", color=color,
+                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center", color=color,
                                 fontsize=7, arrowprops={"arrowstyle": "->", "color": color})
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
                 ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
@@ -175,7 +187,10 @@ def mass(spec: dict, ax) -> None:
     if len(cum):
         k = np.searchsorted(cum, 0.9)
         ax.axhline(90, color="grey", ls=":")
-        ax.set_title(f"{100 * frac[k]:.1f}% of states carry 90% of the mass", fontsize=9)
+        ax.plot([20], [90], "kx", label="the paper: 20 % of states carry ~90 %")
+        ax.legend(fontsize=7, loc="lower right")
+        ax.set_title(f"{m.n_states} states at box {m.box_size:g}: {100 * frac[k]:.1f}% of them carry 90% of the mass",
+                     fontsize=9)
     ax.set_xlabel("% of states")
     ax.set_ylabel("% of transitions (probability mass)")
 
@@ -283,6 +298,10 @@ def robustness(spec: dict, fig) -> None:
             if r.get("status") == "ok" and r.get("complete") and r.get("never_fail"):
                 ax.annotate("∞", (x[i] * 1.08, top), xytext=(x[i] * 1.08, top / 4), ha="center", color="tab:blue",
                             fontsize=8, arrowprops={"arrowstyle": "->", "color": "tab:blue"})
+        unsafe = [x[i] for i in range(len(x)) if verdict.false_safe(an[i], mc[i])]
+        if unsafe:  # the mesh never fails while rollouts fall
+            ax.text(0.03, 0.97, "FALSE-SAFE at " + ", ".join(f"x{v:g}" for v in unsafe), transform=ax.transAxes,
+                    va="top", fontsize=6, color="red")
         ax.set_title(agent, fontsize=8)
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -290,8 +309,10 @@ def robustness(spec: dict, fig) -> None:
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[len(data):]:
         ax.axis("off")
-    for ax in axes[(rows - 1) * cols:]:
-        ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
+    for k, ax in enumerate(axes[:len(data)]):
+        if k + cols >= len(data):  # the lowest panel of its column: its ticks and label (none below share them)
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
     for ax in axes[::cols]:
         ax.set_ylabel("apexes to failure", fontsize=8)
     if data:
@@ -356,7 +377,8 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
         AXES[which](spec, fig.add_subplot())
     else:
         FIGS[which](spec, fig)
-    fig.tight_layout()
+    notes = [t for t in fig.texts if t is not getattr(fig, "_supxlabel", None)]  # footnotes at the bottom edge
+    fig.tight_layout(rect=(0, 0.35 / fig.get_figheight() if notes else 0, 1, 1))
     for out in (out_png, out_pdf):
         with atomic.atomic_path(out) as tmp:
             fig.savefig(tmp, dpi=130, format=out.rsplit(".", 1)[1])

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from fracmesh import atomic, findings
 from fracmesh.mesh import Mesh
 
@@ -33,14 +35,15 @@ FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_sizes_pooled": [], "mesh_dims":
 
 
 CAPTIONS = {  # what each figure shows, under it on the page
-    "table_one": "Table I as points: each seed's mesh size against box size, one panel per regime (log axes); ▲ with "
-                 "an arrow: a mesh stopped by the size cap, a lower bound; solid line: our geometric mean over seeds; "
-                 "dashed: the paper's mean.",
+    "table_one": "Table I as points: each seed's mesh size against box size, one panel per regime (log axes; seeds "
+                 "spread slightly along x so equal sizes stay apart); ▲ with an arrow: a mesh stopped by the size cap, a "
+                 "lower bound; solid line: our mean over seeds (large ▲: a mean that counts capped meshes, a lower "
+                 "bound); dashed: the paper's mean (the same statistic); dotted: our geometric mean.",
     "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log); the slope is the reachable "
                   "mesh dimension.",
-    "mass": "Mass concentration: the fraction of the transition mass (column sums of the transient block) carried by "
-            "the heaviest fraction of the states.",
-    "pca": "The states of a mesh that has failures (config `pca`; the high-resolution mesh by default) on their top "
+    "mass": "Mass concentration of the high-resolution mesh (named above): the fraction of the transition mass "
+            "(column sums of the transient block) carried by the heaviest fraction of the states; ×: the paper's point.",
+    "pca": "The states of a mesh that has failures (config `pca`, named above; the high-resolution mesh by default) on their top "
            "three principal components (normalised units, each axis with its share of the variance), coloured by their "
            "share of the failure flux of the chain started at the seeds (log scale; grey: no failing push); ringed in "
            "red: the fewest states that carry 99 % of the failures.",
@@ -56,8 +59,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "hollow triangles: censored, a lower bound), the mesh's exact MFPT with its 95 % interval (circles), "
                   "∞: the mesh never fails.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
-                       "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and the "
-                       "equal-training *_long controls (plain reward, D_m only measured).",
+                       "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
+                       "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "
+                       "measured).",
 }
 
 
@@ -69,25 +73,43 @@ def _demote(md: str) -> str:
     return "\n".join("#" + line if line.startswith("#") else line for line in lines).strip()
 
 
-def high_res_numbers(mesh_path: str, analysis_path: str) -> str:
-    """The paper's high-resolution figures in numbers: states, % of states with 90% of the mass, PCA variance."""
-    from fracmesh.figures import principal_components
+PAPER_MASS = 20.0  # % of the states that carry ~90 % of the transitions (the paper's mass figure)
+PAPER_PCA = 97.0   # % of the variance on the top 3 principal components (the paper: "more than 97 %")
 
-    r = atomic.read_json(analysis_path)
+
+def high_res_numbers(high_res: dict, pca: dict | None = None) -> str:
+    """The paper's high-resolution figures in numbers, each naming the mesh it is of, the paper's value
+    beside ours: the transition matrix's and mass figure's mesh (``high_res``: mesh, analysis, label),
+    and the PCA figure's (``pca``: mesh, label; the high-resolution mesh when absent): variance on the top
+    3 components, the states carrying 99 % of the failures and how clustered they are."""
+    from fracmesh.figures import failure_states, principal_components
+
+    r = atomic.read_json(high_res["analysis"])
     if r.get("status") != "ok" or not r.get("n_states"):
         return "The high-resolution agent does not hop: no mesh."
-    lines = [f"- mesh: {r['n_states']} states at box {r['box_size']:g}, {r['n_disturbances']} pushes, "
-             + ("complete" if r["complete"] else "**incomplete** (stopped by a limit)")]
+    label = high_res.get("label", "the high-resolution mesh")
+    lines = [f"- transition matrix and mass figures: {label}, {r['n_states']} states at box {r['box_size']:g}, "
+             f"{r['n_disturbances']} pushes, " + ("complete" if r["complete"] else "**incomplete** (stopped by a limit)")
+             + (f", failing transitions {100 * r['failure_fraction']:.2f} %" if r.get("failure_fraction") is not None else "")]
     if r.get("states_for_90pct_mass") is not None:
         lines.append(f"- mass concentration: {100 * r['states_for_90pct_mass']:.1f} % of the states carry 90 % of "
-                     "the transition mass (the paper's figure: a small fraction of states holds most of it)")
-    m = Mesh.load(mesh_path)
+                     f"the transition mass (the paper: {PAPER_MASS:g} %)")
+    pca = pca or {"mesh": high_res["mesh"], "label": label}
+    m = Mesh.load(pca["mesh"])
     if m.n_states >= 3:
-        _, var, _ = principal_components(m)
-        lines.append(f"- PCA: the top 3 principal components carry {100 * var:.1f} % of the variance of the "
-                     "normalised mesh states")
-    if r.get("failure_fraction") is not None:
-        lines.append(f"- failing transitions: {100 * r['failure_fraction']:.2f} %")
+        pc, var, _ = principal_components(m)
+        text = (f"- PCA figure: {pca['label']}, {m.n_states} states at box {m.box_size:g}; the top 3 principal "
+                f"components carry {100 * var:.1f} % of the variance (the paper: more than {PAPER_PCA:g} %)")
+        red = failure_states(m)
+        if red.any():
+            spread = float(np.sqrt(((pc[red] - pc[red].mean(axis=0)) ** 2).sum(axis=1).mean())
+                           / np.sqrt(((pc - pc.mean(axis=0)) ** 2).sum(axis=1).mean()))
+            text += (f"; {red.sum()} states ({100 * red.mean():.0f} %) carry 99 % of the failures, spread over "
+                     f"{100 * spread:.0f} % of the whole mesh's RMS radius on those components (the paper: \"all the "
+                     "trouble states are clustered in one spot\")")
+        else:
+            text += "; it has no failing transition"
+        lines.append(text)
     return "\n".join(lines)
 
 
@@ -107,7 +129,7 @@ def summary_of_findings(spec: dict) -> str:
 
 def render(spec: dict, page_dir: str) -> str:
     """The page's Markdown. ``spec``: title, config, agents (text), tables {name: md}, figures {name: png},
-    high_res {mesh, analysis}, intro and notes (Markdown files, optional)."""
+    high_res {mesh, analysis, label}, pca {mesh, label} (optional), intro and notes (Markdown files, optional)."""
     out = [f"# {spec.get('title', 'fracmesh results')}", ""]
     if spec.get("intro") and os.path.exists(spec["intro"]):
         out += [open(spec["intro"]).read().strip(), ""]
@@ -118,7 +140,7 @@ def render(spec: dict, page_dir: str) -> str:
     for name, heading in SECTIONS:
         body = []
         if name == "high_res" and spec.get("high_res"):
-            body.append(high_res_numbers(spec["high_res"]["mesh"], spec["high_res"]["analysis"]))
+            body.append(high_res_numbers(spec["high_res"], spec.get("pca")))
         elif name in spec["tables"]:
             body.append(_demote(open(spec["tables"][name]).read()))
         elif name == "cost" and spec.get("cost"):
