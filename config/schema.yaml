@@ -148,7 +148,17 @@ properties:
       pooled_scale:
         type: boolean
         default: false
-        description: "also Table I with every ARS agent boxed in the pooled statistics of them all (tables/mesh_sizes_pooled)"
+        description: "also Table I with every ARS agent boxed in one pooled scale (tables/mesh_sizes_pooled)"
+      pooled_regimes:
+        type: array
+        items: {$ref: "#/definitions/regime"}
+        minItems: 1
+        uniqueItems: true
+        default: [standard, standard_noise, fractal, fractal_noise]
+        description: >-
+          the regimes whose agents' state statistics make the pooled scale (those of ars.regimes): the
+          paper's four by default, so adding a control regime boxes it in the same units without
+          changing them
   best:
     type: object
     additionalProperties: false

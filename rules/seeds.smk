@@ -48,17 +48,18 @@ rule trajectory_dim:
         "--seed {params.t[seed]} --out {output:q} --threads 1 2> {log:q}"
 
 
-# One box scale for Table I's agents: the pooled statistics of every ARS agent (fracmesh.scales), and
+# One box scale for Table I's agents: the pooled statistics of the agents of table_mesh_sizes.pooled_regimes
+# (fracmesh.scales), and
 # each agent's seed states in it (the `<agent>-pooled` view: same states and policy, common boxes).
 rule pooled_scale:
     input:
-        policies=[policy_path(a) for a in ARS_AGENTS],
+        policies=[policy_path(a) for a in POOL_AGENTS],
         code=CODE["scale"],
     output:
         res(POOLED_SCALE),
     params:
         env=ENV,
-        agents=ARS_AGENTS,
+        agents=POOL_AGENTS,
     conda:
         "../envs/fracmesh.yaml"
     log:

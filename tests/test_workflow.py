@@ -43,7 +43,7 @@ def test_full_grid_dry_run_plans_the_paper(workdir):
 
 def test_the_control_the_common_scale_and_table_two_on_every_seed_plan(workdir):
     """Issue 20's additions to the DAG: standard_long fine-tuned from standard, the pooled-scale Table I
-    (one pooled scale of all ARS agents, each agent's seeds rescaled), Table II on every seed."""
+    (one pooled scale of the paper's four regimes, every agent's seeds rescaled into it), Table II on every seed."""
     import yaml
 
     over = os.path.join(workdir, "config", "issue20.yaml")
@@ -60,6 +60,10 @@ def test_the_control_the_common_scale_and_table_two_on_every_seed_plan(workdir):
     assert counts["train_ars"] == 4 * 3 + 2
     assert "--regime standard_long --seed 1 --epochs 1000 --init results/train/ars/standard/seed1/policy.npz" in out
     assert "results/analysis/fractal_noise_s2/linear25/x1/box0.25.json" in out  # Table II's extra box, every seed
+    # the pooled scale is the paper's four regimes' (table_mesh_sizes.pooled_regimes): the control is boxed in it
+    pool = next(line for line in out.splitlines() if "fracmesh pooled-scale" in line)
+    assert "fractal_noise_s2" in pool and "standard_long" not in pool
+    assert "best_standard_long" not in out  # a "best" agent is the paper's regimes' only
 
 
 def test_reference_plans_no_training_from_the_published_agents(workdir):
