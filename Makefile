@@ -24,7 +24,7 @@ paper: $(BIN)/.installed
 
 test: $(BIN)/.installed
 	tests/tools/install-browser.sh
-	$(BIN)/pytest -q -n 2 --dist loadgroup
+	$(BIN)/pytest -q -n 2 --dist loadfile
 
 # The reference run (reference/RESULTS.md): every table and figure from the committed agents, no training.
 reference: $(BIN)/.installed

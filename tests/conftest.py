@@ -15,6 +15,16 @@ DATA = os.path.join(os.path.dirname(__file__), "data")
 os.environ["SLURM_CONF"] = os.path.join(os.path.dirname(__file__), "tools", "no-cluster.conf")
 
 
+# `make test` runs two xdist workers, one file per worker at a time (--dist loadfile: a file's module
+# fixtures, the smoke grid and the SLURM cluster, exist once), handed out in collection order: the
+# two longest files first, so neither starts last.
+FIRST = ("test_workflow.py", "test_slurm.py")
+
+
+def pytest_collection_modifyitems(items):
+    items.sort(key=lambda item: FIRST.index(item.path.name) if item.path.name in FIRST else len(FIRST))
+
+
 @pytest.fixture(scope="session")
 def hopping_policy() -> LinearPolicy:
     """A 3250-return ARS V2-t policy (standard regime, seed 0, 66 epochs) that hops."""

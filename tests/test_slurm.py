@@ -21,7 +21,7 @@ import yaml
 
 from workflow_copy import BIN, ROOT, copy_workflow, snakemake, user_env
 
-pytestmark = [pytest.mark.slow, pytest.mark.cluster, pytest.mark.xdist_group("slurm")]  # one cluster: one worker
+pytestmark = [pytest.mark.slow, pytest.mark.cluster]
 SCRIPT = os.path.join(ROOT, "tests", "tools", "slurm-cluster.sh")
 SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"

@@ -12,8 +12,7 @@ import pytest
 
 from workflow_copy import BIN, ROOT, SHARED, copy_workflow, snakemake
 
-# one xdist worker runs this file (`make test`: -n 2 --dist loadgroup): its tests share the smoke grid
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = pytest.mark.slow
 
 
 def job_counts(out):
