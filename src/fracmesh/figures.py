@@ -27,7 +27,7 @@ def mesh_sizes(spec: dict, ax) -> None:
         b, n = _sizes(analyses)
         if len(b):
             ax.loglog(b, n, "o-", label=label)
-    ax.set_xlabel("box size $d_{thr}$")
+    ax.set_xlabel("box size $d_{thr}$ (training σ units)")
     ax.set_ylabel("mesh size (states)")
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)
