@@ -536,7 +536,8 @@ def spec_cost():
     (wall), the ARS runs' metrics (a fine-tuning run's base agent's metrics beside it). The best agents'
     Table I meshes are copies (rule best_mesh), not jobs."""
     _RES = re.escape(RES)
-    paths = set(paths_in([f() for f in TABLE_SPECS.values()] + [spec_results_page()]))
+    tables = TABLE_NAMES + (("convergence",) if CV.get("cases") else ())  # this run's tables only
+    paths = set(paths_in([TABLE_SPECS[t]() for t in tables] + [spec_results_page()]))
     # every analysed agent's seed states (the per-seed Table I agents' are inputs of their meshes only)
     # (a pooled view's seeds are a rescaled copy, not simulated: its own agent's count)
     paths |= {f"{RES}/seeds/{base_agent(m.group(1))}.npz" for p in paths

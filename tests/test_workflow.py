@@ -1,6 +1,7 @@
 """The workflow end to end: lint, a dry run of the full paper grid, the smoke grid for real,
 nothing to do on a rerun, and a config change rerunning only what depends on it."""
 
+import glob
 import json
 import os
 import re
@@ -119,6 +120,9 @@ def test_smoke_produces_every_table_and_figure(smoke):
     assert "## fixture" in summary and "Monte Carlo" in summary
     total = re.search(r"Total wall time of the seed-state and Table I mesh jobs above: (\d+) s", summary)
     assert total and int(total.group(1)) > 0
+    # the smoke grid has no pooled-scale Table I: nothing (the cost table included) builds its meshes
+    assert not os.path.exists(os.path.join(smoke, "results/scale/pooled.json"))
+    assert not glob.glob(os.path.join(smoke, "results/mesh/*-pooled"))
 
 
 def test_best_agents_table_meshes_are_their_seeds_not_recomputed(smoke):
