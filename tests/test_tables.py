@@ -252,6 +252,12 @@ def test_table_one_tests_the_equal_training_control_seed_by_seed(tmp_path):
     sizes["standard_long"] = sizes["standard_long"][:2]
     md = tables.mesh_sizes({"boxes": [0.4], "regimes": _table_one_spec(tmp_path, sizes)})[1]
     assert "| standard_long | 0.4 | 50 | 15 | - |" in md and "| Training | d | s0 | s1 | s2 |" in md
+    # a paired comparison orders the seeds both regimes have: standard long's one seed (15) against fractal's s0
+    # (10), not against fractal's three-seed mean (18.2, which is above 15)
+    sizes["standard_long"] = [15]
+    md = tables.mesh_sizes({"boxes": [0.4], "regimes": _table_one_spec(tmp_path, sizes)})[1]
+    assert ("- standard long vs fractal (paired: over the 1 seed both have, s0): fractal's geometric mean is below "
+            "standard long's at 1 of 1 boxes.") in md
 
 
 def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):

@@ -81,10 +81,18 @@ def table_one(spec: dict, fig) -> None:
         ax.invert_xaxis()
         ax.set_title(regime.replace("_", " "), fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, loc="lower right")
     axes[0].set_ylim(top=top * 3)  # room for the lower bounds' arrows
-    axes[0].set_ylabel("mesh size (states); ▲ with arrow: size cap, a lower bound")
-    fig.supxlabel("box size (training σ units), finer →", fontsize=9)
+    axes[0].set_ylabel("mesh size (states)")
+    from matplotlib.lines import Line2D
+
+    key = [Line2D([], [], color="0.3", marker="o", mfc="none", ls="", label="a seed's mesh"),
+           Line2D([], [], color="0.3", marker="^", ls="", label="a seed's mesh stopped by the size cap (≥, arrow)"),
+           Line2D([], [], color="0.3", ls="-", label="mean (ours)"),
+           Line2D([], [], color="0.3", marker="^", mfc="white", ms=9, ls="", label="a mean over capped meshes (≥)"),
+           Line2D([], [], color="0.3", ls=":", label="geometric mean (ours)"),
+           Line2D([], [], color="k", ls="--", label="paper's mean")]
+    fig.legend(handles=key, loc="lower center", ncol=3, fontsize=7, frameon=False)
+    fig.supxlabel("box size (training σ units), finer →", fontsize=9, y=0.13)
 
 
 def mfpt(spec: dict, fig) -> None:
@@ -378,7 +386,10 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     else:
         FIGS[which](spec, fig)
     notes = [t for t in fig.texts if t is not getattr(fig, "_supxlabel", None)]  # footnotes at the bottom edge
-    fig.tight_layout(rect=(0, 0.35 / fig.get_figheight() if notes else 0, 1, 1))
+    bottom = 0.35 / fig.get_figheight() if notes else 0
+    if fig.legends:  # a figure-wide legend under the panels (Table I's)
+        bottom = 0.16
+    fig.tight_layout(rect=(0, bottom, 1, 1))
     for out in (out_png, out_pdf):
         with atomic.atomic_path(out) as tmp:
             fig.savefig(tmp, dpi=130, format=out.rsplit(".", 1)[1])

@@ -163,15 +163,17 @@ def geometric_mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple
     return tuple(float(np.exp(x)) for x in g) if g else None
 
 
-def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], int, int]:
-    """Per-seed mesh sizes at ``box`` of the seeds that hop, and the counts of incomplete and non-hopping ones."""
-    sizes, incomplete, no_hop = {}, 0, 0
+def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], list[str], int]:
+    """Per-seed mesh sizes at ``box`` of the seeds that hop, the seeds whose mesh is incomplete, and the
+    count of non-hopping ones."""
+    sizes, incomplete, no_hop = {}, [], 0
     for seed, paths in seeds.items():
         r = atomic.read_json(paths[str(box)])
         if r["status"] != "ok":
             no_hop += 1
             continue
-        incomplete += not r["complete"]
+        if not r["complete"]:
+            incomplete.append(str(seed))
         sizes[str(seed)] = r["n_states"]
     return sizes, incomplete, no_hop
 
@@ -189,7 +191,8 @@ def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFra
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
                          "geo_mean": g[0] if g else None, "geo_lo": g[1] if g else None, "geo_hi": g[2] if g else None,
                          "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
-                         "max": max(v) if v else None, "seeds": len(v), "incomplete": incomplete,
+                         "max": max(v) if v else None, "seeds": len(v), "incomplete": len(incomplete),
+                         "incomplete_seeds": " ".join(incomplete),
                          "no_hop": no_hop, "paper": paper.get(regime, {}).get(float(box)),
                          "per_seed": " ".join(f"s{k}={n}" for k, n in sizes.items())})
     df = pd.DataFrame(rows)
@@ -255,11 +258,11 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                 md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
                     "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
     if tests:
-        md += ["", table_one_findings(df, tests)]
+        md += ["", table_one_findings(df, tests, per=per)]
     title = "Table I: mesh sizes across seeds"
     if spec.get("per_agent"):
-        df0, tests0, _ = table_one_stats(spec["per_agent"], spec["boxes"], paper)
-        md += ["", scale_change_findings(df0, tests0, df, tests)]
+        df0, tests0, per0 = table_one_stats(spec["per_agent"], spec["boxes"], paper)
+        md += ["", scale_change_findings(df0, tests0, df, tests, pers=(per0, per))]
         pool = atomic.read_json(spec["pool"]) if spec.get("pool") else {}
         regimes = ", ".join(dict.fromkeys(a.rsplit("_s", 1)[0] for a in pool.get("agents", [])))
         title = (f"Table I in one scale: every agent boxed in the pooled statistics of the {len(pool.get('agents', []))} "
@@ -274,19 +277,38 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, text
 
 
-def _orders(df: pd.DataFrame) -> dict[tuple[str, float], bool]:
-    """{(comparison, box): whether regime b's geometric mean is below regime a's} of a Table I."""
+def _orders(df: pd.DataFrame, per: dict | None = None) -> dict[tuple[str, float], bool]:
+    """{(comparison, box): whether regime b's geometric mean is below regime a's} of a Table I. With
+    ``per`` ({(regime, box): {seed: n}}), a paired comparison's means are over the seeds both regimes have."""
     geo = {(r.regime, r.box): r.geo_mean for r in df.itertuples() if r.geo_mean is not None and pd.notna(r.geo_mean)}
-    return {(label, b): geo[rb, b] < geo[ra, b] for label, ra, rb, _ in COMPARISONS
-            for b in sorted(df.box.unique(), reverse=True) if (ra, b) in geo and (rb, b) in geo}
+    out = {}
+    for label, ra, rb, paired in COMPARISONS:
+        for b in sorted(df.box.unique(), reverse=True):
+            if (ra, b) not in geo or (rb, b) not in geo:
+                continue
+            if paired and per is not None:
+                common = [k for k in per[ra, b] if k in per[rb, b]]
+                if not common:
+                    continue
+                ga, gb = (float(np.exp(np.mean(np.log([per[r, b][k] for k in common])))) for r in (ra, rb))
+                out[label, b] = gb < ga
+            else:
+                out[label, b] = geo[rb, b] < geo[ra, b]
+    return out
+
+
+def _common_seeds(per: dict, ra: str, rb: str) -> list[str]:
+    """The seeds two regimes of a Table I both have (at any box)."""
+    a = {k for (r, _), v in per.items() if r == ra for k in v}
+    return sorted({k for (r, _), v in per.items() if r == rb for k in v} & a, key=str)
 
 
 def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.DataFrame, pooled_tests: list[dict],
-                          alpha: float = 0.05) -> str:
+                          alpha: float = 0.05, pers: tuple[dict, dict] | None = None) -> str:
     """What boxing every agent in one scale changes: per comparison, at how many boxes the second regime's
     geometric mean is below the first's in each agent's own scale and in the pooled one, and which tests
     survive Holm in each (computed from the two tables)."""
-    a, b = _orders(own), _orders(pooled)
+    a, b = _orders(own, pers[0] if pers else None), _orders(pooled, pers[1] if pers else None)
     out, changed = [], []
     for label, *_ in COMPARISONS:
         keys = [k for k in a if k[0] == label and k in b]
@@ -316,20 +338,30 @@ def _boxes(bs: list[float]) -> str:
     return ", ".join(f"{b:g}" for b in bs) or "none"
 
 
-def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05) -> str:
+def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05, per: dict | None = None) -> str:
     """Table I's comparative sentences, computed from its rows and tests (nothing written by hand):
     where each comparison's geometric means order, where ours lie against the paper's means, and
     which tests survive Holm's correction at ``alpha``."""
-    orders, out = _orders(df), []
-    capped = {(r.regime, r.box): r.incomplete > 0 for r in df.itertuples()}
-    for label, ra, rb, _ in COMPARISONS:
+    orders, out = _orders(df, per), []
+    capped = {(r.regime, r.box): set(str(r.incomplete_seeds).split()) for r in df.itertuples()}
+    for label, ra, rb, paired in COMPARISONS:
         both = [b for (c, b) in orders if c == label]
         if not both:
             continue
         lower = [b for b in both if orders[label, b]]
+        common = set(_common_seeds(per, ra, rb)) if paired and per is not None else None
+
+        def counted(regime: str, b: float) -> set[str]:  # the capped seeds that regime's compared mean counts
+            c = capped.get((regime, b), set())
+            return c & common if common is not None else c
+
         # where the smaller geometric mean counts capped meshes (lower bounds), the order may be the other way
-        unsure = [b for b in both if capped.get((rb if orders[label, b] else ra, b))]
-        out.append(f"- {label}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
+        unsure = [b for b in both if counted(rb if orders[label, b] else ra, b)]
+        n_a, n_b = (int(df[(df.regime == r)].seeds.max()) for r in (ra, rb))
+        common = _common_seeds(per, ra, rb) if per is not None else []
+        over = (f" (paired: over the {len(common)} seed{'s' if len(common) != 1 else ''} both have, "
+                f"{', '.join('s' + k for k in common)})" if paired and per is not None and n_a != n_b else "")
+        out.append(f"- {label}{over}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
                    f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
                                                           if 0 < len(lower) < len(both) else "")
                    + (f"; at {_boxes(unsure)} the smaller one counts capped meshes, so that order is a bound only"
