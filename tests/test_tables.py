@@ -229,7 +229,7 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df["mc_cap"] = 60
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- Mesh against Monte Carlo, where both are finite (1 rows): the mesh's exact MFPT is above Monte Carlo's "
-            "in 1 (optimistic, the unsafe side) and below in 0; mesh ÷ MC ranges 2–2.") in text
+            "in 1 (optimistic, the unsafe side), below in 0, equal in 0; mesh ÷ MC ranges 2–2.") in text
     assert "a sweep with no fall bounds the fall rate below about 3/600 per apex" in text and "above ~200 cannot" in text
 
 

@@ -564,8 +564,9 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     if len(both):
         ratio = both.mfpt_exact_seeds / both.mc_mean
         out.append(f"- Mesh against Monte Carlo, where both are finite ({len(both)} rows): the mesh's exact MFPT is above "
-                   f"Monte Carlo's in {int((ratio > 1).sum())} (optimistic, the unsafe side) and below in "
-                   f"{int((ratio < 1).sum())}; mesh ÷ MC ranges {ratio.min():.2g}–{ratio.max():.2g}. No row of this "
+                   f"Monte Carlo's in {int((ratio > 1).sum())} (optimistic, the unsafe side), below in "
+                   f"{int((ratio < 1).sum())}, equal in {int((ratio == 1).sum())}; mesh ÷ MC ranges "
+                   f"{ratio.min():.3g}–{ratio.max():.3g}. No row of this "
                    "sweep passes the trust rule of the MFPT convergence table: each is one coarse box, with no "
                    "convergence shown.")
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
