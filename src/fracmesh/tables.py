@@ -349,18 +349,17 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         if not both:
             continue
         lower = [b for b in both if orders[label, b]]
-        common = set(_common_seeds(per, ra, rb)) if paired and per is not None else None
+        common = _common_seeds(per, ra, rb) if paired and per is not None else None
 
         def counted(regime: str, b: float) -> set[str]:  # the capped seeds that regime's compared mean counts
             c = capped.get((regime, b), set())
-            return c & common if common is not None else c
+            return c & set(common) if common is not None else c
 
         # where the smaller geometric mean counts capped meshes (lower bounds), the order may be the other way
         unsure = [b for b in both if counted(rb if orders[label, b] else ra, b)]
         n_a, n_b = (int(df[(df.regime == r)].seeds.max()) for r in (ra, rb))
-        common = _common_seeds(per, ra, rb) if per is not None else []
         over = (f" (paired: over the {len(common)} seed{'s' if len(common) != 1 else ''} both have, "
-                f"{', '.join('s' + k for k in common)})" if paired and per is not None and n_a != n_b else "")
+                f"{', '.join('s' + k for k in common)})" if common is not None and n_a != n_b else "")
         out.append(f"- {label}{over}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
                    f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
                                                           if 0 < len(lower) < len(both) else "")
