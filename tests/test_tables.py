@@ -65,6 +65,29 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
             "3 pairs allow (0.25): no paired test of 3 seeds can pass 0.05.") in md
 
 
+def test_table_one_shows_each_seeds_return_and_how_it_goes_with_mesh_size(tmp_path):
+    sizes = {"standard": [100, 120, 140], "fractal": [10, 20, 30]}
+    last = {"standard": [3000, 2000, 1000], "fractal": [3500, 3400, 3300]}  # smaller mesh, higher return: rho = -1
+    spec = {"boxes": [0.4], "regimes": {r: {str(s): {"0.4": write(tmp_path, f"{r}{s}.json", analysis(v))}
+                                            for s, v in enumerate(vals)} for r, vals in sizes.items()}}
+    spec["returns"] = {r: {} for r in sizes}
+    for r, vals in last.items():
+        for s, v in enumerate(vals):
+            p = tmp_path / f"{r}{s}.csv"
+            p.write_text(f"epoch,eval_return\n1,5\n2,{v}\n")  # the last epoch's evaluation counts
+            spec["returns"][r][str(s)] = str(p)
+    md = tables.mesh_sizes(spec)[1]
+    assert "| standard | return | 3000 | 2000 | 1000 |" in md and "| fractal | return | 3500 | 3400 | 3300 |" in md
+    assert ("- Evaluation return against mesh size at box 0.4 over the 6 agents: Spearman rho = -1.00 (p = 0): "
+            "smaller meshes go with higher returns.") in md
+    assert ("rank by return (1: highest): standard s0 (3000, 1 of 3); fractal s0 (3500, 1 of 3).") in md
+    # the smallest fractal mesh on the lowest-return seed, and no relation over the 6 agents
+    spec["returns"]["fractal"]["0"] = str(tmp_path / "low.csv")
+    (tmp_path / "low.csv").write_text("epoch,eval_return\n1,900\n")
+    md = tables.mesh_sizes(spec)[1]
+    assert "fractal s0 (900, 3 of 3)" in md and "no monotone relation at 0.05." in md
+
+
 def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_papers_side(tmp_path):
     sizes = {"standard": {"0.4": [60, 70], "0.3": [100, 140]}, "fractal": {"0.4": [80, 90], "0.3": [20, 30]}}
     spec = {"env": "Hopper-v5", "boxes": [0.4, 0.3], "order": ["standard", "fractal"],

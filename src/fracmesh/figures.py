@@ -176,12 +176,11 @@ def transition_matrix(spec: dict, ax) -> None:
     ax.spy(T, markersize=max(0.05, 200 / max(T.shape[0], 1)), color="k")
     col0 = T[1:, 0].nnz
     ax.axvline(0, color="red", lw=2, alpha=0.5)
-    ax.text(0.02, 0.02, "← column 0: the absorbing failure state", color="red", fontsize=7, transform=ax.transAxes,
-            bbox={"fc": "white", "alpha": 0.85, "lw": 0})
     ax.xaxis.set_label_position("top")
     ax.set_xlabel("to state j (discovery order)")
     ax.set_ylabel("from state i (discovery order)")
-    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}; {col0} states fail with some push", fontsize=9, y=-0.08)
+    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}; {col0} states fail with some push\n"
+                 "red line: column 0, the absorbing failure state", fontsize=9, y=-0.14)
 
 
 def mass(spec: dict, ax) -> None:

@@ -225,6 +225,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     paper = paper_values(spec, PAPER_MESH_SIZES)
     spec = {**spec, "regimes": {r: spec["regimes"][r] for r in spec.get("order", spec["regimes"])}}
     df, tests, per = table_one_stats(spec["regimes"], spec["boxes"], paper)
+    returns = final_returns(spec["returns"]) if spec.get("returns") else None
     md = ["| Training | n | " + " | ".join(f"d = {b:g}: ours (paper)" for b in spec["boxes"]) + " |",
           "|---|---|" + "---|" * len(spec["boxes"])]
     for regime in spec["regimes"]:
@@ -239,15 +240,22 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         n = int(df[df.regime == regime].seeds.min())
         md.append(f"| {regime} | {n} | " + " | ".join(cells) + " |")
     all_seeds = list(dict.fromkeys(str(k) for seeds in spec["regimes"].values() for k in seeds))
-    md += ["", "Per seed (states; -: the regime has no agent of that seed yet):", "",
+    md += ["", "Per seed (states; -: the regime has no agent of that seed yet"
+           + ("; return: the trained agent's evaluation return, its last epoch's evaluation episodes" if returns else "")
+           + "):", "",
            "| Training | d | " + " | ".join(f"s{k}" for k in all_seeds) + " |", "|---|---|" + "---|" * len(all_seeds)]
     for regime, seeds in spec["regimes"].items():
         for b in spec["boxes"]:
             sizes = per[regime, float(b)]
             md.append(f"| {regime} | {b:g} | " + " | ".join(
                 str(sizes.get(k, "no hop")) if k in map(str, seeds) else "-" for k in all_seeds) + " |")
+        if returns and regime in returns:
+            md.append(f"| {regime} | return | " + " | ".join(
+                f"{returns[regime][k]:.0f}" if k in returns[regime] else "-" for k in all_seeds) + " |")
     if tests:
-        md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over all {len(tests)} tests of this table "
+        n_tests = sum(t["p_value"] is not None for t in tests)
+        md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over the {n_tests} tests of this table "
+               "that have a p (n/a: fewer than 2 seeds to compare) "
                "(paired: Wilcoxon signed-rank over the seeds both regimes have, where both agents of seed k start "
                "from seed k's standard agent or one is fine-tuned from the other; unpaired: Mann-Whitney U):", "",
                "| comparison | test | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
@@ -258,7 +266,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                 md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
                     "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
     if tests:
-        md += ["", table_one_findings(df, tests, per=per)]
+        md += ["", table_one_findings(df, tests, per=per, returns=returns)]
     title = "Table I: mesh sizes across seeds"
     if spec.get("per_agent"):
         df0, tests0, per0 = table_one_stats(spec["per_agent"], spec["boxes"], paper)
@@ -338,10 +346,46 @@ def _boxes(bs: list[float]) -> str:
     return ", ".join(f"{b:g}" for b in bs) or "none"
 
 
-def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05, per: dict | None = None) -> str:
+def final_returns(metrics: dict[str, dict[str, str]]) -> dict[str, dict[str, float]]:
+    """{regime: {seed: evaluation return of the trained agent}}: the last epoch's ``eval_return`` of each
+    ARS run's metrics.csv (the mean of that epoch's evaluation episodes, ``ars.hyper.eval_episodes``)."""
+    return {r: {str(k): float(pd.read_csv(p)["eval_return"].iloc[-1]) for k, p in seeds.items()}
+            for r, seeds in metrics.items()}
+
+
+def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float) -> list[str]:
+    """Sentences on evaluation return against mesh size at ``box`` (per: {(regime, box): {seed: n}}):
+    Spearman's rho over every agent that has both, and where each regime's smallest-mesh seed ranks by return."""
+    from scipy.stats import spearmanr
+
+    pairs = [(n, returns[r][k]) for (r, b), sizes in per.items() if b == box and r in returns
+             for k, n in sizes.items() if k in returns[r]]
+    out = []
+    if len(pairs) >= 3:
+        rho, p = spearmanr(*zip(*pairs))
+        out.append(f"- Evaluation return against mesh size at box {box:g} over the {len(pairs)} agents: Spearman "
+                   f"rho = {rho:.2f} (p = {p:.2g}): " + ("no monotone relation at 0.05" if p >= 0.05 else
+                                                          ("larger meshes go with higher returns" if rho > 0
+                                                           else "smaller meshes go with higher returns")) + ".")
+    ranks = []
+    for (r, b), sizes in per.items():
+        if b != box or r not in returns or len(sizes) < 2:
+            continue
+        k = min(sizes, key=lambda s: (sizes[s], s))
+        order = sorted((s for s in sizes if s in returns[r]), key=lambda s: -returns[r][s])
+        if k in order:
+            ranks.append(f"{r.replace('_', ' ')} s{k} ({returns[r][k]:.0f}, {order.index(k) + 1} of {len(order)})")
+    if ranks:
+        out.append(f"- Each regime's smallest mesh at box {box:g}, its seed's return and rank by return (1: highest): "
+                   + "; ".join(ranks) + ".")
+    return out
+
+
+def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05, per: dict | None = None,
+                       returns: dict[str, dict[str, float]] | None = None) -> str:
     """Table I's comparative sentences, computed from its rows and tests (nothing written by hand):
-    where each comparison's geometric means order, where ours lie against the paper's means, and
-    which tests survive Holm's correction at ``alpha``."""
+    where each comparison's geometric means order, where ours lie against the paper's means, which
+    tests survive Holm's correction at ``alpha``, and (with ``returns``) how return goes with mesh size."""
     orders, out = _orders(df, per), []
     capped = {(r.regime, r.box): set(str(r.incomplete_seeds).split()) for r in df.itertuples()}
     for label, ra, rb, paired in COMPARISONS:
@@ -391,6 +435,8 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         out.append(f"- {label}: every seed's pair differs in the same direction at boxes {_boxes([t['box'] for t in ts])}, "
                    f"the smallest p that {n} pairs allow ({p_min:.3g})"
                    + (f": no paired test of {n} seeds can pass {alpha:g}" if p_min >= alpha else "") + ".")
+    if returns and per is not None:
+        out += return_findings(per, returns, float(df.box.min()))
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
