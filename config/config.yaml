@@ -89,7 +89,7 @@ posterior: {draws: 200}   # Dirichlet draws of each chain for the MFPT's 95 % in
 
 convergence: {estimators: [paper, sampled], cases: []}   # `make convergence` (config/convergence.yaml)
 
-montecarlo: {rollouts: 2500, cap: 2000, seed: 0}
+montecarlo: {rollouts: 2500, cap: 2000, seed: 0, pushset_draws: 3}   # pushset_draws: other draws of a random push set (the decomposition)
 
 robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3]

@@ -269,6 +269,9 @@ properties:
       rollouts: {type: integer, minimum: 2, default: 2500}
       cap: {type: integer, minimum: 1, default: 2000}
       seed: {type: integer, minimum: 0, default: 0}
+      # other draws of a random profile's push set (its seed + 1, + 2, ...), each with its own push-set
+      # Monte Carlo: how much the MFPT decomposition's push-set factor varies from one draw to the next
+      pushset_draws: {type: integer, minimum: 0, default: 0}
   robustness:
     type: object
     additionalProperties: false

@@ -38,10 +38,10 @@ mfpt:                  # the paper's 100 pushes: the fixture falls under x15 (it
   boxes: [1.0]         # one box: the convergence verdicts have their own tests (tests/test_verdict.py, test_tables.py)
 estimators:
   sampled: {samples_per_box: 4, pushes_per_sample: 10, push_seed: 0}
-montecarlo: {rollouts: 20, cap: 60}
+montecarlo: {rollouts: 20, cap: 60, pushset_draws: 1}
 robustness:
   agents: [fixture]   # an SB3 agent goes through the sweep in the analyse-policy test (rl-zoo's PPO)
   box: 1.0
-  strengths: [1, 15]
+  strengths: [1, 15, 30]   # x30: the fixture falls within the cap, so its MFPT error is split (with another push-set draw)
   rollouts: 20
   cap: 60

@@ -95,3 +95,17 @@ rule montecarlo_pushset:
         "{params.agent} --seeds {input.seeds:q} --profile {params.profile:q} --strength {wildcards.strength:q} "
         "--apex {params.apex:q} --rollouts {params.mc[rollouts]} --cap {params.mc[cap]} --seed {params.seed} "
         "--out {output.summary:q} --out-dist {output.dist:q} --threads {threads} 2> {log:q}"
+
+
+# The same, drawing from another draw of a random profile's push set (its seed + draw): the spread of
+# the push-set factor between draws of the set (config montecarlo.pushset_draws).
+use rule montecarlo_pushset as montecarlo_pushset_draw with:
+    output:
+        summary=res("montecarlo_pushset/{agent}/{profile}/draw{draw}/x{strength}.json"),
+        dist=res("montecarlo_pushset/{agent}/{profile}/draw{draw}/x{strength}.npz"),
+    params:
+        profile=lambda w: as_json(drawn_profile(w.profile, int(w.draw))),
+    log:
+        logs("montecarlo_pushset/{agent}/{profile}_draw{draw}_x{strength}.log"),
+    benchmark:
+        bench("montecarlo_pushset/{agent}/{profile}/draw{draw}_x{strength}.tsv")

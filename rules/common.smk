@@ -259,6 +259,22 @@ def mc_path(agent, profile, strength, kind="montecarlo", root=None):
     return f"{root or RES}/{kind}/{agent}/{profile}/x{fmt(strength)}.json"
 
 
+def drawn_profile(profile, draw):
+    """Another draw of a random profile's push set: the same distribution, its seed + ``draw``."""
+    prof = config["profiles"][profile]
+    if prof["kind"] != "random_xz":
+        raise ValueError(f"profile {profile} is a fixed set ({prof['kind']}): it has no other draws")
+    return {**prof, "seed": prof.get("seed", 0) + draw}
+
+
+def pushset_draw_paths(agent, profile, strength, root=None):
+    """The push-set Monte Carlo of each other draw of a random profile (config montecarlo.pushset_draws)."""
+    if config["profiles"][profile]["kind"] != "random_xz":
+        return []
+    return [f"{root or RES}/montecarlo_pushset/{agent}/{profile}/draw{d}/x{fmt(strength)}.json"
+            for d in range(1, config["montecarlo"].get("pushset_draws", 0) + 1)]
+
+
 def estimate_path(estimator, agent, profile, strength, box, root=None):
     """The analysis of a mesh by an estimator: `paper` (Algorithm 1) or a sampled cell map of config `estimators`."""
     if estimator == "paper":
@@ -275,6 +291,7 @@ wildcard_constraints:
     regime="|".join(ARS_REGIMES),
     algo=r"ppo|sac",
     seed=r"\d+",
+    draw=r"\d+",
     profile=r"[A-Za-z][A-Za-z0-9\-]*",
     strength=r"[0-9.e+\-]+",
     box=r"[0-9.e\-]+",
@@ -485,6 +502,8 @@ def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
     cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
                                      for a in ROBUST_AGENTS for s in RB["strengths"]]
+    for c in cases:
+        c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
     return {"cases": cases}
 
 
@@ -549,7 +568,9 @@ def spec_cost():
     for p in sorted(paths):
         if m := re.fullmatch(rf"{_RES}/sampled_analysis/(.+)/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             stages["sampled_mesh"].append({"output": p, "benchmark": bench("sampled_mesh/{}/{}/{}_x{}_box{}.tsv").format(*m.groups())})
-        elif m := re.fullmatch(rf"{_RES}/montecarlo_pushset/(.+)/(.+)/x(.+)\.json", p):
+        elif m := re.fullmatch(rf"{_RES}/montecarlo_pushset/([^/]+)/([^/]+)/draw(\d+)/x(.+)\.json", p):
+            stages["montecarlo_pushset"].append({"output": p, "benchmark": bench("montecarlo_pushset/{}/{}/draw{}_x{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/montecarlo_pushset/([^/]+)/([^/]+)/x(.+)\.json", p):
             stages["montecarlo_pushset"].append({"output": p, "benchmark": bench("montecarlo_pushset/{}/{}_x{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             if copied_mesh(*m.groups()):

@@ -143,16 +143,18 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
 
     mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500})
     per_box = {"0.9": analysis(10, mfpt_exact_seeds=20.0, mfpt_exact_ci=[15.0, 26.0], never_fail=0),
-               "0.7": analysis(30, mfpt_exact_seeds=48.0, mfpt_exact_ci=[40.0, 57.0], never_fail=0),
-               "0.5": analysis(90, mfpt_exact_seeds=51.0, mfpt_exact_ci=[44.0, 60.0], never_fail=0)}
+               "0.7": analysis(30, mfpt_exact_seeds=48.0, mfpt_exact_ci=[44.0, 52.0], never_fail=0),
+               "0.5": analysis(90, mfpt_exact_seeds=51.0, mfpt_exact_ci=[47.0, 55.0], never_fail=0),
+               "0.3": analysis(300, mfpt_exact_seeds=50.0, mfpt_exact_ci=[36.0, 64.0], never_fail=0)}
     df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
-    assert df.box.tolist() == [0.9, 0.7, 0.5]
-    assert df.converged.tolist()[1:] == [False, True]
-    assert df.covers_mc.tolist() == [False, True, True]
-    assert "| 51 [44, 60] |" in md and "interval misses MC" in md and "converged" in md
-    # of the two within 15 % (0.7 and 0.5), the converged one is named, with its interval and verdict
+    assert df.box.tolist() == [0.9, 0.7, 0.5, 0.3]
+    # 20 -> 48: apart; 48 -> 51 (6 %) within ±8 % intervals; 51 -> 50 with a ±28 % interval: not resolved
+    assert df.converged.tolist()[1:] == ["not converged", "converged", "unresolved"]
+    assert df.covers_mc.tolist() == [False, True, True, True]
+    assert "| 51 [47, 55] |" in md and "interval misses MC" in md and "convergence unresolved" in md
+    # of the three within 15 % (0.7, 0.5 and 0.3), the cheapest converged one is named, with its interval and verdict
     assert ("- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases (1 of them at a converged "
-            "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [44, 60] against 50; converged).") in md
+            "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [47, 55] against 50; converged).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
 
 
@@ -161,10 +163,10 @@ def test_the_trust_rule_is_counted_from_the_rows_and_excludes_a_fixed_push_set(t
 
     mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 1000, "censored": 0, "cap": 500})
     # the paper's: converged and narrow, but to its push set's 16; the sampled: converged on the truth
-    paper = {"0.9": analysis(200, mfpt_exact_seeds=16.3, mfpt_exact_ci=[12.0, 21.0], never_fail=0),
-             "0.7": analysis(580, mfpt_exact_seeds=16.2, mfpt_exact_ci=[13.0, 20.0], never_fail=0)}
-    sampled = {"0.9": analysis(190, mfpt_exact_seeds=47.0, mfpt_exact_ci=[30.0, 70.0], never_fail=0),
-               "0.7": analysis(420, mfpt_exact_seeds=49.0, mfpt_exact_ci=[38.0, 62.0], never_fail=0)}
+    paper = {"0.9": analysis(200, mfpt_exact_seeds=16.3, mfpt_exact_ci=[15.0, 17.5], never_fail=0),
+             "0.7": analysis(580, mfpt_exact_seeds=16.2, mfpt_exact_ci=[15.2, 17.2], never_fail=0)}
+    sampled = {"0.9": analysis(190, mfpt_exact_seeds=47.0, mfpt_exact_ci=[44.0, 51.0], never_fail=0),
+               "0.7": analysis(420, mfpt_exact_seeds=49.0, mfpt_exact_ci=[45.0, 53.0], never_fail=0)}
     case = _case(tmp_path, mc, paper)
     case["estimators"]["sampled"] = _case(tmp_path, mc, sampled, "sampled")["estimators"]["sampled"]
     _, md = mfpt_tables.convergence({"cases": [case]})
@@ -198,6 +200,30 @@ def test_decomposition_names_the_dominant_cause_from_its_rows(tmp_path):
     cens = write(tmp_path, "cens.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
     df, _ = mfpt_tables.decomposition({"cases": [_case(tmp_path, cens, {"0.5": r})]})
     assert df.dominant.isna().all() and df.not_split.tolist() == ["Monte Carlo gives only a lower bound"]
+
+
+def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_other_push_set_draws(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 58.4, "stderr": 2.0, "n": 500, "censored": 0, "cap": 500})
+    push = write(tmp_path, "push.json", {"status": "ok", "mean": 20.7, "stderr": 1.0, "n": 500, "censored": 0, "cap": 500})
+    draws = [write(tmp_path, f"d{i}.json", {"status": "ok", "mean": m, "stderr": 1.0, "n": 500, "censored": c, "cap": 500})
+             for i, (m, c) in enumerate([(29.2, 0), (17.5, 0), (52.6, 3)])]
+    r = analysis(500, mfpt_exact_seeds=10.0, mfpt_eigen=15.0, chain_mc={"mean": 10.2, "censored": 0}, never_fail=0)
+    case = _case(tmp_path, mc, {"0.5": r, "0.7": r})  # one case at two boxes: it counts once
+    case["montecarlo_pushset"], case["montecarlo_pushset_draws"] = {"p": push}, draws
+    fast_mc = write(tmp_path, "fast.json", {"status": "ok", "mean": 1.5, "stderr": 0.05, "n": 100, "censored": 0, "cap": 100})
+    fast = {**_case(tmp_path, fast_mc, {"1": analysis(3, mfpt_exact_seeds=1.5, mfpt_eigen=1.0, never_fail=0,
+                                                        chain_mc={"mean": 1.5, "censored": 0})}), "agent": "fast"}
+    df, md = mfpt_tables.decomposition({"cases": [case, fast]})
+    # |log| errors: push set 1.04, discretisation 0.71, solve 0.02, start states 0.41 (each box alike), and the
+    # fast agent's start states 0.41: counted per case 40 / 27 / 1 / 31 % (per row it would be 44 / 30 / 1 / 26 %)
+    assert "summed over the 2 split cases" in md and "push set 40%, state discretisation 27%, chain solve 1%, start states 31%" in md
+    assert ("Without the 1 cases whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
+            "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (dominant: push set).") in md
+    # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.30, 0.50, >= 0.90; the mesh's own 0.35 lies among them
+    assert "a x30 0.35 against 0.30, 0.50, ≥ 0.90" in md and "within the other draws' range in 1 of 1 cases" in md
+    assert "| factor push set | push set, other draws | factor state discretisation |" in md
 
 
 def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):

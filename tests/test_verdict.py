@@ -5,8 +5,16 @@ import pytest
 from fracmesh import verdict
 
 
-def test_converged_compares_each_box_with_the_coarser_one():
-    assert verdict.converged([10.0, 20.0, 21.0, None, 5.0]) == [None, False, True, None, None]
+def test_converged_compares_each_box_with_the_coarser_one_and_needs_the_move_resolved():
+    tight = [[9.5, 10.5], [19.0, 21.0], [20.0, 22.0], None, [4.8, 5.2]]
+    # 10 -> 20: moved 50 %, intervals apart; 20 -> 21: moved 5 %, both intervals within ±10 %
+    assert verdict.converged([10.0, 20.0, 21.0, None, 5.0], tight) == [None, "not converged", "converged", None, None]
+    # the same moves with ±30 % intervals: 10 [7, 13] and 20 [14, 26] still do not meet, 20 -> 21 is below the noise
+    wide = [[7.0, 13.0], [14.0, 26.0], [15.0, 27.0]]
+    assert verdict.converged([10.0, 20.0, 21.0], wide) == [None, "not converged", "unresolved"]
+    # a 15 % move inside overlapping intervals is not resolved either way; no interval: nothing resolved
+    assert verdict.converged([40.0, 47.0], [[30.0, 52.0], [36.0, 60.0]]) == [None, "unresolved"]
+    assert verdict.converged([20.0, 21.0], [None, None]) == [None, "unresolved"]
 
 
 def test_false_safe_needs_a_never_failing_mesh_and_a_falling_monte_carlo():

@@ -109,6 +109,14 @@ def test_smoke_produces_every_table_and_figure(smoke):
     for t in ("mfpt_validation", "mfpt_decomposition"):
         md = open(os.path.join(smoke, f"results/tables/{t}.md")).read()
         assert "[95 %]" in md or "Dominant cause" in md or "could be split" in md
+    # under x30 every rollout falls within the cap: the error is split, the push set's factor also with one other
+    # draw of the set (montecarlo.pushset_draws: 1, its own push-set Monte Carlo); under x15 some are censored
+    draw = json.load(open(os.path.join(smoke, "results/montecarlo_pushset/fixture/random100/draw1/x30.json")))
+    assert draw["status"] == "ok" and draw["n"] == 20 and draw["censored"] == 0
+    decomp = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_decomposition.csv")).set_index("strength")
+    fx = decomp[decomp.agent == "fixture"]
+    assert fx.loc[30.0, "draws_min"] == pytest.approx(draw["mean"] / fx.loc[30.0, "mc_fresh"])
+    assert fx.loc[15.0, "push set, other draws"] == "n/a"
     valid = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_validation.csv"))
     assert set(valid.estimator) == {"paper", "sampled"} and valid.exact_lo.notna().any()
     for f in ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness"):

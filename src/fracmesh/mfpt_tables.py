@@ -3,7 +3,7 @@
 
 Spec (built by the workflow, ``mfpt_case`` in rules/common.smk): ``{"cases": [{agent, profile,
 strength, estimators: {label: {box: analysis JSON}}, montecarlo: JSON, montecarlo_pushset:
-{profile: JSON}}]}``. MFPTs are in apexes (steps of the apex map), the failing one included.
+{profile: JSON}, montecarlo_pushset_draws: [JSON of other draws of the set]}]}``. MFPTs are in apexes (steps of the apex map), the failing one included.
 """
 
 from __future__ import annotations
@@ -55,10 +55,8 @@ def flags(row: dict) -> str:
     out = []
     if row.get("false_safe"):
         out.append("FALSE-SAFE")
-    if row.get("converged") is True:
-        out.append("converged")
-    elif row.get("converged") is False:
-        out.append("not converged")
+    if row.get("converged"):
+        out.append(row["converged"] if row["converged"] != "unresolved" else "convergence unresolved")
     if row.get("covers_mc") is False:
         out.append("interval misses MC")
     if not row.get("complete", True):
@@ -96,7 +94,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
                     "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None,
                 })
-            for row, c in zip(block, verdict.converged([b["mfpt_exact_seeds"] for b in block])):
+            for row, c in zip(block, verdict.converged([b["mfpt_exact_seeds"] for b in block], [b["_ci"] for b in block])):
                 row["converged"] = c
             rows += block
     return rows
@@ -126,8 +124,11 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "representative per box and the profile's fixed pushes; sampled: up to k arrival states per box, each "
         "expanded with M pushes drawn afresh (fracmesh.cellmap). Monte Carlo: fresh pushes every apex; ≥ where "
         "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
-        "a constant fall rate assumed, not measured) where some fell. Verdicts: converged / not converged: the exact MFPT moved less / "
-        f"more than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box; FALSE-SAFE: the mesh has states "
+        "a constant fall rate assumed, not measured) where some fell. Verdicts: converged: the exact MFPT moved less "
+        f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
+        f"±{verdict.CONVERGED_TOLERANCE:.0%} of their estimates (the move is resolved); not converged: it moved more, "
+        "and the two intervals do not meet; convergence unresolved: neither (the intervals are wider than the move "
+        "can be told by); FALSE-SAFE: the mesh has states "
         "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not meet the "
         f"Monte Carlo mean ± {verdict.MC_SE:g} standard errors (or stays below its lower bound). The point estimate "
         "solves the chain of the observed counts, the interval the posterior's: where a mesh saw few falls, the "
@@ -157,14 +158,15 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
                     and r["exact_over_mc"] is not None and abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
             if good:
                 # the cheapest at a converged box, else the cheapest
-                r = min(good, key=lambda r: (r.get("converged") is not True, r["policy_steps"] or math.inf))
+                r = min(good, key=lambda r: (r.get("converged") != "converged", r["policy_steps"] or math.inf))
                 cost = f"{r['policy_steps']:.2g} steps" if r["policy_steps"] else "cost not recorded"
                 ci = r.get("_ci")
-                conv = {True: "converged", False: "not converged"}.get(r.get("converged"), "convergence not shown")
+                conv = {None: "convergence not shown", "unresolved": "convergence unresolved"}.get(
+                    r.get("converged"), r.get("converged"))
                 hits.append(f"{case[0]} x{case[1]:g} (box {r['box']:g}, {r['n_states']} states, {cost}: "
                             f"{r['mfpt_exact_seeds']:.3g}" + (f" [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else "")
                             + f" against {r['mc_mean']:.3g}; {conv})")
-                n_conv += r.get("converged") is True
+                n_conv += r.get("converged") == "converged"
         out.append(f"- **{est}**: within {tol:.0%} of Monte Carlo, interval covering it, in {len(hits)} of "
                    f"{len(cases)} cases" + (f" ({n_conv} of them at a converged box)" if hits else "")
                    + (": " + "; ".join(hits) if hits else "") + ".")
@@ -186,7 +188,7 @@ def narrow(row: dict) -> bool:
 
 def passes_checks(row: dict) -> bool:
     """A finite estimate, converged, with a narrow interval, not false-safe (what a table row can show)."""
-    return (row["mfpt_exact_seeds"] is not None and row.get("converged") is True and not row.get("false_safe")
+    return (row["mfpt_exact_seeds"] is not None and row.get("converged") == "converged" and not row.get("false_safe")
             and narrow(row))
 
 
@@ -216,7 +218,8 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
              "covering it" + (f" ({listed(checked)})" if checked else "") + ".")
     fresh = [r for r in rows if not r["estimator"].startswith("paper") and not trustworthy(r)]
     if fresh:
-        why = {"no convergence shown (not converged, or the coarsest box)": sum(r.get("converged") is not True for r in fresh),
+        why = {"no convergence shown (not converged, unresolved, or the coarsest box)":
+               sum(r.get("converged") != "converged" for r in fresh),
                f"interval wider than {NARROW:g}x": sum(not narrow(r) for r in fresh),
                "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
                "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
@@ -228,7 +231,8 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
         fared += (f" Of the paper estimator's, {len(p_checked)} pass checks 1–4 with a finite Monte Carlo mean, and "
                   f"{len(p_good)} of them are within {tol:.0%} ({listed(p_checked)}).")
     return ("**When to trust a mesh MFPT.** Read it as the robot's expected hops to a fall only if (1) it is "
-            f"*converged* (it moved less than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box), (2) its "
+            f"*converged* (it moved less than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box, and both "
+            f"boxes' intervals lie within ±{verdict.CONVERGED_TOLERANCE:.0%}, so that move is resolved), (2) its "
             f"95 % interval is narrow (upper end within {NARROW:g}x of the lower), (3) it is not FALSE-SAFE, (4) it is "
             "finite, and (5) its estimator draws pushes afresh (the sampled cell map). A mesh that never fails is "
             "not evidence of safety: it says ≥ its interval's lower end, and a short Monte Carlo probe decides. The "
@@ -244,13 +248,27 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     return _csv_frame(rows), md
 
 
+def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float, bool]]:
+    """The push-set factor (push-set Monte Carlo / fresh Monte Carlo) of each other draw of the push set:
+    (factor, is a lower bound: that draw's rollouts were censored). Empty without a finite fresh mean."""
+    if mc_fresh is None:
+        return []
+    return [(d["mean"] / mc_fresh, not verdict.mc_finite(d)) for d in draws if d.get("status") == "ok"]
+
+
+def _draws_text(fs: list[tuple[float, bool]]) -> str:
+    """A cell: the factors of the other draws, low to high (≥: a censored draw's lower bound)."""
+    return ", ".join(("≥ " if b else "") + f"{f:.2f}" for f, b in sorted(fs)) if fs else "n/a"
+
+
 def decomposition_rows(cases: list[dict]) -> list[dict]:
     """Per case and box of the paper estimator (each once: the MFPT validation's and the robustness sweep's
-    may share one): each stage's MFPT and the split of its error."""
+    may share one): each stage's MFPT, the split of its error, and the push-set factor of other draws."""
     rows, seen = [], set()
     for case in cases:
         mc = atomic.read_json(case["montecarlo"])
         push = atomic.read_json(case["montecarlo_pushset"][case["profile"]])
+        draws = [atomic.read_json(p) for p in case.get("montecarlo_pushset_draws", [])]
         for box, path in sorted(case["estimators"]["paper"].items(), key=lambda kv: -float(kv[0])):
             if path in seen:
                 continue
@@ -268,27 +286,61 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                 why = "push-set Monte Carlo gives only a lower bound"
             if not why and stages["exact_seeds"] is None:
                 why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
+            fs = draw_factors(stages["mc_fresh"], draws)
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
-                         **verdict.decompose(*stages.values()), "not_split": why or None})
+                         **verdict.decompose(*stages.values()), "not_split": why or None,
+                         "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in fs), default=None),
+                         "draws_max": max((f for f, _ in fs), default=None), "draws_bounds": sum(b for _, b in fs)})
     return rows
 
 
+DEGENERATE_MC = 2.0  # a fresh Monte Carlo mean below this many apexes: the agent falls at once
+
+
+def _shares(split: pd.DataFrame) -> dict[str, float]:
+    """Each cause's share of the summed |log factor|, one weight per case (agent, profile, strength):
+    a case split at several boxes counts its boxes' mean."""
+    per_case = split.groupby(["agent", "profile", "strength"], sort=False)[
+        [f"factor {c}" for c in verdict.CAUSES]].agg(lambda f: f.map(lambda x: abs(math.log(x))).mean())
+    total = float(per_case.to_numpy().sum())
+    return {c: float(per_case[f"factor {c}"].sum() / total) for c in verdict.CAUSES}
+
+
+def _case_label(r: dict) -> str:
+    return f"{r['agent']} x{r['strength']:g}"
+
+
 def dominant_sentence(df: pd.DataFrame) -> str:
-    """The plain sentence naming the dominant cause, from the table."""
+    """The plain sentences naming the dominant cause, from the table: over every split case (one weight
+    each), again without the agents that fall at once, and how the push-set factor varies between draws."""
     split = df[df["dominant"].notna()]
     if split.empty:
         return "No case has a finite Monte Carlo mean and a failing mesh, so no error could be split."
-    logs = {c: split[f"factor {c}"].map(lambda f: abs(math.log(f))) for c in verdict.CAUSES}
-    total = sum(v.sum() for v in logs.values())
-    mass = {c: float(v.sum() / total) for c, v in logs.items()}
+    cases = split.drop_duplicates(["agent", "profile", "strength"]).to_dict("records")
+    mass = _shares(split)
     top = max(mass, key=mass.get)
-    wins = int((split["dominant"] == top).sum())
     f = split[f"factor {top}"]
-    return (f"Dominant cause: **{top}**, with {mass[top]:.0%} of the log error summed over the {len(split)} split "
-            f"cases (the largest share in {wins} of them; its factor ranges {f.min():.2f}–{f.max():.2f}). Shares of "
-            "the summed log error: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
-            + f". {len(df) - len(split)} cases could not be split (column not split says why).")
+    out = [f"Dominant cause: **{top}**, with {mass[top]:.0%} of the log error summed over the {len(cases)} split "
+           "cases (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
+           f"It has the largest share in {int((split['dominant'] == top).sum())} of the {len(split)} split rows; its "
+           f"factor ranges {f.min():.2f}–{f.max():.2f}. Shares of the summed log error: "
+           + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
+           + f". {len(df) - len(split)} rows could not be split (column not split says why)."]
+    fast = [c for c in cases if c["mc_fresh"] < DEGENERATE_MC]
+    if fast and len(fast) < len(cases):
+        m = _shares(split[split["mc_fresh"] >= DEGENERATE_MC])
+        out.append(f"Without the {len(fast)} cases whose rollouts fall within {DEGENERATE_MC:g} apexes on average "
+                   f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
+                   + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (dominant: {max(m, key=m.get)}).")
+    drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
+    if drawn:
+        inside = [c for c in drawn if c["draws_min"] <= c["factor push set"] <= c["draws_max"]]
+        out.append("The push-set factor of the mesh's own push set against other draws of the same distribution "
+                   "(each with its own push-set Monte Carlo): " + "; ".join(
+                       f"{_case_label(c)} {c['factor push set']:.2f} against {c['push set, other draws']}" for c in drawn)
+                   + f". The mesh's own factor lies within the other draws' range in {len(inside)} of {len(drawn)} cases.")
+    return "\n\n".join(out)
 
 
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -302,13 +354,18 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     for c in verdict.CAUSES:
         show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
         show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
-    show = show.fillna("-")
+    cols = [c for c in show.columns if not c.startswith("draws_") and c != "push set, other draws"]
+    if any(c.get("montecarlo_pushset_draws") for c in spec["cases"]):
+        cols.insert(cols.index("factor push set") + 1, "push set, other draws")
+    show = show[cols].fillna("-")
     note = (findings.block(dominant_sentence(df)) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
             "(the truth); mc_pushset, the same drawing only from the profile's own fixed pushes (the mesh's); "
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
             "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "
             "at the seed boxes; eigen, 1/(1 - λ₂). factor: stage / previous stage; share: |log factor| over the "
-            "sum of |log factors|.")
+            "sum of |log factors|. push set, other draws: the push-set factor with other draws of the same push "
+            "distribution (the profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and "
+            "cap; ≥: its rollouts were censored), the spread one draw of the set leaves in its factor.")
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 

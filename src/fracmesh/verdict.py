@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-CONVERGED_TOLERANCE = 0.10  # an estimate moving less than this between two successive boxes is converged
+CONVERGED_TOLERANCE = 0.10  # a move between two successive boxes below this (and resolved) is converged
 
 CAUSES = ("push set", "state discretisation", "chain solve", "start states")
 
@@ -24,12 +24,30 @@ def finite(x: float | None) -> bool:
     return x is not None and math.isfinite(x)
 
 
-def converged(estimates: list[float | None], tol: float = CONVERGED_TOLERANCE) -> list[bool | None]:
-    """Per box, boxes ordered coarse to fine: does the estimate differ from the previous (coarser)
-    box's by less than ``tol`` of itself? None for the coarsest box, and where either is not finite."""
-    out: list[bool | None] = [None]
-    for prev, cur in zip(estimates, estimates[1:]):
-        out.append(bool(abs(cur - prev) < tol * abs(cur)) if finite(prev) and finite(cur) and cur else None)
+def _half_width(est: float, ci: list[float] | None) -> float:
+    """The larger side of a 95 % interval around ``est``, relative to ``est`` (inf without one)."""
+    if not ci or not all(finite(c) for c in ci):
+        return math.inf
+    return max(est - ci[0], ci[1] - est) / abs(est)
+
+
+def converged(estimates: list[float | None], intervals: list[list[float] | None],
+              tol: float = CONVERGED_TOLERANCE) -> list[str | None]:
+    """Per box, boxes ordered coarse to fine, the move from the previous (coarser) box's estimate:
+    "converged" where it is below ``tol`` of the estimate and both boxes' 95 % intervals lie within
+    ±``tol`` (so a move of that size is resolved); "not converged" where it is at least ``tol`` and the
+    two intervals do not meet (a move beyond both estimates' noise); else "unresolved" (the intervals
+    are too wide to tell). None for the coarsest box, and where either estimate is not finite."""
+    out: list[str | None] = [None]
+    for (prev, cur), (ci_prev, ci_cur) in zip(zip(estimates, estimates[1:]), zip(intervals, intervals[1:])):
+        if not (finite(prev) and finite(cur) and cur):
+            out.append(None)
+            continue
+        move = abs(cur - prev) / abs(cur)
+        noise = max(_half_width(prev, ci_prev), _half_width(cur, ci_cur))
+        apart = bool(ci_prev and ci_cur and (ci_cur[0] > ci_prev[1] or ci_cur[1] < ci_prev[0]))
+        out.append("converged" if move < tol and noise < tol else "not converged" if move >= tol and apart
+                   else "unresolved")
     return out
 
 
