@@ -65,6 +65,19 @@ def test_plan_models_push_strength():
     assert plan.capped_apexes(40, 500, "fractal") == pytest.approx(plan.APEXES_TO_FAILURE["fractal"][40], rel=1e-6)
 
 
+def test_plan_prices_a_push_set_monte_carlo_by_the_chance_its_fresh_one_was_not_censored():
+    m = plan.APEXES_TO_FAILURE["ppo"][10]
+    one = (1 - 1 / m) ** 100  # one rollout reaches the cap of 100
+    assert plan.censored_probability(10, 100, 20, "ppo") == pytest.approx(1 - (1 - one) ** 20)
+    mc = {"strength": "10", "cap": "100", "rollouts": "20", "seeds": "results/seeds/ppo_s0.npz"}
+    _, full, _ = plan.job_cost("montecarlo", mc)
+    _, skippable, _ = plan.job_cost("montecarlo", {**mc, "push-set": "", "unless-censored": "fresh.json"})
+    assert skippable == pytest.approx(full * (1 - one) ** 20) and skippable < full
+    # a gait that outlasts the cap: the fresh Monte Carlo is censored, the push-set job costs its start only
+    assert plan.job_cost("montecarlo", {**mc, "strength": "1", "cap": "500", "rollouts": "1000",
+                                        "unless-censored": "f.json"})[2] == pytest.approx(plan.JOB_OVERHEAD_S["montecarlo"], rel=1e-3)
+
+
 def test_plan_model_fit_recovers_known_constants():
     """benchmarks/fit_plan_model.py on meshes drawn from known exponents and group factors (no noise)."""
     import importlib.util

@@ -117,6 +117,17 @@ def capped_apexes(strength: float, cap: int, group: str | None = None) -> float:
     return mean * (1.0 - (1.0 - 1.0 / mean) ** cap) if mean > 1.0 else 1.0
 
 
+def censored_probability(strength: float, cap: int, rollouts: int, group: str | None = None) -> float:
+    """Probability that some of ``rollouts`` rollouts (apexes to failure geometric with mean
+    ``apexes_to_failure(strength, group)``) reach ``cap``: a Monte Carlo that is only a lower bound. For a
+    group outside APEXES_TO_FAILURE, the mean over its groups."""
+    if group not in APEXES_TO_FAILURE:
+        return float(np.mean([censored_probability(strength, cap, rollouts, g) for g in APEXES_TO_FAILURE]))
+    mean = max(1.0, apexes_to_failure(strength, group))
+    one = (1.0 - 1.0 / mean) ** cap if mean > 1.0 else 0.0
+    return 1.0 - (1.0 - one) ** rollouts
+
+
 def _group(o: dict[str, str]) -> str:
     """The agent group of a mesh / Monte Carlo command, from its ``--seeds`` file (``results/seeds/<agent>.npz``)."""
     return agent_group(os.path.splitext(os.path.basename(o.get("seeds", "")))[0])
@@ -153,8 +164,10 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
         steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
         return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (BOUND * EFFICIENCY["mesh"])
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
-        apexes = capped_apexes(float(o.get("strength", 1)), int(o["cap"]), _group(o))
-        steps = int(o["rollouts"]) * apexes * STEPS_PER_HOP
+        strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
+        steps = rollouts * capped_apexes(strength, cap, _group(o)) * STEPS_PER_HOP
+        if "unless-censored" in o:  # skipped where the fresh Monte Carlo (the same rollouts and cap) was censored
+            steps *= 1.0 - censored_probability(strength, cap, rollouts, _group(o))
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
     if sub == "trajectory-dim":
         steps = float(o.get("steps", 10000))
