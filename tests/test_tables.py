@@ -359,3 +359,10 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     assert ("- fractal noise reachable dim against the paper's 3.16 (its best seed): outside our seeds' range [2, 3], "
             "inside our mean's 95 % t interval [1.26, 3.74].") in md
     assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it
+    assert [line.endswith("| 4 of 4 |") for line in md.splitlines() if line.startswith("| fractal_noise_s1 |")] == [True]
+    # a single-state mesh (the floor) and an incomplete one (a lower bound) are left out of the fit, and named
+    a = per_seed["fractal_noise"]["0"]["analyses"]
+    a["0.4"], a["0.1"] = write(tmp_path, "one.json", analysis(1)), write(tmp_path, "cap.json", analysis(9999, complete=False))
+    assert "| 2 of 4; left out: 0.4 (1 state), 0.1 (incomplete) |" in tables.mesh_dims(spec)[1]
+    # a paper value equal to our range's end as printed is at its edge, not outside it
+    assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"

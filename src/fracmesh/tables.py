@@ -467,10 +467,10 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
         for seed, a in seeds.items():
             rows.append({"kind": "seed", "agent": f"{regime}_s{seed}", "regime": regime, "seed": seed, **_dims_row(a)})
     df = pd.DataFrame(rows)
-    best = df[df.kind == "best"].drop(columns=[c for c in ("kind", "regime", "seed") if c in df])
+    best = df[df.kind == "best"].drop(columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out") if c in df])
     md = _markdown(best, "Table II: mesh dimensions of the best agents",
                    "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
-                   "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes. "
+                   "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes of more than one state (a single-state mesh is the floor, not a measurement). "
                    "_se: the standard error of each slope.")
     if per_seed:
         df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"))
@@ -478,11 +478,33 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, md
 
 
+def left_out(analyses: dict[str, str]) -> list[str]:
+    """The boxes a reachable-dimension fit leaves out, each with why: an incomplete mesh (a lower bound),
+    one of a single state (the floor: no smaller mesh exists), or an agent that does not hop."""
+    out = []
+    for box, path in sorted(analyses.items(), key=lambda kv: -float(kv[0])):
+        r = atomic.read_json(path)
+        why = ("no hop" if r["status"] != "ok" else "incomplete" if not r["complete"]
+               else f"{r['n_states']} state" if r["n_states"] <= 1 else None)
+        if why:
+            out.append(f"{float(box):g} ({why})")
+    return out
+
+
 def _dims_row(a: dict) -> dict:
     traj = atomic.read_json(a["trajectory"])
     dim, se, n = reachable_dimension(a["analyses"])
     return {"trajectory_dim": traj.get("trajectory_dim"), "trajectory_dim_se": traj.get("trajectory_dim_se"),
-            "reachable_dim": dim, "reachable_dim_se": se, "meshes": n}
+            "reachable_dim": dim, "reachable_dim_se": se, "meshes": n, "of_meshes": len(a["analyses"]),
+            "left_out": ", ".join(left_out(a["analyses"]))}
+
+
+def _against(p: float, lo: float, hi: float) -> str:
+    """Where a paper value lies against our [lo, hi]: inside, outside, or at its edge (equal to an end at
+    the 3 significant digits both are printed with)."""
+    if lo <= p <= hi:
+        return "inside"
+    return "at the edge of" if _sig(p) in (_sig(lo), _sig(hi)) else "outside"
 
 
 def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[str] | None = None) -> tuple[pd.DataFrame, str]:
@@ -492,10 +514,10 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
     seeds = df[df.kind == "seed"]
     boxes = sorted({float(b) for ss in per_seed.values() for a in ss.values() for b in a["analyses"]}, reverse=True)
     lines = ["", f"## Table II on every seed: {len(boxes)} boxes, {_boxes(boxes)} ({boxes[0] / boxes[-1]:.3g}x)", "",
-             "| agent | trajectory dim | reachable dim ± se | complete meshes |", "|---|---|---|---|"]
+             "| agent | trajectory dim | reachable dim ± se | meshes fitted |", "|---|---|---|---|"]
     for r in seeds.itertuples():
         lines.append(f"| {r.agent} | {_sig(r.trajectory_dim)} | {_sig(r.reachable_dim)} ± {_sig(r.reachable_dim_se, 2)} "
-                     f"| {r.meshes} |")
+                     f"| {r.meshes} of {r.of_meshes}" + (f"; left out: {r.left_out}" if r.left_out else "") + " |")
     lines += ["", "| regime | n | trajectory dim: mean [95 % t] (paper's best seed) | reachable dim: mean [95 % t] "
               "(paper's best seed) |",
               "|---|---|---|---|"]
@@ -542,8 +564,8 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                 if m and p is not None:
                     lo, hi = ranges[regime, col]
                     facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {p:g} (its best "
-                                 "seed): " + ("inside" if lo <= p <= hi else "outside") + f" our seeds' range [{_sig(lo)}, "
-                                 f"{_sig(hi)}], " + ("inside" if m[1] <= p <= m[2] else "outside")
+                                 "seed): " + _against(p, lo, hi) + f" our seeds' range [{_sig(lo)}, "
+                                 f"{_sig(hi)}], " + _against(p, m[1], m[2])
                                  + f" our mean's 95 % t interval [{_sig(m[1])}, {_sig(m[2])}].")
         lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join(facts))]
     return out, "\n".join(lines) + "\n"
