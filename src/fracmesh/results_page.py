@@ -40,8 +40,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
                  "lower bound; solid line: our mean over seeds (large ▲: a mean that counts capped meshes, a lower "
                  "bound); dashed: the paper's mean (the same statistic); dotted: our geometric mean.",
     "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log, box in each agent's training σ "
-                  "units); minus the slope of a least-squares line through an agent's complete meshes of more than one state is its reachable "
-                  "mesh dimension (Table II gives it with its standard error; no line is drawn).",
+                  "units); minus the slope of a least-squares line through an agent's complete meshes of more than "
+                  "one state is its reachable mesh dimension (Table II gives it with its standard error; no line is drawn).",
     "mass": "Mass concentration of the high-resolution mesh (named above): the fraction of the transition mass "
             "(column sums of the transient block) carried by the heaviest fraction of the states; ×: the paper's point.",
     "pca": "The states of a mesh that has failures (config `pca`, named above; the high-resolution mesh by default) on their top "

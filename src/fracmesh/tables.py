@@ -470,7 +470,8 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     best = df[df.kind == "best"].drop(columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out") if c in df])
     md = _markdown(best, "Table II: mesh dimensions of the best agents",
                    "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
-                   "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes of more than one state (a single-state mesh is the floor, not a measurement). "
+                   "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes of more "
+                   "than one state (a single-state mesh is the floor, not a measurement). "
                    "_se: the standard error of each slope.")
     if per_seed:
         df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"))
