@@ -340,6 +340,11 @@ def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]
     return table.index.to_numpy(), table.to_numpy().T
 
 
+def _runs_label(regime: str, runs: dict[str, str]) -> str:
+    """A legend entry: the regime and what its line is (one seed's run, or the mean of n)."""
+    return f"{regime}: seed {next(iter(runs))}" if len(runs) == 1 else f"{regime}: mean of {len(runs)} seeds"
+
+
 def learning_curves(spec: dict, fig) -> None:
     """Evaluation return against epoch per regime (each run thin, mean line, min-max band), and D_m of the
     full-length rollouts against epoch for the runs that logged it (fractal, and the *_long controls)."""
@@ -349,12 +354,12 @@ def learning_curves(spec: dict, fig) -> None:
         epochs, v = _curves(runs, "eval_return")
         color = f"C{i}"
         ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)
-        ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(v)} seeds")
+        ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=_runs_label(regime, runs))
         ax_r.fill_between(epochs, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=color, alpha=0.12)
         epochs, d = _curves(runs, "full_dim")
         if np.isfinite(d).any():
             ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
-            ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=f"{regime}: mean of {len(d)} seeds")
+            ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=_runs_label(regime, runs))
     ax_r.fill_between([], [], [], color="0.5", alpha=0.25, label="band: min–max over seeds")
     ax_r.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
     ax_r.set_xlabel("epoch")
