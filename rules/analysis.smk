@@ -65,8 +65,8 @@ rule analyse_sampled:
 
 
 # Monte Carlo in the true dynamics drawing only from the profile's own finite push set (the paper
-# mesh's): what that set alone changes. Skipped (a JSON saying so) where the fresh Monte Carlo never
-# falls: there is no finite truth to split an error against.
+# mesh's): what that set alone changes. Skipped (a JSON saying so) where some fresh rollout was
+# censored: its mean is then a lower bound, no finite truth to split an error against.
 rule montecarlo_pushset:
     input:
         unpack(agent_inputs),

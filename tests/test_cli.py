@@ -47,6 +47,13 @@ def test_seeds_mesh_analyse_chain(tmp_path):
     assert r["status"] == "ok" and r["complete"] and r["n_states"] >= 1
     assert r["failure_fraction"] == 0.0 and r["never_fail"] == r["n_states"] and r["mfpt_eigen"] is None
     assert not os.path.exists(mesh + ".partial.npz")
+    # the push-set Monte Carlo runs only against a fresh one with no censored rollout (a finite truth to split)
+    mc = ["montecarlo", "--push-set", "--agent", pol, "--seeds", seeds, "--profile", profile, "--rollouts", "4",
+          "--cap", "3", "--out-dist", str(tmp_path / "d.npz")]
+    for censored, status in ((1, "skipped"), (0, "ok")):
+        atomic.write_json(tmp_path / "fresh.json", {"status": "ok", "n": 20, "censored": censored, "mean": 9.0})
+        main([*mc, "--unless-censored", str(tmp_path / "fresh.json"), "--out", str(tmp_path / "p.json")])
+        assert json.load(open(tmp_path / "p.json"))["status"] == status, censored
 
 
 def test_every_subcommand_has_a_help_line():

@@ -206,9 +206,10 @@ def cmd_montecarlo(a) -> None:
 
     if a.unless_censored:
         fresh = atomic.read_json(a.unless_censored)
-        if fresh.get("status") != "ok" or fresh.get("censored") == fresh.get("n"):
+        if fresh.get("status") != "ok" or fresh.get("censored"):
             atomic.write_json(a.out, {"status": "skipped", "strength": a.strength,
-                                      "why": "the fresh-push Monte Carlo never falls (or the agent does not hop)"})
+                                      "why": "the fresh-push Monte Carlo has censored rollouts (its mean is a lower "
+                                             "bound: no error to split against), or the agent does not hop"})
             atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
             return
     profile, apex = _json(a.profile), apex_config(_json(a.apex))
@@ -393,7 +394,7 @@ OPTION_HELP = {
     "cap": "apexes after which a rollout is censored (its mean is then a lower bound)",
     "seed": "random seed",
     "push_set": "draw each apex's push from the profile's own finite set (the paper mesh's) instead of afresh",
-    "unless_censored": "a fresh Monte Carlo summary: if none of its rollouts fell, write 'skipped' instead of running",
+    "unless_censored": "a fresh Monte Carlo summary: if any of its rollouts was censored, write 'skipped' instead of running",
     "spec": "JSON spec naming the input files (built by the workflow)",
     "strengths": "push strengths (multipliers) of the MFPT validation and robustness sweep",
     "name": "the agent's name in the results (a letter, then letters, digits, '-' or single '_')",
