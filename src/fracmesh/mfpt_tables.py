@@ -335,11 +335,13 @@ def dominant_sentence(df: pd.DataFrame) -> str:
                    + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (dominant: {max(m, key=m.get)}).")
     drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
     if drawn:
-        inside = [c for c in drawn if c["draws_min"] <= c["factor push set"] <= c["draws_max"]]
+        above = sum(c["factor push set"] > c["draws_max"] for c in drawn)
+        below = sum(c["factor push set"] < c["draws_min"] for c in drawn)
         out.append("The push-set factor of the mesh's own push set against other draws of the same distribution "
                    "(each with its own push-set Monte Carlo): " + "; ".join(
                        f"{_case_label(c)} {c['factor push set']:.2f} against {c['push set, other draws']}" for c in drawn)
-                   + f". The mesh's own factor lies within the other draws' range in {len(inside)} of {len(drawn)} cases.")
+                   + f". The mesh's own factor is above every other draw's in {above}, below every other draw's in "
+                   f"{below}, and within their range in {len(drawn) - above - below} of {len(drawn)} cases.")
     return "\n\n".join(out)
 
 
