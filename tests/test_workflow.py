@@ -116,7 +116,7 @@ def test_smoke_produces_every_table_and_figure(smoke):
     decomp = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_decomposition.csv")).set_index("strength")
     fx = decomp[decomp.agent == "fixture"]
     assert fx.loc[30.0, "draws_min"] == pytest.approx(draw["mean"] / fx.loc[30.0, "mc_fresh"])
-    assert fx.loc[15.0, "push set, other draws"] == "n/a"
+    assert pd.isna(fx.loc[15.0, "draws_min"])  # some x15 rollouts are censored: nothing to split, no draw factor
     valid = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_validation.csv"))
     assert set(valid.estimator) == {"paper", "sampled"} and valid.exact_lo.notna().any()
     for f in ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness"):
