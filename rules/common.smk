@@ -379,6 +379,7 @@ def spec_mesh_sizes(suffix=""):
             for r in REGIMES
         },
         "returns": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS_OF[r]} for r in REGIMES},
+        "eval_episodes": config["ars"]["hyper"].get("eval_episodes", 3),
     }
 
 

@@ -79,13 +79,15 @@ def test_table_one_shows_each_seeds_return_and_how_it_goes_with_mesh_size(tmp_pa
     md = tables.mesh_sizes(spec)[1]
     assert "| standard | return | 3000 | 2000 | 1000 |" in md and "| fractal | return | 3500 | 3400 | 3300 |" in md
     assert ("- Evaluation return against mesh size at box 0.4 over the 6 agents: Spearman rho = -1.00 (p = 0): "
-            "smaller meshes go with higher returns.") in md
+            "smaller meshes go with higher returns (agents of one seed") in md
+    assert "; within each regime: rho = standard -1.00, fractal -1.00." in md
     assert ("rank by return (1: highest): standard s0 (3000, 1 of 3); fractal s0 (3500, 1 of 3).") in md
     # the smallest fractal mesh on the lowest-return seed, and no relation over the 6 agents
     spec["returns"]["fractal"]["0"] = str(tmp_path / "low.csv")
     (tmp_path / "low.csv").write_text("epoch,eval_return\n1,900\n")
     md = tables.mesh_sizes(spec)[1]
-    assert "fractal s0 (900, 3 of 3)" in md and "no monotone relation at 0.05." in md
+    assert "fractal s0 (900, 3 of 3)" in md and "no monotone relation detected at 0.05 (" in md
+    assert "within each regime: rho = standard -1.00, fractal 0.50." in md
 
 
 def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_papers_side(tmp_path):
@@ -195,7 +197,7 @@ def test_decomposition_names_the_dominant_cause_from_its_rows(tmp_path):
     case["montecarlo_pushset"] = {"p": push}
     df, md = mfpt_tables.decomposition({"cases": [case]})
     assert df.dominant.tolist() == ["push set"]
-    assert "Dominant cause: **push set**" in md
+    assert "Largest cause: **push set**" in md
     # a censored truth cannot be split, and says why
     cens = write(tmp_path, "cens.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
     df, _ = mfpt_tables.decomposition({"cases": [_case(tmp_path, cens, {"0.5": r})]})
@@ -218,11 +220,19 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     df, md = mfpt_tables.decomposition({"cases": [case, fast]})
     # |log| errors: push set 1.04, discretisation 0.71, solve 0.02, start states 0.41 (each box alike), and the
     # fast agent's start states 0.41: counted per case 40 / 27 / 1 / 31 % (per row it would be 44 / 30 / 1 / 26 %)
-    assert "summed over the 2 split cases" in md and "push set 40%, state discretisation 27%, chain solve 1%, start states 31%" in md
+    assert "summed |log factor| over the 2 split cases" in md
+    assert "Shares: push set 40%, state discretisation 27%, chain solve 1%, start states 31%" in md
+    assert "The largest factor of each case: push set in 1, start states in 1 of 2" in md
     assert ("Without the 1 cases whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
             "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (dominant: push set).") in md
     # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.30, 0.50, >= 0.90; the mesh's own 0.35 lies among them
-    assert "a x30 0.35 against 0.30, 0.50, ≥ 0.90" in md and "above every other draw's in 0, below every other draw's in 0, and within their range in 1 of 1 cases" in md
+    assert "a x30 0.35 against 0.30, 0.50, ≥ 0.90" in md
+    assert "above every other draw's in 0, below every other draw's in 0, and within their range in 1 of 1 cases." in md
+    # every other draw more benign than the mesh's own: the own set is the extreme one, and the page says what follows
+    case["montecarlo_pushset_draws"] = [write(tmp_path, f"e{i}.json", {"status": "ok", "mean": m, "stderr": 1.0, "n": 500,
+                                                                       "censored": 0, "cap": 500}) for i, m in enumerate([30, 35, 40])]
+    md = mfpt_tables.decomposition({"cases": [case, fast]})[1]
+    assert "below every other draw's in 1, and within their range in 0 of 1 cases: the mesh's own set is the most extreme" in md
     assert "| factor push set | push set, other draws | factor state discretisation |" in md
 
 
@@ -275,10 +285,14 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text
     # a's x10 row: mesh 18 against Monte Carlo 9 (uncensored): optimistic; 10 rollouts capped at 60 resolve ~200
     df["mfpt_exact_seeds"] = [None, 18.0, None, None, None]
-    df["mc_cap"] = 60
+    df["mc_cap"], df["mc_stderr"] = 60, 2.0
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- Mesh against Monte Carlo, where both are finite (1 rows): the mesh's exact MFPT is above Monte Carlo's "
-            "in 1 (optimistic, the unsafe side), below in 0, equal in 0; mesh ÷ MC ranges 2–2.") in text
+            "mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 0; "
+            "mesh ÷ MC ranges 2–2.") in text
+    df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
+    assert "in 0 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 1;" in tables.onset_findings(
+        tables.failure_onset(df), df)
     assert "a sweep with no fall bounds the fall rate below about 3/600 per apex" in text and "above ~200 cannot" in text
 
 
@@ -319,6 +333,9 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
     assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of the 2 agents of "
                          "standard, fractal (fracmesh.scales)")
     assert "The common scale changes the order of standard vs fractal." in md
+    # the paper's means are in each agent's own scale: the pooled table sets nothing against them
+    assert "against the paper's means" not in md and "against the paper's means" in tables.mesh_sizes(
+        {"boxes": [0.4], "regimes": spec["per_agent"]})[1]
     assert ("- standard vs fractal: the second's geometric mean is below at 1 of 1 boxes in each agent's own scale, "
             "0 of 1 in the pooled scale (the order flips at 0.4).") in md
     spec["per_agent"] = spec["regimes"]

@@ -15,6 +15,11 @@ def test_converged_compares_each_box_with_the_coarser_one_and_needs_the_move_res
     # a 15 % move inside overlapping intervals is not resolved either way; no interval: nothing resolved
     assert verdict.converged([40.0, 47.0], [[30.0, 52.0], [36.0, 60.0]]) == [None, "unresolved"]
     assert verdict.converged([20.0, 21.0], [None, None]) == [None, "unresolved"]
+    # a finite estimate, then a mesh that never fails (∞, its interval's lower end 98): meeting intervals leave it
+    # unresolved, apart ones say it moved; no mesh at all (no estimate, no interval) says nothing
+    assert verdict.converged([8220.0, None], [[174.0, 8850.0], [98.0, 1e6]]) == [None, "unresolved"]
+    assert verdict.converged([20.0, None], [[15.0, 26.0], [98.0, 1e6]]) == [None, "not converged"]
+    assert verdict.converged([20.0, None], [[15.0, 26.0], None]) == [None, None]
 
 
 def test_false_safe_needs_a_never_failing_mesh_and_a_falling_monte_carlo():

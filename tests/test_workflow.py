@@ -108,7 +108,7 @@ def test_smoke_produces_every_table_and_figure(smoke):
     # every mesh MFPT on the page has its interval and verdict; the decomposition splits what it can
     for t in ("mfpt_validation", "mfpt_decomposition"):
         md = open(os.path.join(smoke, f"results/tables/{t}.md")).read()
-        assert "[95 %]" in md or "Dominant cause" in md or "could be split" in md
+        assert "[95 %]" in md or "Largest cause" in md or "could be split" in md
     # under x30 every rollout falls within the cap: the error is split, the push set's factor also with one other
     # draw of the set (montecarlo.pushset_draws: 1, its own push-set Monte Carlo); under x15 some are censored
     draw = json.load(open(os.path.join(smoke, "results/montecarlo_pushset/fixture/random100/draw1/x30.json")))

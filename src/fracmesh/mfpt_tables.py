@@ -298,11 +298,16 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
 DEGENERATE_MC = 2.0  # a fresh Monte Carlo mean below this many apexes: the agent falls at once
 
 
-def _shares(split: pd.DataFrame) -> dict[str, float]:
-    """Each cause's share of the summed |log factor|, one weight per case (agent, profile, strength):
-    a case split at several boxes counts its boxes' mean."""
-    per_case = split.groupby(["agent", "profile", "strength"], sort=False)[
+def _case_logs(split: pd.DataFrame) -> pd.DataFrame:
+    """|log factor| per cause, one row per case (agent, profile, strength): a case split at several
+    boxes gets its boxes' mean."""
+    return split.groupby(["agent", "profile", "strength"], sort=False)[
         [f"factor {c}" for c in verdict.CAUSES]].agg(lambda f: f.map(lambda x: abs(math.log(x))).mean())
+
+
+def _shares(split: pd.DataFrame) -> dict[str, float]:
+    """Each cause's share of the summed |log factor|, one weight per case."""
+    per_case = _case_logs(split)
     total = float(per_case.to_numpy().sum())
     return {c: float(per_case[f"factor {c}"].sum() / total) for c in verdict.CAUSES}
 
@@ -321,11 +326,12 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     mass = _shares(split)
     top = max(mass, key=mass.get)
     f = split[f"factor {top}"]
-    out = [f"Dominant cause: **{top}**, with {mass[top]:.0%} of the log error summed over the {len(cases)} split "
+    largest = _case_logs(split).idxmax(axis=1).value_counts()
+    out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the {len(cases)} split "
            "cases (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
-           f"It has the largest share in {int((split['dominant'] == top).sum())} of the {len(split)} split rows; its "
-           f"factor ranges {f.min():.2f}–{f.max():.2f}. Shares of the summed log error: "
-           + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
+           "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
+           + ", ".join(f"{c[len('factor '):]} in {n}" for c, n in largest.items()) + f" of {len(cases)}; {top}'s factor "
+           f"ranges {f.min():.2f}–{f.max():.2f}. Shares: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
            + f". {len(df) - len(split)} rows could not be split (column not split says why)."]
     fast = [c for c in cases if c["mc_fresh"] < DEGENERATE_MC]
     if fast and len(fast) < len(cases):
@@ -341,7 +347,10 @@ def dominant_sentence(df: pd.DataFrame) -> str:
                    "(each with its own push-set Monte Carlo): " + "; ".join(
                        f"{_case_label(c)} {c['factor push set']:.2f} against {c['push set, other draws']}" for c in drawn)
                    + f". The mesh's own factor is above every other draw's in {above}, below every other draw's in "
-                   f"{below}, and within their range in {len(drawn) - above - below} of {len(drawn)} cases.")
+                   f"{below}, and within their range in {len(drawn) - above - below} of {len(drawn)} cases"
+                   + (": the mesh's own set is the most extreme draw in most cases, so the push-set share above "
+                      "measures that one draw as much as finite push sets in general." if above + below > len(drawn) / 2
+                      else "."))
     return "\n\n".join(out)
 
 

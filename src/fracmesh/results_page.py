@@ -44,7 +44,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "one state is its reachable mesh dimension (Table II gives it with its standard error; no line is drawn).",
     "mass": "Mass concentration of the high-resolution mesh (named above): the fraction of the transition mass "
             "(column sums of the transient block) carried by the heaviest fraction of the states; ×: the paper's point.",
-    "pca": "The states of a mesh that has failures (config `pca`, named above; the high-resolution mesh by default) on their top "
+    "pca": "The states of the mesh named above (config `pca`: one that has failures) on their top "
            "three principal components (normalised units, each axis with its share of the variance), coloured by their "
            "share of the failure flux of the chain started at the seeds (log scale; grey: no failing push); ringed in "
            "red: the fewest states that carry 99 % of the failures.",

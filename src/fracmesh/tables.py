@@ -241,7 +241,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         md.append(f"| {regime} | {n} | " + " | ".join(cells) + " |")
     all_seeds = list(dict.fromkeys(str(k) for seeds in spec["regimes"].values() for k in seeds))
     md += ["", "Per seed (states; -: the regime has no agent of that seed yet"
-           + ("; return: the trained agent's evaluation return, its last epoch's evaluation episodes" if returns else "")
+           + ("; return: the trained agent's evaluation return, the mean of its last epoch's "
+              + (f"{spec['eval_episodes']} " if "eval_episodes" in spec else "") + "evaluation episodes" if returns else "")
            + "):", "",
            "| Training | d | " + " | ".join(f"s{k}" for k in all_seeds) + " |", "|---|---|" + "---|" * len(all_seeds)]
     for regime, seeds in spec["regimes"].items():
@@ -266,7 +267,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                 md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
                     "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
     if tests:
-        md += ["", table_one_findings(df, tests, per=per, returns=returns)]
+        md += ["", table_one_findings(df, tests, per=per, returns=returns, against_paper=not spec.get("per_agent"))]
     title = "Table I: mesh sizes across seeds"
     if spec.get("per_agent"):
         df0, tests0, per0 = table_one_stats(spec["per_agent"], spec["boxes"], paper)
@@ -358,15 +359,20 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
     Spearman's rho over every agent that has both, and where each regime's smallest-mesh seed ranks by return."""
     from scipy.stats import spearmanr
 
-    pairs = [(n, returns[r][k]) for (r, b), sizes in per.items() if b == box and r in returns
-             for k, n in sizes.items() if k in returns[r]]
+    by_regime = {r: [(n, returns[r][k]) for k, n in sizes.items() if k in returns[r]]
+                 for (r, b), sizes in per.items() if b == box and r in returns}
+    pairs = [x for v in by_regime.values() for x in v]
     out = []
     if len(pairs) >= 3:
         rho, p = spearmanr(*zip(*pairs))
+        within = [f"{r.replace('_', ' ')} {spearmanr(*zip(*v))[0]:.2f}" for r, v in by_regime.items()
+                  if len(v) >= 3 and len({n for n, _ in v}) > 1]
         out.append(f"- Evaluation return against mesh size at box {box:g} over the {len(pairs)} agents: Spearman "
-                   f"rho = {rho:.2f} (p = {p:.2g}): " + ("no monotone relation at 0.05" if p >= 0.05 else
+                   f"rho = {rho:.2f} (p = {p:.2g}): " + ("no monotone relation detected at 0.05" if p >= 0.05 else
                                                           ("larger meshes go with higher returns" if rho > 0
-                                                           else "smaller meshes go with higher returns")) + ".")
+                                                           else "smaller meshes go with higher returns"))
+                   + " (agents of one seed share a start, so they are not independent; capped meshes count with "
+                   "their size so far)" + (f"; within each regime: rho = {', '.join(within)}" if within else "") + ".")
     ranks = []
     for (r, b), sizes in per.items():
         if b != box or r not in returns or len(sizes) < 2:
@@ -382,10 +388,11 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
 
 
 def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05, per: dict | None = None,
-                       returns: dict[str, dict[str, float]] | None = None) -> str:
+                       returns: dict[str, dict[str, float]] | None = None, against_paper: bool = True) -> str:
     """Table I's comparative sentences, computed from its rows and tests (nothing written by hand):
     where each comparison's geometric means order, where ours lie against the paper's means, which
-    tests survive Holm's correction at ``alpha``, and (with ``returns``) how return goes with mesh size."""
+    tests survive Holm's correction at ``alpha``, and (with ``returns``) how return goes with mesh size.
+    ``against_paper`` False (a table in other units than the paper's): no sentence against its means."""
     orders, out = _orders(df, per), []
     capped = {(r.regime, r.box): set(str(r.incomplete_seeds).split()) for r in df.itertuples()}
     for label, ra, rb, paired in COMPARISONS:
@@ -409,7 +416,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
                                                           if 0 < len(lower) < len(both) else "")
                    + (f"; at {_boxes(unsure)} the smaller one counts capped meshes, so that order is a bound only"
                       if unsure else "") + ".")
-    vs = df[df.paper.notna() & df["mean"].notna()]
+    vs = df[df.paper.notna() & df["mean"].notna()] if against_paper else df.iloc[:0]
     for regime in dict.fromkeys(vs.regime):
         g = vs[vs.regime == regime]
         # a mean over capped meshes is a lower bound: above the paper's it is above, below it says nothing
@@ -611,7 +618,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
-                       "interval does not cover the Monte Carlo mean. This sweep meshes one coarse box: no "
+                       f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
 
@@ -631,9 +638,13 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)] if "mc_cap" in df else df.iloc[:0]
     if len(both):
         ratio = both.mfpt_exact_seeds / both.mc_mean
+        se = verdict.MC_SE * (both.mc_stderr.fillna(0.0) if "mc_stderr" in both else 0.0)
+        above = both.mfpt_exact_seeds > both.mc_mean + se
+        below = both.mfpt_exact_seeds < both.mc_mean - se
         out.append(f"- Mesh against Monte Carlo, where both are finite ({len(both)} rows): the mesh's exact MFPT is above "
-                   f"Monte Carlo's in {int((ratio > 1).sum())} (optimistic, the unsafe side), below in "
-                   f"{int((ratio < 1).sum())}, equal in {int((ratio == 1).sum())}; mesh ÷ MC ranges "
+                   f"Monte Carlo's mean + {verdict.MC_SE:g} standard errors in {int(above.sum())} (optimistic, the unsafe "
+                   f"side), below its mean - {verdict.MC_SE:g} SE in {int(below.sum())}, within them in "
+                   f"{int((~above & ~below).sum())}; mesh ÷ MC ranges "
                    f"{ratio.min():.3g}–{ratio.max():.3g}. No row of this "
                    "sweep passes the trust rule of the MFPT convergence table: each is one coarse box, with no "
                    "convergence shown.")

@@ -37,15 +37,18 @@ def converged(estimates: list[float | None], intervals: list[list[float] | None]
     "converged" where it is below ``tol`` of the estimate and both boxes' 95 % intervals lie within
     ±``tol`` (so a move of that size is resolved); "not converged" where it is at least ``tol`` and the
     two intervals do not meet (a move beyond both estimates' noise); else "unresolved" (the intervals
-    are too wide to tell). None for the coarsest box, and where either estimate is not finite."""
+    are too wide to tell). An estimate that is not finite (a mesh that never fails) but has an interval
+    moves without bound: "not converged" if the intervals do not meet, else "unresolved". None for the
+    coarsest box, and where either box has neither a finite estimate nor an interval (no complete mesh)."""
     out: list[str | None] = [None]
     for (prev, cur), (ci_prev, ci_cur) in zip(zip(estimates, estimates[1:]), zip(intervals, intervals[1:])):
+        apart = bool(ci_prev and ci_cur and (ci_cur[0] > ci_prev[1] or ci_cur[1] < ci_prev[0]))
         if not (finite(prev) and finite(cur) and cur):
-            out.append(None)
+            both = all(finite(e) or ci for e, ci in ((prev, ci_prev), (cur, ci_cur)))
+            out.append(("not converged" if apart else "unresolved") if both and ci_prev and ci_cur else None)
             continue
         move = abs(cur - prev) / abs(cur)
         noise = max(_half_width(prev, ci_prev), _half_width(cur, ci_cur))
-        apart = bool(ci_prev and ci_cur and (ci_cur[0] > ci_prev[1] or ci_cur[1] < ci_prev[0]))
         out.append("converged" if move < tol and noise < tol else "not converged" if move >= tol and apart
                    else "unresolved")
     return out
