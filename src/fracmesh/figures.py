@@ -317,8 +317,8 @@ def robustness(spec: dict, fig) -> None:
     for ax in axes[len(data):]:
         ax.axis("off")
     for k, ax in enumerate(axes[:len(data)]):
-        if k + cols >= len(data):  # the lowest panel of its column: its ticks and label (none below share them)
-            ax.xaxis.set_tick_params(labelbottom=True)
+        ax.xaxis.set_tick_params(labelbottom=True)  # every panel reads on its own (sharex hides inner ticks)
+        if k + cols >= len(data):  # the lowest panel of its column: the axis label
             ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
     for ax in axes[::cols]:
         ax.set_ylabel("apexes to failure", fontsize=8)
