@@ -224,7 +224,7 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     assert "Shares: push set 40%, state discretisation 27%, chain solve 1%, start states 31%" in md
     assert "The largest factor of each case: push set in 1, start states in 1 of 2" in md
     assert ("Without the 1 cases whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
-            "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (dominant: push set).") in md
+            "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (largest: push set).") in md
     # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.30, 0.50, >= 0.90; the mesh's own 0.35 lies among them
     assert "a x30 0.35 against 0.30, 0.50, ≥ 0.90" in md
     assert "above every other draw's in 0, below every other draw's in 0, and within their range in 1 of 1 cases." in md

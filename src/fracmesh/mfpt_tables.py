@@ -338,7 +338,7 @@ def dominant_sentence(df: pd.DataFrame) -> str:
         m = _shares(split[split["mc_fresh"] >= DEGENERATE_MC])
         out.append(f"Without the {len(fast)} cases whose rollouts fall within {DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
-                   + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (dominant: {max(m, key=m.get)}).")
+                   + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (largest: {max(m, key=m.get)}).")
     drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
     if drawn:
         above = sum(c["factor push set"] > c["draws_max"] for c in drawn)
