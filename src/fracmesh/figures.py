@@ -130,8 +130,9 @@ def mfpt(spec: dict, fig) -> None:
                 ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
                             color=color, capsize=3, label=f"{est}: exact m [95 %]")
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
-                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center", color=color,
-                                fontsize=7, arrowprops={"arrowstyle": "->", "color": color})
+                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center",
+                                color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
+                                bbox={"fc": "white", "ec": "none", "alpha": 0.9, "pad": 0.5})  # legible over its bar
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
                 ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
                         color=color, label=f"{est}: 1/(1-λ₂)")
