@@ -44,8 +44,7 @@ def converged(estimates: list[float | None], intervals: list[list[float] | None]
     for (prev, cur), (ci_prev, ci_cur) in zip(zip(estimates, estimates[1:]), zip(intervals, intervals[1:])):
         apart = bool(ci_prev and ci_cur and (ci_cur[0] > ci_prev[1] or ci_cur[1] < ci_prev[0]))
         if not (finite(prev) and finite(cur) and cur):
-            both = all(finite(e) or ci for e, ci in ((prev, ci_prev), (cur, ci_cur)))
-            out.append(("not converged" if apart else "unresolved") if both and ci_prev and ci_cur else None)
+            out.append(("not converged" if apart else "unresolved") if ci_prev and ci_cur else None)
             continue
         move = abs(cur - prev) / abs(cur)
         noise = max(_half_width(prev, ci_prev), _half_width(cur, ci_cur))
