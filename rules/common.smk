@@ -259,17 +259,22 @@ def mc_path(agent, profile, strength, kind="montecarlo", root=None):
     return f"{root or RES}/{kind}/{agent}/{profile}/x{fmt(strength)}.json"
 
 
+def drawable(profile):
+    """Whether a profile is a random draw (it has other draws, seeds + 1, + 2, ...), not a fixed set."""
+    return config["profiles"][profile]["kind"] == "random_xz"
+
+
 def drawn_profile(profile, draw):
     """Another draw of a random profile's push set: the same distribution, its seed + ``draw``."""
     prof = config["profiles"][profile]
-    if prof["kind"] != "random_xz":
+    if not drawable(profile):
         raise ValueError(f"profile {profile} is a fixed set ({prof['kind']}): it has no other draws")
     return {**prof, "seed": prof.get("seed", 0) + draw}
 
 
 def pushset_draw_paths(agent, profile, strength, root=None):
     """The push-set Monte Carlo of each other draw of a random profile (config montecarlo.pushset_draws)."""
-    if config["profiles"][profile]["kind"] != "random_xz":
+    if not drawable(profile):
         return []
     return [f"{root or RES}/montecarlo_pushset/{agent}/{profile}/draw{d}/x{fmt(strength)}.json"
             for d in range(1, config["montecarlo"].get("pushset_draws", 0) + 1)]

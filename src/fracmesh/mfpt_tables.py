@@ -3,7 +3,8 @@
 
 Spec (built by the workflow, ``mfpt_case`` in rules/common.smk): ``{"cases": [{agent, profile,
 strength, estimators: {label: {box: analysis JSON}}, montecarlo: JSON, montecarlo_pushset:
-{profile: JSON}, montecarlo_pushset_draws: [JSON of other draws of the set]}]}``. MFPTs are in apexes (steps of the apex map), the failing one included.
+{profile: JSON}, montecarlo_pushset_draws: [JSON of other draws of the set]}]}``. MFPTs are in
+apexes (steps of the apex map), the failing one included.
 """
 
 from __future__ import annotations
@@ -305,9 +306,8 @@ def _case_logs(split: pd.DataFrame) -> pd.DataFrame:
         [f"factor {c}" for c in verdict.CAUSES]].agg(lambda f: f.map(lambda x: abs(math.log(x))).mean())
 
 
-def _shares(split: pd.DataFrame) -> dict[str, float]:
-    """Each cause's share of the summed |log factor|, one weight per case."""
-    per_case = _case_logs(split)
+def _shares(per_case: pd.DataFrame) -> dict[str, float]:
+    """Each cause's share of the summed |log factor| of ``_case_logs``' rows (one weight per case)."""
     total = float(per_case.to_numpy().sum())
     return {c: float(per_case[f"factor {c}"].sum() / total) for c in verdict.CAUSES}
 
@@ -323,10 +323,11 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     if split.empty:
         return "No case has a finite Monte Carlo mean and a failing mesh, so no error could be split."
     cases = split.drop_duplicates(["agent", "profile", "strength"]).to_dict("records")
-    mass = _shares(split)
+    logs = _case_logs(split)
+    mass = _shares(logs)
     top = max(mass, key=mass.get)
     f = split[f"factor {top}"]
-    largest = _case_logs(split).idxmax(axis=1).value_counts()
+    largest = logs.idxmax(axis=1).value_counts()
     out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the {len(cases)} split "
            "cases (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
            "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
@@ -335,7 +336,7 @@ def dominant_sentence(df: pd.DataFrame) -> str:
            + f". {len(df) - len(split)} rows could not be split (column not split says why)."]
     fast = [c for c in cases if c["mc_fresh"] < DEGENERATE_MC]
     if fast and len(fast) < len(cases):
-        m = _shares(split[split["mc_fresh"] >= DEGENERATE_MC])
+        m = _shares(_case_logs(split[split["mc_fresh"] >= DEGENERATE_MC]))
         out.append(f"Without the {len(fast)} cases whose rollouts fall within {DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
                    + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (largest: {max(m, key=m.get)}).")

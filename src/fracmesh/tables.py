@@ -359,8 +359,8 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
     Spearman's rho over every agent that has both, and where each regime's smallest-mesh seed ranks by return."""
     from scipy.stats import spearmanr
 
-    by_regime = {r: [(n, returns[r][k]) for k, n in sizes.items() if k in returns[r]]
-                 for (r, b), sizes in per.items() if b == box and r in returns}
+    at_box = {r: sizes for (r, b), sizes in per.items() if b == box and r in returns}
+    by_regime = {r: [(n, returns[r][k]) for k, n in sizes.items() if k in returns[r]] for r, sizes in at_box.items()}
     pairs = [x for v in by_regime.values() for x in v]
     out = []
     if len(pairs) >= 3:
@@ -374,8 +374,8 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
                    + " (agents of one seed share a start, so they are not independent; capped meshes count with "
                    "their size so far)" + (f"; within each regime: rho = {', '.join(within)}" if within else "") + ".")
     ranks = []
-    for (r, b), sizes in per.items():
-        if b != box or r not in returns or len(sizes) < 2:
+    for r, sizes in at_box.items():
+        if len(sizes) < 2:
             continue
         k = min(sizes, key=lambda s: (sizes[s], s))
         order = sorted((s for s in sizes if s in returns[r]), key=lambda s: -returns[r][s])
@@ -447,18 +447,24 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
-def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int]:
-    """Box-counting dimension of the reachable meshes: fit of size against box (complete meshes)."""
-    boxes, sizes = [], []
-    for box, path in analyses.items():
+def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int, list[str]]:
+    """Box-counting dimension of the reachable meshes: fit of size against box over the complete meshes of
+    more than one state; its standard error, the meshes fitted, and the boxes left out, each with why (an
+    incomplete mesh is a lower bound, a single-state one the floor; or the agent does not hop)."""
+    boxes, sizes, left = [], [], []
+    for box, path in sorted(analyses.items(), key=lambda kv: -float(kv[0])):
         r = atomic.read_json(path)
-        if r["status"] == "ok" and r["complete"] and r["n_states"] > 1:
+        why = ("no hop" if r["status"] != "ok" else "incomplete" if not r["complete"]
+               else f"{r['n_states']} state" if r["n_states"] <= 1 else None)
+        if why:
+            left.append(f"{float(box):g} ({why})")
+        else:
             boxes.append(float(box))
             sizes.append(r["n_states"])
     if len(set(boxes)) < 2:
-        return None, None, len(boxes)
+        return None, None, len(boxes), left
     fit = fit_dimension(np.array(boxes), np.array(sizes))
-    return fit.dimension, fit.stderr, len(boxes)
+    return fit.dimension, fit.stderr, len(boxes), left
 
 
 def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -486,25 +492,12 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, md
 
 
-def left_out(analyses: dict[str, str]) -> list[str]:
-    """The boxes a reachable-dimension fit leaves out, each with why: an incomplete mesh (a lower bound),
-    one of a single state (the floor: no smaller mesh exists), or an agent that does not hop."""
-    out = []
-    for box, path in sorted(analyses.items(), key=lambda kv: -float(kv[0])):
-        r = atomic.read_json(path)
-        why = ("no hop" if r["status"] != "ok" else "incomplete" if not r["complete"]
-               else f"{r['n_states']} state" if r["n_states"] <= 1 else None)
-        if why:
-            out.append(f"{float(box):g} ({why})")
-    return out
-
-
 def _dims_row(a: dict) -> dict:
     traj = atomic.read_json(a["trajectory"])
-    dim, se, n = reachable_dimension(a["analyses"])
+    dim, se, n, left = reachable_dimension(a["analyses"])
     return {"trajectory_dim": traj.get("trajectory_dim"), "trajectory_dim_se": traj.get("trajectory_dim_se"),
             "reachable_dim": dim, "reachable_dim_se": se, "meshes": n, "of_meshes": len(a["analyses"]),
-            "left_out": ", ".join(left_out(a["analyses"]))}
+            "left_out": ", ".join(left)}
 
 
 def _against(p: float, lo: float, hi: float) -> str:
