@@ -17,8 +17,8 @@ os.environ["SLURM_CONF"] = os.path.join(os.path.dirname(__file__), "tools", "no-
 
 # `make test` runs two xdist workers, one file per worker at a time (--dist loadfile: a file's module
 # fixtures, the smoke grid and the SLURM cluster, exist once), handed out in collection order: the
-# two longest files first, so neither starts last.
-FIRST = ("test_workflow.py", "test_slurm.py")
+# longest files first (longest first, ~18, 8, 7 and 6 min on 2 cores), so none of them starts last.
+FIRST = ("test_workflow.py", "test_slurm.py", "test_walker2d.py", "test_analyse_policy.py")
 
 
 def pytest_collection_modifyitems(items):

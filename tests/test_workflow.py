@@ -197,34 +197,3 @@ def test_changing_a_box_size_reruns_only_its_dependents(smoke):
                if line.strip().startswith("output:")]
     figures = {f for line in outputs for f in re.findall(r"results/figures/(\w+)\.png", line)}
     assert figures == {"table_one"}
-
-
-def _digests(root):
-    import hashlib
-
-    return {os.path.relpath(os.path.join(d, f), root): hashlib.sha256(open(os.path.join(d, f), "rb").read()).hexdigest()
-            for d, _, files in os.walk(root) if "Walker2d-v5" not in d for f in files}
-
-
-def test_walker2d_smoke_runs_beside_the_hopper_and_overwrites_none_of_its_results(smoke):
-    """The Walker2d smoke grid (CI): every table and figure under results/Walker2d-v5/, meshes tagged with
-    their robot, and not one Hopper output, log or benchmark file touched."""
-    before = {d: _digests(os.path.join(smoke, d)) for d in ("results", "logs", "benchmarks/rules")}
-    snakemake(smoke, "all", "--cores", "2", "--configfile", "config/walker2d-smoke.yaml")
-    for d, digests in before.items():
-        assert _digests(os.path.join(smoke, d)) == digests, d
-    res = os.path.join(smoke, "results", "Walker2d-v5")
-    sizes = pd.read_csv(os.path.join(res, "tables", "mesh_sizes.csv"))
-    assert set(sizes.regime) == {"standard", "fractal"} and sizes.paper.isna().all()  # the paper's numbers are the Hopper's
-    base = pd.read_csv(os.path.join(res, "tables", "baselines.csv")).set_index("agent")
-    assert base.loc["fixture", "gait"] == "walks" and base.loc["fixture", "eval_return"] > 1000
-    from fracmesh.mesh import Mesh
-
-    mesh = Mesh.load(os.path.join(res, "mesh", "fixture", "random25", "x1", "box0.6.npz"))
-    assert mesh.meta["env"] == "Walker2d-v5" and mesh.representatives.shape[1] == 18 and len(mesh.representatives) > 1
-    robust = pd.read_csv(os.path.join(res, "tables", "robustness.csv"))
-    assert set(robust.agent) >= {"fixture", "best_standard"}
-    assert "loop of Walker2d-v5" in open(os.path.join(res, "cost.md")).read()
-    for f in ("mesh_sizes", "mfpt", "robustness", "learning_curves"):
-        assert open(os.path.join(res, "figures", f"{f}.png"), "rb").read(4) == b"\x89PNG"
-    assert os.path.exists(os.path.join(smoke, "logs", "Walker2d-v5", "mesh"))
