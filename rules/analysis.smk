@@ -19,6 +19,18 @@ rule analyse_mesh:
         "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --out {output:q} 2> {log:q}"
 
 
+use rule analyse_mesh as analyse_mesh_draw with:
+    input:
+        mesh=res("mesh/{agent}/{profile}/draw{draw}/x{strength}/box{box}.npz"),
+        code=CODE["markov"],
+    output:
+        res("analysis/{agent}/{profile}/draw{draw}/x{strength}/box{box}.json"),
+    log:
+        logs("analyse_mesh/{agent}/{profile}_draw{draw}_x{strength}_box{box}.log"),
+    benchmark:
+        bench("analyse_mesh/{agent}/{profile}/draw{draw}_x{strength}_box{box}.tsv")
+
+
 rule montecarlo:
     input:
         unpack(agent_inputs),

@@ -280,6 +280,14 @@ def pushset_draw_paths(agent, profile, strength, root=None):
             for d in range(1, config["montecarlo"].get("pushset_draws", 0) + 1)]
 
 
+def mesh_draw_paths(agent, profile, strength, box, root=None):
+    """The analyses of the paper mesh built on each other draw of a random profile (config mfpt.mesh_draws)."""
+    if not drawable(profile):
+        return []
+    return [f"{root or RES}/analysis/{agent}/{profile}/draw{d}/x{fmt(strength)}/box{fmt(box)}.json"
+            for d in range(1, MF.get("mesh_draws", 0) + 1)]
+
+
 def estimate_path(estimator, agent, profile, strength, box, root=None):
     """The analysis of a mesh by an estimator: `paper` (Algorithm 1) or a sampled cell map of config `estimators`."""
     if estimator == "paper":
@@ -506,8 +514,10 @@ def spec_convergence():
 
 def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
-    cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
-                                     for a in ROBUST_AGENTS for s in RB["strengths"]]
+    validation = spec_mfpt(pushset=True)["cases"]
+    for c in validation:  # their paper meshes also on other draws of the push set
+        c["mesh_draws"] = {fmt(b): mesh_draw_paths(c["agent"], c["profile"], c["strength"], b) for b in MF["boxes"]}
+    cases = validation + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]) for a in ROBUST_AGENTS for s in RB["strengths"]]
     for c in cases:
         c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
     return {"cases": cases}
@@ -578,6 +588,8 @@ def spec_cost():
             stages["montecarlo_pushset"].append({"output": p, "benchmark": bench("montecarlo_pushset/{}/{}/draw{}_x{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/montecarlo_pushset/([^/]+)/([^/]+)/x(.+)\.json", p):
             stages["montecarlo_pushset"].append({"output": p, "benchmark": bench("montecarlo_pushset/{}/{}_x{}.tsv").format(*m.groups())})
+        elif m := re.fullmatch(rf"{_RES}/analysis/([^/]+)/([^/]+)/draw(\d+)/x(.+)/box(.+)\.json", p):
+            stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}/draw{}_x{}_box{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             if copied_mesh(*m.groups()):
                 continue

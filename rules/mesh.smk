@@ -31,6 +31,19 @@ rule mesh:
         "--out {output:q} --threads {threads} 2> {log:q}"
 
 
+# The same mesh built on another draw of a random profile's push set (its seed + draw): how far the
+# paper estimate moves with the draw of its pushes (config mfpt.mesh_draws, the MFPT decomposition).
+use rule mesh as mesh_draw with:
+    output:
+        res("mesh/{agent}/{profile}/draw{draw}/x{strength}/box{box}.npz"),
+    params:
+        profile=lambda w: as_json(drawn_profile(w.profile, int(w.draw))),
+    log:
+        logs("mesh/{agent}/{profile}_draw{draw}_x{strength}_box{box}.log"),
+    benchmark:
+        bench("mesh/{agent}/{profile}/draw{draw}_x{strength}_box{box}.tsv")
+
+
 # The best agent's meshes on Table I's grid are its seed's (the same policy, seed states and pushes): copied.
 ruleorder: best_mesh > mesh
 

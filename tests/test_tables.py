@@ -225,8 +225,8 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     assert "The largest factor of each case: push set in 1, start states in 1 of 2" in md
     assert ("Without the 1 cases whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
             "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (largest: push set).") in md
-    # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.30, 0.50, >= 0.90; the mesh's own 0.35 lies among them
-    assert "a x30 0.35 against 0.30, 0.50, ≥ 0.90" in md
+    # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.50, 0.30, >= 0.90 (draw order); the mesh's own 0.35 lies among them
+    assert "a x30 0.35 against 0.50, 0.30, ≥ 0.90" in md
     assert "above every other draw's in 0, below every other draw's in 0, and within their range in 1 of 1 cases." in md
     # every other draw more benign than the mesh's own: the own set is the extreme one, and the page says what follows
     case["montecarlo_pushset_draws"] = [write(tmp_path, f"e{i}.json", {"status": "ok", "mean": m, "stderr": 1.0, "n": 500,
@@ -234,6 +234,42 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     md = mfpt_tables.decomposition({"cases": [case, fast]})[1]
     assert "below every other draw's in 1, and within their range in 0 of 1 cases: the mesh's own set is the most extreme" in md
     assert "| factor push set | push set, other draws | factor state discretisation |" in md
+
+
+def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_path):
+    from fracmesh import mfpt_tables
+
+    def mc(name, mean, censored=0):
+        return write(tmp_path, name, {"status": "ok", "mean": mean, "stderr": 1.0, "n": 500, "censored": censored, "cap": 500})
+
+    r = analysis(200, mfpt_exact_seeds=15.0, mfpt_eigen=14.0, chain_mc={"mean": 16.0, "censored": 0}, never_fail=0)
+    case = _case(tmp_path, mc("mc.json", 50.0), {"0.9": r})
+    case["montecarlo_pushset"] = {"p": mc("push.json", 20.0)}
+    # push-set Monte Carlo of draws 1-3: 40, 45 and a censored 80 of the fresh 50 -> 0.80, 0.90, >= 1.60
+    case["montecarlo_pushset_draws"] = [mc("d1.json", 40.0), mc("d2.json", 45.0), mc("d3.json", 80.0, censored=3)]
+    # the paper mesh on draws 1-3: exact MFPT 36, 42, 70 -> 0.72, 0.84, 1.40 of Monte Carlo (own: 15 -> 0.30)
+    case["mesh_draws"] = {"0.9": [write(tmp_path, f"m{d}.json", analysis(200 + d, mfpt_exact_seeds=e, never_fail=0))
+                                  for d, e in enumerate([36.0, 42.0, 70.0], 1)]}
+    df, md = mfpt_tables.decomposition({"cases": [case]})
+    assert "| push set, other draws | estimate ÷ MC, other draws |" in md and "| 0.80, 0.90, ≥ 1.60 | 0.72, 0.84, 1.40 |" in md
+    assert df.draws_estimate2.tolist() == [pytest.approx(0.84)] and df.draws_bound3.tolist() == [True]
+    # estimates 0.30-1.40 (x4.7), geometric mean (0.30 x 0.72 x 0.84 x 1.40)^(1/4) = 0.71; over each draw's own
+    # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out): it follows its pushes
+    assert ("a x30 box 0.9: estimate ÷ Monte Carlo 0.30 on the mesh's own push set, 0.72, 0.84, 1.40 on draws 1–3, whose "
+            "push-set factors are 0.80, 0.90, ≥ 1.60; over the 4 finite draws the estimate spans 0.30–1.40 (×4.7), "
+            "geometric mean 0.71. Divided by each draw's own push-set Monte Carlo") in md
+    assert "it spans 0.75–0.93 (×1.2): the estimate follows the draw of its pushes" in md
+    # a draw whose mesh never fails is infinite, left out of the spans; one that moves apart from its pushes is said so
+    case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
+    case["mesh_draws"]["0.9"][1] = write(tmp_path, "far.json", analysis(300, mfpt_exact_seeds=5.0, never_fail=0))
+    md = mfpt_tables.decomposition({"cases": [case]})[1]
+    assert "0.30 on the mesh's own push set, ∞, 0.10, 1.40 on draws 1–3 (∞: that mesh never fails)" in md
+    assert "over the 3 finite draws the estimate spans 0.10–1.40 (×14.0)" in md
+    assert "it spans 0.11–0.75 (×6.7): the estimate does not simply follow its push set" in md
+    # without mesh draws, neither the column nor the sentence
+    del case["mesh_draws"]
+    md = mfpt_tables.decomposition({"cases": [case]})[1]
+    assert "estimate ÷ MC, other draws" not in md and "rebuilt on other draws" not in md
 
 
 def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):

@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -82,6 +83,8 @@ def test_reference_plans_no_training_from_the_published_agents(workdir):
     counts = job_counts(snakemake(workdir, "-n", "all", "--configfile", "config/reference.yaml", "--quiet", "rules").stdout)
     assert "train_ars" not in counts and "train_sb3" not in counts
     assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) * 4 and counts["results_page"] == 1
+    mf = cfg["mfpt"]  # the MFPT validation's paper meshes on other draws of their push set, and their analyses
+    assert counts["mesh_draw"] == counts["analyse_mesh_draw"] == len(mf["strengths"]) * len(mf["boxes"]) * mf["mesh_draws"]
 
 
 @pytest.fixture(scope="module")
@@ -176,6 +179,20 @@ def test_the_report_front_page_shows_every_table_and_figure_in_a_browser(report,
     for section in ("Table I", "Table II", "MFPT", "Robustness", "Every agent", "Learning curves", "Cost"):
         assert any(h.startswith(section) for h in headings), (section, headings)
     assert rendered.count("<table") >= 6  # Table I (+ per seed), II, MFPT, robustness (+ per agent), baselines, cost
+
+
+def test_a_mesh_on_another_draw_of_the_push_set_is_built_on_that_draws_pushes(smoke):
+    """rule mesh_draw (config mfpt.mesh_draws): the same mesh with the random profile's seed + draw."""
+    from fracmesh import disturbances
+    from fracmesh.mesh import Mesh
+
+    target = "results/analysis/fixture/random25/draw2/x1/box2.json"
+    snakemake(smoke, target, "--cores", "2", "--configfile", "config/smoke.yaml")
+    mesh = Mesh.load(os.path.join(smoke, "results/mesh/fixture/random25/draw2/x1/box2.npz"))
+    assert mesh.meta["profile"]["seed"] == 2 and mesh.box_size == 2
+    assert np.allclose(mesh.disturbances, disturbances.random_xz(n=25, low=5.0, high=15.0, seed=2))
+    assert not np.allclose(mesh.disturbances, disturbances.random_xz(n=25, low=5.0, high=15.0, seed=0))
+    assert json.load(open(os.path.join(smoke, target)))["n_states"] == len(mesh.representatives)
 
 
 def test_rerun_does_nothing(smoke):

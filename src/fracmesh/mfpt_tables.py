@@ -10,6 +10,7 @@ apexes (steps of the apex map), the failing one included.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import pandas as pd
@@ -249,17 +250,36 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     return _csv_frame(rows), md
 
 
-def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float, bool]]:
-    """The push-set factor (push-set Monte Carlo / fresh Monte Carlo) of each other draw of the push set:
-    (factor, is a lower bound: that draw's rollouts were censored). Empty without a finite fresh mean."""
+def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float, bool] | None]:
+    """The push-set factor (push-set Monte Carlo / fresh Monte Carlo) of each other draw of the push set,
+    in draw order: (factor, is a lower bound: that draw's rollouts were censored), None for a draw that was
+    not run. Empty without a finite fresh mean."""
     if mc_fresh is None:
         return []
-    return [(d["mean"] / mc_fresh, not verdict.mc_finite(d)) for d in draws if d.get("status") == "ok"]
+    return [(d["mean"] / mc_fresh, not verdict.mc_finite(d)) if d.get("status") == "ok" else None for d in draws]
 
 
-def _draws_text(fs: list[tuple[float, bool]]) -> str:
-    """A cell: the factors of the other draws, low to high (≥: a censored draw's lower bound)."""
-    return ", ".join(("≥ " if b else "") + f"{f:.2f}" for f, b in sorted(fs)) if fs else "n/a"
+def _draws_text(fs: list[tuple[float, bool] | None]) -> str:
+    """A cell: the factors of the other draws, in draw order (≥: a censored draw's lower bound)."""
+    if not any(fs):
+        return "n/a"
+    return ", ".join("n/a" if f is None else ("≥ " if f[1] else "") + f"{f[0]:.2f}" for f in fs)
+
+
+def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[float | None]:
+    """The paper estimate (exact MFPT at the seed boxes) ÷ the fresh Monte Carlo mean of each mesh built
+    on another draw of the push set, in draw order: inf where that mesh never fails, None where it is
+    incomplete or there is no finite fresh mean."""
+    out: list[float | None] = []
+    for r in analyses:
+        ok = mc_fresh is not None and r.get("status") == "ok" and r.get("complete")
+        est = _num(r.get("mfpt_exact_seeds")) if ok else None
+        out.append(est / mc_fresh if est is not None else math.inf if ok and r.get("never_fail") else None)
+    return out
+
+
+def _factor_text(f: float | None) -> str:
+    return "n/a" if f is None or pd.isna(f) else "∞" if math.isinf(f) else f"{f:.2f}"
 
 
 def decomposition_rows(cases: list[dict]) -> list[dict]:
@@ -288,11 +308,17 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
             if not why and stages["exact_seeds"] is None:
                 why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
             fs = draw_factors(stages["mc_fresh"], draws)
+            run = [f for f in fs if f is not None]
+            est = mesh_draw_factors(stages["mc_fresh"], [atomic.read_json(p) for p in case.get("mesh_draws", {}).get(box, [])])
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
                          **verdict.decompose(*stages.values()), "not_split": why or None,
-                         "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in fs), default=None),
-                         "draws_max": max((f for f, _ in fs), default=None), "draws_bounds": sum(b for _, b in fs)})
+                         "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in run), default=None),
+                         "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
+                         "estimate ÷ MC, other draws": ", ".join(map(_factor_text, est)) if any(e is not None for e in est) else "n/a",
+                         **{f"draws_estimate{d}": e for d, e in enumerate(est, 1)},
+                         **{f"draws_pushset{d}": f and f[0] for d, f in enumerate(fs, 1)},
+                         **{f"draws_bound{d}": f and f[1] for d, f in enumerate(fs, 1)}})
     return rows
 
 
@@ -355,6 +381,48 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     return "\n\n".join(out)
 
 
+def _per_draw(r: dict, key: str) -> list:
+    """A row's per-draw values ``draws_<key>1``, ``draws_<key>2``, ... in draw order (NaN read as None)."""
+    n = sum(1 for c in r if re.fullmatch(rf"draws_{key}\d+", c))
+    return [None if pd.isna(v := r[f"draws_{key}{d}"]) else v for d in range(1, n + 1)]
+
+
+def _span(fs: list[float]) -> str:
+    return f"{min(fs):.2f}–{max(fs):.2f} (×{max(fs) / min(fs):.1f})"
+
+
+def mesh_draw_sentence(df: pd.DataFrame) -> str:
+    """Per case and box whose paper mesh was rebuilt on other draws of its push set: the estimate ÷ Monte
+    Carlo of every draw (the mesh's own first), its spread, and the spread of estimate ÷ each draw's own
+    push-set Monte Carlo, which is what the mesh adds to its push set: where that spread is the smaller,
+    the estimate follows the draw of its pushes."""
+    out = []
+    for r in df.to_dict("records"):
+        est, push = _per_draw(r, "estimate"), _per_draw(r, "pushset")
+        if not verdict.finite(r["exact_seeds"]) or not verdict.finite(r["mc_fresh"]) or not any(e is not None for e in est):
+            continue
+        bounds = [bool(b) for b in _per_draw(r, "bound")]
+        ests, pushes = [r["exact_seeds"] / r["mc_fresh"]] + est, [r["factor push set"]] + push
+        finite = [e for e in ests if e is not None and math.isfinite(e)]
+        added = [e / p for e, p, b in zip(ests, pushes, [False] + bounds) if e is not None and math.isfinite(e) and p and not b]
+        text = (f"{_case_label(r)} box {r['box']:g}: estimate ÷ Monte Carlo {ests[0]:.2f} on the mesh's own push set, "
+                + ", ".join(map(_factor_text, est)) + f" on draws 1–{len(est)}"
+                + (" (∞: that mesh never fails)" if any(e is not None and math.isinf(e) for e in est) else "")
+                + (f", whose push-set factors are {_draws_text([None if p is None else (p, b) for p, b in zip(push, bounds)])}"
+                   if push else "")
+                + f"; over the {len(finite)} finite draws the estimate spans {_span(finite)}, geometric mean "
+                f"{math.exp(sum(map(math.log, finite)) / len(finite)):.2f}")
+        if len(added) > 1:
+            follows = math.log(max(added) / min(added)) < math.log(max(finite) / min(finite)) / 2
+            text += (f". Divided by each draw's own push-set Monte Carlo instead (what the mesh adds to its pushes; "
+                     f"draws whose push-set Monte Carlo is a lower bound left out) it spans {_span(added)}: "
+                     + ("the estimate follows the draw of its pushes, so the draw of the push set, not the boxes, moves it"
+                        if follows else "the estimate does not simply follow its push set"))
+        out.append(text + ".")
+    return ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box): "
+            + " ".join(out)) if out else ""
+
+
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     """The paper estimator's MFPT error against Monte Carlo, split into causes, for every case."""
     df = pd.DataFrame(decomposition_rows(spec["cases"]))
@@ -366,18 +434,27 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     for c in verdict.CAUSES:
         show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
         show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
-    cols = [c for c in show.columns if not c.startswith("draws_") and c != "push set, other draws"]
+    drawn = ["push set, other draws", "estimate ÷ MC, other draws"]
+    cols = [c for c in show.columns if not c.startswith("draws_") and c not in drawn]
+    at = cols.index("factor push set") + 1
+    if any(c.get("mesh_draws") for c in spec["cases"]):
+        cols.insert(at, drawn[1])
     if any(c.get("montecarlo_pushset_draws") for c in spec["cases"]):
-        cols.insert(cols.index("factor push set") + 1, "push set, other draws")
+        cols.insert(at, drawn[0])
     show = show[cols].fillna("-")
-    note = (findings.block(dominant_sentence(df)) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
+    sentences = "\n\n".join(t for t in (dominant_sentence(df), mesh_draw_sentence(df)) if t)
+    legend = {drawn[0]: "push set, other draws: the push-set factor with other draws of the same push distribution (the "
+                        "profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and cap; ≥: its "
+                        "rollouts were censored), in draw order: the spread one draw of the set leaves in its factor.",
+              drawn[1]: "estimate ÷ MC, other draws: the exact MFPT at the seed boxes of the paper mesh built on each of "
+                        "those draws instead, over the fresh Monte Carlo mean, in draw order (config mfpt.mesh_draws; the "
+                        "MFPT validation's cases)."}
+    note = (findings.block(sentences) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
             "(the truth); mc_pushset, the same drawing only from the profile's own fixed pushes (the mesh's); "
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
             "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "
             "at the seed boxes; eigen, 1/(1 - λ₂). factor: stage / previous stage; share: |log factor| over the "
-            "sum of |log factors|. push set, other draws: the push-set factor with other draws of the same push "
-            "distribution (the profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and "
-            "cap; ≥: its rollouts were censored), the spread one draw of the set leaves in its factor.")
+            "sum of |log factors|." + "".join(" " + legend[c] for c in drawn if c in cols))
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 
