@@ -55,7 +55,9 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "| standard vs fractal | Wilcoxon (paired) | 0.25 / 0.5 |" in md
     assert "| standard | 0.4 | 100 | 120 | 140 |" in md
     assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
-    assert std["geo_lo"] >= 100 and std["geo_hi"] <= 140
+    # its interval: the t interval of the logs (4.605, 4.787, 4.942: mean 4.778, s 0.1684, t(0.975, 2) = 4.303), so
+    # exp(4.778 -+ 4.303 x 0.1684 / sqrt 3) reaches beyond the three sizes, as a bootstrap of them cannot
+    assert (std["geo_lo"], std["geo_hi"]) == (pytest.approx(78.23, abs=0.01), pytest.approx(180.6, abs=0.1))
     # the findings are the table's: fractal below standard, standard noise below standard, nothing survives Holm
     assert "- standard vs fractal: fractal's geometric mean is below standard's at 1 of 1 boxes." in md
     assert "- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 1 boxes." in md
@@ -98,13 +100,21 @@ def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_paper
     _, md = tables.mesh_sizes(spec)
     assert "fractal's geometric mean is below standard's at 1 of 2 boxes (not at 0.4)." in md
     # the paper's standard means are 64.9 (0.4) and 129 (0.3): ours 65 and 120
-    assert "- standard against the paper's means: ours below at boxes 0.3; at or above at 0.4." in md
+    # 65 +- 12.7 x 7.07 / sqrt 2 and 120 +- 12.7 x 28.3 / sqrt 2 (two seeds: t(0.975, 1) = 12.7) both cover the paper's
+    assert ("- standard against the paper's means: ours below at boxes 0.3; at or above at 0.4; the paper's mean lies "
+            "outside our mean's 95 % t interval at none of 2 boxes.") in md
+    # 30 and 31 at 0.4: 30.5 +- 6.4 lies below 64.9
+    low = {**spec, "regimes": {**spec["regimes"], "standard": {s: {**spec["regimes"]["standard"][s], "0.4": write(
+        tmp_path, f"low{s}.json", analysis(30 + int(s)))} for s in ("0", "1")}}}
+    assert ("ours below at boxes 0.4, 0.3; at or above at none; the paper's mean lies outside our mean's 95 % t interval "
+            "at 0.4 of 2 boxes.") in tables.mesh_sizes(low)[1]
     # a capped standard mesh at 0.3: its mean (120) is a lower bound below the paper's 129, so undetermined there,
     # and fractal's smaller mean is unaffected; capped fractal meshes make fractal's lower mean a bound only
     spec["regimes"]["standard"]["1"]["0.3"] = write(tmp_path, "capped.json", analysis(140, complete=False))
     md = tables.mesh_sizes(spec)[1]
     assert ("- standard against the paper's means: ours below at boxes none; at or above at 0.4; undetermined at 0.3 "
-            "(our mean there counts capped meshes, a lower bound below the paper's).") in md
+            "(our mean there counts capped meshes, a lower bound below the paper's); the paper's mean lies outside our "
+            "mean's 95 % t interval at none.") in md
     assert "below standard's at 1 of 2 boxes (not at 0.4)." in md
     spec["regimes"]["fractal"]["0"]["0.3"] = write(tmp_path, "capped2.json", analysis(20, complete=False))
     assert ("at 1 of 2 boxes (not at 0.4); at 0.3 the smaller one counts capped meshes, so that order is a bound only."
@@ -413,6 +423,8 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
             "inside our mean's 95 % t interval [1.26, 3.74].") in md
     assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it
     assert [line.endswith("| 4 of 4 |") for line in md.splitlines() if line.startswith("| fractal_noise_s1 |")] == [True]
+    best = [line for line in md.splitlines() if line.startswith("| best_fractal_noise |")]  # the best agent's row too
+    assert "| meshes fitted |" in md and len(best) == 1 and "| 4 of 4 |" in best[0]
     # a single-state mesh (the floor) and an incomplete one (a lower bound) are left out of the fit, and named
     a = per_seed["fractal_noise"]["0"]["analyses"]
     a["0.4"], a["0.1"] = write(tmp_path, "one.json", analysis(1)), write(tmp_path, "cap.json", analysis(9999, complete=False))

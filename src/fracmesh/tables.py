@@ -135,32 +135,32 @@ def holm(ps: list[float | None]) -> list[float | None]:
     return out
 
 
-def mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
-    """Mean of values and its 95 % percentile-bootstrap interval (resampling seeds); None for no values."""
-    if not len(v):
-        return None
-    x = np.asarray(v, float)
-    boot = np.random.default_rng(seed).choice(x, size=(draws, len(x))).mean(axis=1)
-    lo, hi = np.quantile(boot, [0.025, 0.975])
-    return float(x.mean()), float(lo), float(hi)
+def t_ppf(n: int) -> float:
+    """The two-sided 95 % Student-t quantile for a mean of ``n`` values (n - 1 degrees of freedom)."""
+    from scipy.stats import t
+
+    return float(t.ppf(0.975, n - 1))
 
 
 def t_interval(v: list[float]) -> tuple[float, float, float] | None:
     """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n)); None below 2 values.
     Used where n is a handful of seeds: a percentile bootstrap of 5 values under-covers."""
-    from scipy.stats import t
-
     if len(v) < 2:
         return None
     x = np.asarray(v, float)
-    h = t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+    h = t_ppf(len(x)) * x.std(ddof=1) / np.sqrt(len(x))
     return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
 
 
-def geometric_mean_ci(v: list[float], draws: int = 2000, seed: int = 0) -> tuple[float, float, float] | None:
-    """Geometric mean of positive values and its 95 % percentile-bootstrap interval (resampling seeds)."""
-    g = mean_ci(np.log(np.asarray(v, float)), draws, seed) if len(v) else None
-    return tuple(float(np.exp(x)) for x in g) if g else None
+def geometric_mean_ci(v: list[float]) -> tuple[float, float | None, float | None] | None:
+    """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs,
+    exponentiated (a percentile bootstrap of 5 seeds under-covers: it never reaches beyond the sample);
+    no interval for one value, None for none."""
+    if not len(v):
+        return None
+    logs = np.log(np.asarray(v, float))
+    g = t_interval(list(logs))
+    return tuple(float(np.exp(x)) for x in g) if g else (float(np.exp(logs[0])), None, None)
 
 
 def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], list[str], int]:
@@ -179,7 +179,7 @@ def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, i
 
 
 def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFrame, list[dict], dict]:
-    """Table I's rows (regime x box: mean, std, geometric mean with bootstrap interval, per-seed sizes),
+    """Table I's rows (regime x box: mean, std, geometric mean with its t interval on logs, per-seed sizes),
     its tests (COMPARISONS x box, Holm over all of them) and the per-seed sizes {(regime, box): {seed: n}}."""
     rows, per = [], {}
     for regime, seeds in regimes.items():
@@ -280,7 +280,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                  "scale, as ours in the per-agent Table I.")
     text = (f"# {title}\n\nMean ± std (sample std, n - 1) over the n seeds whose policy "
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
-            "bootstrap interval over seeds. An incomplete mesh (stopped by a size or time limit) counts with its "
+            "interval over seeds (the Student-t interval of the logs, exponentiated; a percentile bootstrap of so few "
+            "seeds under-covers). An incomplete mesh (stopped by a size or time limit) counts with its "
             "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative.\n\n"
             + "\n".join(md) + "\n")
     return df, text
@@ -423,10 +424,15 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         capped = g[(g["mean"] < g.paper) & (g.incomplete > 0)].box.tolist()
         below = g[(g["mean"] < g.paper) & (g.incomplete == 0)].box.tolist()
         above = g[g["mean"] >= g.paper].box.tolist()
+        # how sure: the paper's mean outside our mean's 95 % t interval over seeds (mean ± t s / sqrt n)
+        h = g.apply(lambda r: t_ppf(r.seeds) * r["std"] / np.sqrt(r.seeds) if r.seeds > 1 else np.nan, axis=1)
+        outside = g[((g.paper < g["mean"] - h) | (g.paper > g["mean"] + h)) & ~g.box.isin(capped)]
         out.append(f"- {regime.replace('_', ' ')} against the paper's means: ours below at boxes {_boxes(below)}; "
                    f"at or above at {_boxes(above)}"
                    + (f"; undetermined at {_boxes(capped)} (our mean there counts capped meshes, a lower bound "
-                      "below the paper's)" if capped else "") + ".")
+                      "below the paper's)" if capped else "")
+                   + f"; the paper's mean lies outside our mean's 95 % t interval at {_boxes(outside.box.tolist())}"
+                   + (f" of {len(g) - len(capped)} boxes" if len(g) - len(capped) > 1 else "") + ".")
     ps = [t for t in tests if t["p_holm"] is not None]
     if ps:
         best = min(ps, key=lambda t: t["p_value"])
@@ -480,16 +486,27 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
         for seed, a in seeds.items():
             rows.append({"kind": "seed", "agent": f"{regime}_s{seed}", "regime": regime, "seed": seed, **_dims_row(a)})
     df = pd.DataFrame(rows)
-    best = df[df.kind == "best"].drop(columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out") if c in df])
+    best = df[df.kind == "best"].copy()
+    best["meshes"] = [fitted_text(r) for r in best.itertuples()]
+    best = best.rename(columns={"meshes": "meshes fitted"}).drop(
+        columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out") if c in df])
     md = _markdown(best, "Table II: mesh dimensions of the best agents",
                    "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
                    "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes of more "
                    "than one state (a single-state mesh is the floor, not a measurement). "
-                   "_se: the standard error of each slope.")
+                   "_se: the least-squares standard error of each slope, which takes the sizes at different boxes for "
+                   "independent draws; one agent's meshes at nearby boxes are not (a size can even fall as the box "
+                   "shrinks), so it understates: the spread between seeds (Table II on every seed) is the uncertainty "
+                   "to read.")
     if per_seed:
         df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"))
         md += "\n" + text
     return df, md
+
+
+def fitted_text(r: Any) -> str:
+    """A Table II row's meshes in the fit: "8 of 9; left out: 0.336 (1 state)"."""
+    return f"{r.meshes} of {r.of_meshes}" + (f"; left out: {r.left_out}" if r.left_out else "")
 
 
 def _dims_row(a: dict) -> dict:
@@ -518,7 +535,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
              "| agent | trajectory dim | reachable dim ± se | meshes fitted |", "|---|---|---|---|"]
     for r in seeds.itertuples():
         lines.append(f"| {r.agent} | {_sig(r.trajectory_dim)} | {_sig(r.reachable_dim)} ± {_sig(r.reachable_dim_se, 2)} "
-                     f"| {r.meshes} of {r.of_meshes}" + (f"; left out: {r.left_out}" if r.left_out else "") + " |")
+                     f"| {fitted_text(r)} |")
     lines += ["", "| regime | n | trajectory dim: mean [95 % t] (paper's best seed) | reachable dim: mean [95 % t] "
               "(paper's best seed) |",
               "|---|---|---|---|"]
