@@ -132,7 +132,7 @@ def mfpt(spec: dict, fig) -> None:
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
                     ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center",
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
-                                bbox={"fc": "white", "ec": "none", "alpha": 0.9, "pad": 0.5})  # legible over its bar
+                                bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)  # on top of its bar, legible
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
                 ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
                         color=color, label=f"{est}: 1/(1-λ₂)")
@@ -142,7 +142,8 @@ def mfpt(spec: dict, fig) -> None:
             inf = [r for r in pts if r["mfpt_exact_seeds"] is None and r["never_fail"]]
             for r in inf:
                 ax.annotate("∞", (r["box"], top), xytext=(r["box"], top / 3), ha="center", color=color,
-                            arrowprops={"arrowstyle": "->", "color": color})
+                            arrowprops={"arrowstyle": "->", "color": color},
+                            bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)
         ax.axhline(1.0, color="k", lw=1)
         ax.axhspan(0.85, 1.15, color="tab:green", alpha=0.15, label="within 15 % of Monte Carlo")
         ax.set_xscale("log")

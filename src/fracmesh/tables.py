@@ -232,8 +232,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         cells = []
         for b in spec["boxes"]:
             r = df[(df.regime == regime) & (df.box == float(b))].iloc[0]
-            cell = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])}); geo {_sig(r['geo_mean'])} "
-                    f"[{_sig(r['geo_lo'])}, {_sig(r['geo_hi'])}]")
+            cell = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])}); geo {_sig(r['geo_mean'])}"
+                    + (f" [{_sig(r['geo_lo'])}, {_sig(r['geo_hi'])}]" if pd.notna(r["geo_lo"]) else ""))
             if r["incomplete"]:
                 cell += f" [{r['incomplete']} incomplete]"
             cells.append(cell)
