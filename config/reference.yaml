@@ -67,6 +67,7 @@ robustness:
   profile: random25
   box: 1.0
   strengths: [1, 5, 10, 20, 30]
+  mesh_draws: 3        # each mesh also on 3 other draws of its 25 pushes: is a never-failing mesh so on its own draw only?
   rollouts: 100
   cap: 100
 results_page:

@@ -286,6 +286,9 @@ properties:
       strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
       rollouts: {type: integer, minimum: 2, default: 200}
       cap: {type: integer, minimum: 1, default: 1000}
+      # each strength's mesh also built on other draws of a random profile's push set (as mfpt.mesh_draws):
+      # whether a mesh that never fails, or one far from Monte Carlo, is so only on its own draw of pushes
+      mesh_draws: {type: integer, minimum: 0, default: 0}
   results_page:
     type: object
     additionalProperties: false

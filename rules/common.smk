@@ -280,12 +280,13 @@ def pushset_draw_paths(agent, profile, strength, root=None):
             for d in range(1, config["montecarlo"].get("pushset_draws", 0) + 1)]
 
 
-def mesh_draw_paths(agent, profile, strength, box, root=None):
-    """The analyses of the paper mesh built on each other draw of a random profile (config mfpt.mesh_draws)."""
+def mesh_draw_paths(agent, profile, strength, box, draws, root=None):
+    """The analyses of the paper mesh built on each of ``draws`` other draws of a random profile (config
+    mfpt.mesh_draws, robustness.mesh_draws)."""
     if not drawable(profile):
         return []
     return [f"{root or RES}/analysis/{agent}/{profile}/draw{d}/x{fmt(strength)}/box{fmt(box)}.json"
-            for d in range(1, MF.get("mesh_draws", 0) + 1)]
+            for d in range(1, draws + 1)]
 
 
 def estimate_path(estimator, agent, profile, strength, box, root=None):
@@ -430,7 +431,8 @@ def spec_robustness(agents=None):
         "env": ENV,
         "agents": {
             a: {
-                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s)}
+                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s),
+                         "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0))}
                 for s in RB["strengths"]
             }
             for a in (ROBUST_AGENTS if agents is None else agents)
@@ -514,12 +516,13 @@ def spec_convergence():
 
 def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
-    validation = spec_mfpt(pushset=True)["cases"]
-    for c in validation:  # their paper meshes also on other draws of the push set
-        c["mesh_draws"] = {fmt(b): mesh_draw_paths(c["agent"], c["profile"], c["strength"], b) for b in MF["boxes"]}
-    cases = validation + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]) for a in ROBUST_AGENTS for s in RB["strengths"]]
-    for c in cases:
+    cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
+                                                 for a in ROBUST_AGENTS for s in RB["strengths"]]
+    n = len(MF["strengths"])  # the first n are the validation's: their paper meshes on other draws of the push set
+    for i, c in enumerate(cases):
         c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
+        draws = MF.get("mesh_draws", 0) if i < n else RB.get("mesh_draws", 0)
+        c["mesh_draws"] = {b: mesh_draw_paths(c["agent"], c["profile"], c["strength"], b, draws) for b in c["estimators"]["paper"]}
     return {"cases": cases}
 
 

@@ -43,6 +43,14 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     assert [t.get_text() for t in shown[2].texts if "FALSE" in t.get_text()] == ["FALSE-SAFE at x1"]
     assert not [t for ax in shown if ax is not shown[2] for t in ax.texts if "FALSE" in t.get_text()]
     plt.close(fig)
+    # the false-safe mesh on two other draws of its push set: one fails (10 apexes), one never does (at the top)
+    spec["agents"]["a2"]["1"]["draws"] = [fails, safe]
+    fig = plt.figure()
+    figures.robustness(spec, fig)
+    ax = [ax for ax in fig.axes if ax.axison][2]
+    line = next(ln for ln in ax.lines if ln.get_label() == "mesh on other push-set draws (top: ∞)")
+    assert list(line.get_ydata()) == [10.0, 1e4] and np.allclose(line.get_xdata(), [1.16, 1.16])
+    plt.close(fig)
 
 
 def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path):

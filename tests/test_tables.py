@@ -292,6 +292,30 @@ def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):
     assert "| faller | no | n/a |" in md and "| hopper | yes |" in md
 
 
+def test_robustness_shows_each_mesh_on_other_push_set_draws_and_whether_a_false_safe_one_fails_there(tmp_path):
+    # a mesh that never fails while 2 of 100 rollouts fall (FALSE-SAFE); on draws 1-3 it fails with MFPT 40 and 90
+    # on two of them and never on the third
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 98.7, "stderr": 1.0, "n": 100, "censored": 98, "cap": 100})
+    never = analysis(10, mfpt_exact_seeds=None, mfpt_exact_ci=[40.0, 9000.0], never_fail=10, failure_fraction=0.0)
+    draws = [analysis(12, mfpt_exact_seeds=40.0, never_fail=0), analysis(11, mfpt_exact_seeds=None, never_fail=11),
+             analysis(14, mfpt_exact_seeds=90.0, never_fail=0)]
+    row = {"analysis": write(tmp_path, "own.json", never), "montecarlo": mc,
+           "draws": [write(tmp_path, f"d{d}.json", a) for d, a in enumerate(draws, 1)]}
+    df, md = tables.robustness({"agents": {"a": {"10": row}}})
+    assert df.draws_mfpt1.tolist() == [40.0] and df.draws_mfpt2.tolist() == [float("inf")]
+    assert "| mfpt_exact, other draws |" in md and "| 40, ∞, 90 |" in md and "FALSE-SAFE" in md
+    assert ("- The false-safe meshes built on other draws of their push set (the same seeds, strength and box): a x10 "
+            "fails on 2 of 3 (40, ∞, 90 apexes against Monte Carlo's ≥ 98.7). 1 of 1 fail on some other draw: for those, "
+            "the mesh's own finite push set missed the pushes that fell the rollouts.") in md
+    # never failing on any draw either: said so; without draws, no column and no sentence
+    row["draws"] = [write(tmp_path, f"n{d}.json", draws[1]) for d in (1, 2, 3)]
+    assert "0 of 1 fail on some other draw: at this box no draw of the push set finds" in tables.robustness(
+        {"agents": {"a": {"10": row}}})[1]
+    del row["draws"]
+    md = tables.robustness({"agents": {"a": {"10": row}}})[1]
+    assert "other draws" not in md
+
+
 def test_mesh_cell_flags_incomplete_meshes():
     assert tables.mesh_cell(analysis(2500, complete=False)) == ">= 2500"
     assert tables.mesh_cell(analysis(12)) == "12"

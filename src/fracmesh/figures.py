@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fracmesh import atomic, markov, verdict  # noqa: E402
+from fracmesh import atomic, markov, mfpt_tables, verdict  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 
@@ -280,13 +280,14 @@ def robustness(spec: dict, fig) -> None:
         s_vals = sorted(per, key=float)
         an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
         mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
+        drawn = [mfpt_tables.draw_mfpts([atomic.read_json(p) for p in per[s].get("draws", [])]) for s in s_vals]
         if any(r.get("status") == "ok" for r in mc):
-            data.append((agent, [float(s) for s in s_vals], an, mc))
+            data.append((agent, [float(s) for s in s_vals], an, mc, drawn))
     cols = min(4, max(len(data), 1))
     rows = max(1, -(-len(data) // cols))
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
     top = 1e4
-    for ax, (agent, x, an, mc) in zip(axes, data):
+    for ax, (agent, x, an, mc, drawn) in zip(axes, data):
         ok = [i for i, r in enumerate(mc) if r.get("status") == "ok"]
         exact_mc = [i for i in ok if not mc[i].get("censored")]
         cens = [i for i in ok if mc[i].get("censored")]
@@ -307,6 +308,9 @@ def robustness(spec: dict, fig) -> None:
             if r.get("status") == "ok" and r.get("complete") and r.get("never_fail"):
                 ax.annotate("∞", (x[i] * 1.08, top), xytext=(x[i] * 1.08, top / 4), ha="center", color="tab:blue",
                             fontsize=8, arrowprops={"arrowstyle": "->", "color": "tab:blue"})
+        other = [(x[i] * 1.16, min(m, top)) for i, ms in enumerate(drawn) for m in ms if m is not None]
+        if other:  # the same mesh on other draws of its push set (at the top: that one never fails)
+            ax.plot(*zip(*other), "x", color="tab:blue", ms=4, alpha=0.7, label="mesh on other push-set draws (top: ∞)")
         unsafe = [x[i] for i in range(len(x)) if verdict.false_safe(an[i], mc[i])]
         if unsafe:  # the mesh never fails while rollouts fall
             ax.text(0.03, 0.97, "FALSE-SAFE at " + ", ".join(f"x{v:g}" for v in unsafe), transform=ax.transAxes,

@@ -266,20 +266,27 @@ def _draws_text(fs: list[tuple[float, bool] | None]) -> str:
     return ", ".join("n/a" if f is None else ("≥ " if f[1] else "") + f"{f[0]:.2f}" for f in fs)
 
 
-def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[float | None]:
-    """The paper estimate (exact MFPT at the seed boxes) ÷ the fresh Monte Carlo mean of each mesh built
-    on another draw of the push set, in draw order: inf where that mesh never fails, None where it is
-    incomplete or there is no finite fresh mean."""
+def draw_mfpts(analyses: list[dict]) -> list[float | None]:
+    """The paper estimate (exact MFPT at the seed boxes, apexes) of each mesh built on another draw of the
+    push set, in draw order: inf where that mesh never fails, None where it is incomplete or has no gait."""
     out: list[float | None] = []
     for r in analyses:
-        ok = mc_fresh is not None and r.get("status") == "ok" and r.get("complete")
+        ok = r.get("status") == "ok" and r.get("complete")
         est = _num(r.get("mfpt_exact_seeds")) if ok else None
-        out.append(est / mc_fresh if est is not None else math.inf if ok and r.get("never_fail") else None)
+        out.append(est if est is not None else math.inf if ok and r.get("never_fail") else None)
     return out
 
 
-def _factor_text(f: float | None) -> str:
-    return "n/a" if f is None or pd.isna(f) else "∞" if math.isinf(f) else f"{f:.2f}"
+def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[float | None]:
+    """``draw_mfpts`` ÷ the fresh Monte Carlo mean; empty without a finite one."""
+    return [] if mc_fresh is None else [None if m is None else m / mc_fresh for m in draw_mfpts(analyses)]
+
+
+def draws_text(values: list[float | None], fmt=lambda f: f"{f:.2f}") -> str:
+    """A cell: per-draw values in draw order (∞: that mesh never fails; n/a: none), "n/a" for no draw."""
+    if not any(v is not None and not pd.isna(v) for v in values):
+        return "n/a"
+    return ", ".join("n/a" if v is None or pd.isna(v) else "∞" if math.isinf(v) else fmt(v) for v in values)
 
 
 def decomposition_rows(cases: list[dict]) -> list[dict]:
@@ -315,7 +322,7 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                          **verdict.decompose(*stages.values()), "not_split": why or None,
                          "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in run), default=None),
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
-                         "estimate ÷ MC, other draws": ", ".join(map(_factor_text, est)) if any(e is not None for e in est) else "n/a",
+                         "estimate ÷ MC, other draws": draws_text(est),
                          **{f"draws_estimate{d}": e for d, e in enumerate(est, 1)},
                          **{f"draws_pushset{d}": f and f[0] for d, f in enumerate(fs, 1)},
                          **{f"draws_bound{d}": f and f[1] for d, f in enumerate(fs, 1)}})
@@ -406,7 +413,7 @@ def mesh_draw_sentence(df: pd.DataFrame) -> str:
         finite = [e for e in ests if e is not None and math.isfinite(e)]
         added = [e / p for e, p, b in zip(ests, pushes, [False] + bounds) if e is not None and math.isfinite(e) and p and not b]
         text = (f"{_case_label(r)} box {r['box']:g}: estimate ÷ Monte Carlo {ests[0]:.2f} on the mesh's own push set, "
-                + ", ".join(map(_factor_text, est)) + f" on draws 1–{len(est)}"
+                + draws_text(est) + f" on draws 1–{len(est)}"
                 + (" (∞: that mesh never fails)" if any(e is not None and math.isinf(e) for e in est) else "")
                 + (f", whose push-set factors are {_draws_text([None if p is None else (p, b) for p, b in zip(push, bounds)])}"
                    if push else "")

@@ -6,6 +6,8 @@ the paper reports stand beside ours.
 
 from __future__ import annotations
 
+import math
+import re
 from typing import Any
 
 import numpy as np
@@ -597,6 +599,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
             hops = r.get("status") == "ok"
             ok = hops and r.get("complete")
+            draws = mfpt_tables.draw_mfpts([atomic.read_json(p) for p in paths.get("draws", [])])
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"),
@@ -609,6 +612,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          "mfpt_eigen [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_eigen"), r.get("mfpt_eigen_ci"),
                                                                     r.get("never_fail")) if ok else "n/a",
                          "never_fail": r.get("never_fail"),
+                         **({"mfpt_exact, other draws": mfpt_tables.draws_text(draws, mfpt_tables._g)} if draws else {}),
+                         **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"),
@@ -621,9 +626,13 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
-    detail = _markdown(df.drop(columns=["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"]), "Per agent and strength",
+    hidden = ["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"] + [c for c in df if c.startswith("draws_")]
+    drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
+             "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order. " if any(c.startswith("draws_") for c in df)
+             else "")
+    detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
-                       "so there is no mesh. ∞ with never_fail > 0: some states never fail under this "
+                       f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
@@ -645,6 +654,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     fs = df[df.verdict.str.contains("FALSE-SAFE", na=False)] if "verdict" in df else df.iloc[:0]
     out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
                + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
+    out += false_safe_draws(fs)
     both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)] if "mc_cap" in df else df.iloc[:0]
     if len(both):
         ratio = both.mfpt_exact_seeds / both.mc_mean
@@ -665,6 +675,26 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                    f"rate below about 3/{n * cap:g} per apex (95 %, the rule of three): an MFPT above ~{n * cap / 3:.3g} "
                    "cannot be told from never.")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
+
+
+def false_safe_draws(fs: pd.DataFrame) -> list[str]:
+    """For the false-safe rows whose mesh was also built on other draws of its push set: in how many of
+    them it fails, with their exact MFPTs (one sentence; none without draws)."""
+    cols = sorted((c for c in fs if re.fullmatch(r"draws_mfpt\d+", c)), key=lambda c: int(c[len("draws_mfpt"):]))
+    if not cols or fs.empty:
+        return []
+    parts, failing = [], 0
+    for r in fs.to_dict("records"):
+        ms = [None if pd.isna(r[c]) else r[c] for c in cols]
+        fails = [m for m in ms if m is not None and math.isfinite(m)]
+        failing += bool(fails)
+        parts.append(f"{r['agent']} x{r['strength']:g} fails on {len(fails)} of {len(ms)} ("
+                     + mfpt_tables.draws_text(ms, mfpt_tables._g) + " apexes against Monte Carlo's "
+                     + ("≥ " if r["mc_censored"] else "") + f"{r['mc_mean']:.3g})")
+    return ["- The false-safe meshes built on other draws of their push set (the same seeds, strength and box): "
+            + "; ".join(parts) + f". {failing} of {len(parts)} fail on some other draw"
+            + (": for those, the mesh's own finite push set missed the pushes that fell the rollouts." if failing else
+               ": at this box no draw of the push set finds what fells the rollouts.")]
 
 
 def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
