@@ -38,7 +38,7 @@ mfpt:                  # the paper's strength, and x30, where the best fractal n
   caps: [100, 500]     # at x1 nothing falls: every rollout runs to the cap
   boxes: [0.9, 0.7]   # x30: 214 and 582 states; the sampled cell map goes finer as a convergence case
   estimators: [paper, sampled]       # Algorithm 1 beside the sampled cell map (10 arrivals x 10 fresh pushes a box)
-  mesh_draws: 3        # the paper meshes also on 3 other draws of the 100 pushes (seeds 1-3; the push-set Monte Carlo's)
+  mesh_draws: 3        # the box-0.9 paper meshes also on 3 other draws of the 100 pushes (seeds 1-3, as the push-set Monte Carlo's)
 montecarlo: {rollouts: 1000, cap: 500, seed: 0, pushset_draws: 3}
 mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
 profiles:              # the robustness sweep's meshes: 25 of the same random pushes (its Monte Carlo draws afresh)

@@ -226,8 +226,8 @@ properties:
       caps: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
       boxes: {$ref: "#/definitions/boxes"}
       estimators: {$ref: "#/definitions/estimator_list"}
-      # the paper estimator's meshes of these cases also built on other draws of a random profile's push
-      # set (its seed + 1, + 2, ...; the push-set Monte Carlo's draws): how far the estimate moves with the draw
+      # the paper estimator's mesh of these cases at the coarsest box also built on other draws of a random
+      # profile's push set (its seed + 1, + 2, ...; the push-set Monte Carlo's): how far the estimate moves with the draw
       mesh_draws: {type: integer, minimum: 0, default: 0}
   estimators:
     type: object

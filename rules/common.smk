@@ -518,11 +518,12 @@ def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
     cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
                                                  for a in ROBUST_AGENTS for s in RB["strengths"]]
-    n = len(MF["strengths"])  # the first n are the validation's: their paper meshes on other draws of the push set
+    n = len(MF["strengths"])  # the first n are the validation's: their coarsest paper mesh on other draws of the push set
     for i, c in enumerate(cases):
         c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
         draws = MF.get("mesh_draws", 0) if i < n else RB.get("mesh_draws", 0)
-        c["mesh_draws"] = {b: mesh_draw_paths(c["agent"], c["profile"], c["strength"], b, draws) for b in c["estimators"]["paper"]}
+        box = max(c["estimators"]["paper"], key=float)
+        c["mesh_draws"] = {box: mesh_draw_paths(c["agent"], c["profile"], c["strength"], box, draws)}
     return {"cases": cases}
 
 

@@ -83,8 +83,10 @@ def test_reference_plans_no_training_from_the_published_agents(workdir):
     counts = job_counts(snakemake(workdir, "-n", "all", "--configfile", "config/reference.yaml", "--quiet", "rules").stdout)
     assert "train_ars" not in counts and "train_sb3" not in counts
     assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) * 4 and counts["results_page"] == 1
-    mf = cfg["mfpt"]  # the MFPT validation's paper meshes on other draws of their push set, and their analyses
-    assert counts["mesh_draw"] == counts["analyse_mesh_draw"] == len(mf["strengths"]) * len(mf["boxes"]) * mf["mesh_draws"]
+    # the MFPT validation's coarsest paper meshes and the sweep's on other draws of their push set, and their analyses
+    mf, rb = cfg["mfpt"], cfg["robustness"]
+    drawn = len(mf["strengths"]) * mf["mesh_draws"] + len(rb["agents"]) * len(rb["strengths"]) * rb["mesh_draws"]
+    assert counts["mesh_draw"] == counts["analyse_mesh_draw"] == drawn
 
 
 @pytest.fixture(scope="module")

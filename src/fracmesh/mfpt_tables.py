@@ -454,8 +454,8 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
                         "profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and cap; ≥: its "
                         "rollouts were censored), in draw order: the spread one draw of the set leaves in its factor.",
               drawn[1]: "estimate ÷ MC, other draws: the exact MFPT at the seed boxes of the paper mesh built on each of "
-                        "those draws instead, over the fresh Monte Carlo mean, in draw order (config mfpt.mesh_draws; the "
-                        "MFPT validation's cases)."}
+                        "those draws instead, over the fresh Monte Carlo mean, in draw order (config mfpt.mesh_draws: the "
+                        "MFPT validation's cases at their coarsest box; robustness.mesh_draws: the sweep's)."}
     note = (findings.block(sentences) + "\n\nStages, one change each: mc_fresh, Monte Carlo with a fresh push every apex "
             "(the truth); mc_pushset, the same drawing only from the profile's own fixed pushes (the mesh's); "
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
