@@ -27,11 +27,12 @@ SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
 OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: the test tells them apart
            "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
-           # the paper estimator only (the DAG below counts its 8 jobs), on 25 pushes: the cancelled mesh
-           # (~20 s) is still running when the test finds it in the queue, a second after its first checkpoint
-           "mfpt": {"estimators": ["paper"], "profile": "random25"},
+           # the paper estimator only (the DAG below counts its 8 jobs), on 100 pushes: the cancelled
+           # mesh must still be running when the test finds it in the queue (on the 25-push set the
+           # fixture's x15 mesh has 3 states and is done in 4 s)
+           "mfpt": {"estimators": ["paper"], "profile": "random100"},
            "montecarlo": {"rollouts": 10, "cap": 20}}  # short Monte Carlo: the jobs, not their numbers, are tested
-CANCEL = "results/mesh/fixture/random25/x15/box1.npz"  # the longest job: cancelled mid-build
+CANCEL = "results/mesh/fixture/random100/x15/box1.npz"  # the longest job (~40 s): cancelled mid-build
 FAST = ["--slurm-init-seconds-before-status-checks", "2"]  # poll sacct soon (the default waits 40 s)
 
 
@@ -91,7 +92,7 @@ def on_cluster(cluster, tmp_path_factory):
     run = subprocess.Popen([SNAKEMAKE, TARGET, "--profile", "profiles/slurm", *FAST, *CONFIG], cwd=d, env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     checkpoint = os.path.join(d, CANCEL + ".partial.npz")
-    wildcards = "rule_mesh_wildcards_fixture_random25_15_1"
+    wildcards = "rule_mesh_wildcards_fixture_random100_15_1"
     wait_for("a checkpoint of the mesh job", lambda: os.path.exists(checkpoint))
     queue = subprocess.run(["squeue", "-h", "-o", "%i|%k|%T"], env=env, capture_output=True, text=True, check=True).stdout
     job = next(dict(zip(("id", "comment", "state"), line.split("|"))) for line in queue.splitlines()
@@ -109,7 +110,7 @@ def test_a_cancelled_job_fails_alone_and_resumes_from_its_checkpoint(on_cluster)
     assert first["rc"] != 0 and "Error in rule mesh" in first["out"] and f"SLURM-job '{first['cancelled']}'" in first["out"]
     assert first["checkpoint"]  # the cancelled build left its checkpoint
     assert os.path.exists(os.path.join(d, "results/seeds/fixture.npz"))  # what other jobs finished is kept
-    log = open(os.path.join(d, "logs/mesh/fixture/random25_x15_box1.log")).read()
+    log = open(os.path.join(d, "logs/mesh/fixture/random100_x15_box1.log")).read()
     assert "mesh: resuming from" in log
 
 
