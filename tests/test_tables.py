@@ -276,6 +276,16 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     assert "0.30 on the mesh's own push set, ∞, 0.10, 1.40 on draws 1–3 (∞: that mesh never fails)" in md
     assert "over the 3 finite draws the estimate spans 0.10–1.40 (×14.0)" in md
     assert "it spans 0.11–0.75 (×6.7): the estimate does not simply follow its push set" in md
+    # a case whose draws hardly move it is listed in one clause; an own push-set factor that is not finite is left out
+    case["mesh_draws"]["0.9"] = [write(tmp_path, f"s{d}.json", analysis(200, mfpt_exact_seeds=e, never_fail=0))
+                                 for d, e in enumerate([15.5, 16.0, 17.0], 1)]
+    md = mfpt_tables.decomposition({"cases": [case]})[1]
+    assert "The draw hardly moves the estimate (its spread over the draws under ×1.25) in: a x30 (0.30–0.34 (×1.1))." in md
+    case["montecarlo_pushset"] = {"p": mc("pcens.json", 60.0, censored=5)}
+    case["mesh_draws"]["0.9"][2] = write(tmp_path, "s4.json", analysis(200, mfpt_exact_seeds=60.0, never_fail=0))
+    md = mfpt_tables.decomposition({"cases": [case]})[1]
+    # own: 0.30 with no finite push-set factor; draws 0.31 / 0.80, 0.32 / 0.90 (the censored third left out)
+    assert "×nan" not in md and "it spans 0.36–0.39 (×1.1): the estimate follows the draw of its pushes" in md
     # without mesh draws, neither the column nor the sentence
     del case["mesh_draws"]
     md = mfpt_tables.decomposition({"cases": [case]})[1]

@@ -398,12 +398,16 @@ def _span(fs: list[float]) -> str:
     return f"{min(fs):.2f}–{max(fs):.2f} (×{max(fs) / min(fs):.1f})"
 
 
+STEADY_SPREAD = 1.25  # max / min of a case's estimates over the draws below which the draw hardly moves it
+
+
 def mesh_draw_sentence(df: pd.DataFrame) -> str:
     """Per case and box whose paper mesh was rebuilt on other draws of its push set: the estimate ÷ Monte
     Carlo of every draw (the mesh's own first), its spread, and the spread of estimate ÷ each draw's own
     push-set Monte Carlo, which is what the mesh adds to its push set: where that spread is the smaller,
-    the estimate follows the draw of its pushes."""
-    out = []
+    the estimate follows the draw of its pushes. Cases whose estimates spread less than ``STEADY_SPREAD``
+    are listed together."""
+    out, steady = [], []
     for r in df.to_dict("records"):
         est, push = _per_draw(r, "estimate"), _per_draw(r, "pushset")
         if not verdict.finite(r["exact_seeds"]) or not verdict.finite(r["mc_fresh"]) or not any(e is not None for e in est):
@@ -411,7 +415,11 @@ def mesh_draw_sentence(df: pd.DataFrame) -> str:
         bounds = [bool(b) for b in _per_draw(r, "bound")]
         ests, pushes = [r["exact_seeds"] / r["mc_fresh"]] + est, [r["factor push set"]] + push
         finite = [e for e in ests if e is not None and math.isfinite(e)]
-        added = [e / p for e, p, b in zip(ests, pushes, [False] + bounds) if e is not None and math.isfinite(e) and p and not b]
+        if max(finite) / min(finite) < STEADY_SPREAD and len(finite) == len(ests):
+            steady.append(f"{_case_label(r)} ({_span(finite)})")
+            continue
+        added = [e / p for e, p, b in zip(ests, pushes, [False] + bounds)
+                 if e is not None and math.isfinite(e) and verdict.finite(p) and not b]
         text = (f"{_case_label(r)} box {r['box']:g}: estimate ÷ Monte Carlo {ests[0]:.2f} on the mesh's own push set, "
                 + draws_text(est) + f" on draws 1–{len(est)}"
                 + (" (∞: that mesh never fails)" if any(e is not None and math.isinf(e) for e in est) else "")
@@ -426,6 +434,9 @@ def mesh_draw_sentence(df: pd.DataFrame) -> str:
                      + ("the estimate follows the draw of its pushes, so the draw of the push set, not the boxes, moves it"
                         if follows else "the estimate does not simply follow its push set"))
         out.append(text + ".")
+    if steady:
+        out.append(f"The draw hardly moves the estimate (its spread over the draws under ×{STEADY_SPREAD:g}) in: "
+                   + ", ".join(steady) + ".")
     return ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box): "
             + " ".join(out)) if out else ""
 
