@@ -48,7 +48,7 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     fig = plt.figure()
     figures.robustness(spec, fig)
     ax = [ax for ax in fig.axes if ax.axison][2]
-    line = next(ln for ln in ax.lines if ln.get_label() == "mesh on other push-set draws (top: ∞)")
+    line = next(ln for ln in ax.lines if ln.get_label() == "mesh on other push-set draws (top: ∞ or above the axis)")
     assert list(line.get_ydata()) == [10.0, 1e4] and np.allclose(line.get_xdata(), [1.16, 1.16])
     plt.close(fig)
 

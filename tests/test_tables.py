@@ -265,6 +265,10 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     assert df.draws_estimate2.tolist() == [pytest.approx(0.84)] and df.draws_bound3.tolist() == [True]
     # estimates 0.30-1.40 (x4.7), geometric mean (0.30 x 0.72 x 0.84 x 1.40)^(1/4) = 0.71; over each draw's own
     # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out): it follows its pushes
+    # of the four draws the own one (0.30) is the farthest from 1; the geometric mean 0.71 is not within 15 %
+    assert ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box), 1 cases: the "
+            "mesh's own draw is the farthest from Monte Carlo of its case's draws in 1; the geometric mean of the estimate "
+            "over the draws is within 15% of Monte Carlo in 0 of 1, the own draw alone in 0. Per case: a x30") in md
     assert ("a x30 box 0.9: estimate ÷ Monte Carlo 0.30 on the mesh's own push set, 0.72, 0.84, 1.40 on draws 1–3, whose "
             "push-set factors are 0.80, 0.90, ≥ 1.60; over the 4 finite draws the estimate spans 0.30–1.40 (×4.7), "
             "geometric mean 0.71. Divided by each draw's own push-set Monte Carlo") in md

@@ -310,7 +310,7 @@ def robustness(spec: dict, fig) -> None:
                             fontsize=8, arrowprops={"arrowstyle": "->", "color": "tab:blue"})
         other = [(x[i] * 1.16, min(m, top)) for i, ms in enumerate(drawn) for m in ms if m is not None]
         if other:  # the same mesh on other draws of its push set (at the top: that one never fails)
-            ax.plot(*zip(*other), "x", color="tab:blue", ms=4, alpha=0.7, label="mesh on other push-set draws (top: ∞)")
+            ax.plot(*zip(*other), "x", color="tab:blue", ms=4, alpha=0.7, label="mesh on other push-set draws (top: ∞ or above the axis)")
         unsafe = [x[i] for i in range(len(x)) if verdict.false_safe(an[i], mc[i])]
         if unsafe:  # the mesh never fails while rollouts fall
             ax.text(0.03, 0.97, "FALSE-SAFE at " + ", ".join(f"x{v:g}" for v in unsafe), transform=ax.transAxes,

@@ -401,13 +401,13 @@ def _span(fs: list[float]) -> str:
 STEADY_SPREAD = 1.25  # max / min of a case's estimates over the draws below which the draw hardly moves it
 
 
-def mesh_draw_sentence(df: pd.DataFrame) -> str:
+def mesh_draw_sentence(df: pd.DataFrame, tol: float = 0.15) -> str:
     """Per case and box whose paper mesh was rebuilt on other draws of its push set: the estimate ÷ Monte
     Carlo of every draw (the mesh's own first), its spread, and the spread of estimate ÷ each draw's own
     push-set Monte Carlo, which is what the mesh adds to its push set: where that spread is the smaller,
     the estimate follows the draw of its pushes. Cases whose estimates spread less than ``STEADY_SPREAD``
     are listed together."""
-    out, steady = [], []
+    out, steady, cases = [], [], []
     for r in df.to_dict("records"):
         est, push = _per_draw(r, "estimate"), _per_draw(r, "pushset")
         if not verdict.finite(r["exact_seeds"]) or not verdict.finite(r["mc_fresh"]) or not any(e is not None for e in est):
@@ -415,6 +415,7 @@ def mesh_draw_sentence(df: pd.DataFrame) -> str:
         bounds = [bool(b) for b in _per_draw(r, "bound")]
         ests, pushes = [r["exact_seeds"] / r["mc_fresh"]] + est, [r["factor push set"]] + push
         finite = [e for e in ests if e is not None and math.isfinite(e)]
+        cases.append((ests[0], finite))
         if max(finite) / min(finite) < STEADY_SPREAD and len(finite) == len(ests):
             steady.append(f"{_case_label(r)} ({_span(finite)})")
             continue
@@ -437,8 +438,16 @@ def mesh_draw_sentence(df: pd.DataFrame) -> str:
     if steady:
         out.append(f"The draw hardly moves the estimate (its spread over the draws under ×{STEADY_SPREAD:g}) in: "
                    + ", ".join(steady) + ".")
-    return ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box): "
-            + " ".join(out)) if out else ""
+    if not out:
+        return ""
+    far = sum(abs(math.log(own)) >= max(abs(math.log(e)) for e in fs) for own, fs in cases)
+    gm = [math.exp(sum(map(math.log, fs)) / len(fs)) for _, fs in cases]
+    near = sum(abs(g - 1) <= tol for g in gm)
+    near_own = sum(abs(own - 1) <= tol for own, _ in cases)
+    return (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box), {len(cases)} "
+            f"cases: the mesh's own draw is the farthest from Monte Carlo of its case's draws in {far}; the geometric "
+            f"mean of the estimate over the draws is within {tol:.0%} of Monte Carlo in {near} of {len(cases)}, the own "
+            f"draw alone in {near_own}. Per case: " + " ".join(out))
 
 
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:

@@ -59,7 +59,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (squares; "
                   "hollow triangles: censored, a lower bound), the mesh's exact MFPT with its 95 % interval (circles), "
                   "∞: the mesh never fails; crosses, where the run built them (robustness.mesh_draws): the same mesh on "
-                  "other draws of its push set (at the top: that one never fails).",
+                  "other draws of its push set (at the top: that one never fails, or its MFPT is above the axis).",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "
