@@ -3,7 +3,8 @@
 
 Spec (built by the workflow, ``mfpt_case`` in rules/common.smk): ``{"cases": [{agent, profile,
 strength, estimators: {label: {box: analysis JSON}}, montecarlo: JSON, montecarlo_pushset:
-{profile: JSON}, montecarlo_pushset_draws: [JSON of other draws of the set]}]}``. MFPTs are in
+{profile: JSON}, montecarlo_pushset_draws: [JSON of other draws of the set], mesh_draws: {box: [analysis
+JSON of the paper mesh built on each of those draws]}}]}``; both draw lists in draw order. MFPTs are in
 apexes (steps of the apex map), the failing one included.
 """
 
