@@ -266,9 +266,10 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     # estimates 0.30-1.40 (x4.7), geometric mean (0.30 x 0.72 x 0.84 x 1.40)^(1/4) = 0.71; over each draw's own
     # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out): it follows its pushes
     # of the four draws the own one (0.30) is the farthest from 1; the geometric mean 0.71 is not within 15 %
-    assert ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box), 1 cases: the "
-            "mesh's own draw is the farthest from Monte Carlo of its case's draws in 1; the geometric mean of the estimate "
-            "over the draws is within 15% of Monte Carlo in 0 of 1, the own draw alone in 0. Per case: a x30") in md
+    assert ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the 1 cases "
+            "whose rollouts last 2 apexes or more on average: the mesh's own draw is strictly the farthest from Monte Carlo "
+            "of its case's draws in 1; the geometric mean of the estimate over the draws is within 15% of Monte Carlo in "
+            "0 of 1, the own draw alone in 0. Per case: a x30") in md
     assert ("a x30 box 0.9: estimate ÷ Monte Carlo 0.30 on the mesh's own push set, 0.72, 0.84, 1.40 on draws 1–3, whose "
             "push-set factors are 0.80, 0.90, ≥ 1.60; over the 4 finite draws the estimate spans 0.30–1.40 (×4.7), "
             "geometric mean 0.71. Divided by each draw's own push-set Monte Carlo") in md
@@ -278,6 +279,7 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     case["mesh_draws"]["0.9"][1] = write(tmp_path, "far.json", analysis(300, mfpt_exact_seeds=5.0, never_fail=0))
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     assert "0.30 on the mesh's own push set, ∞, 0.10, 1.40 on draws 1–3 (∞: that mesh never fails)" in md
+    assert "strictly the farthest from Monte Carlo of its case's draws in 0;" in md  # 0.10 and ∞ are farther
     assert "over the 3 finite draws the estimate spans 0.10–1.40 (×14.0)" in md
     assert "it spans 0.11–0.75 (×6.7): the estimate does not simply follow its push set" in md
     # a case whose draws hardly move it is listed in one clause; an own push-set factor that is not finite is left out
@@ -285,11 +287,17 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
                                  for d, e in enumerate([15.5, 16.0, 17.0], 1)]
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     assert "The draw hardly moves the estimate (its spread over the draws under ×1.25) in: a x30 (0.30–0.34 (×1.1))." in md
+    assert "draws in 1; the geometric mean" in md  # 0.30 against 0.31, 0.32, 0.34: strictly the farthest from 1
     case["montecarlo_pushset"] = {"p": mc("pcens.json", 60.0, censored=5)}
     case["mesh_draws"]["0.9"][2] = write(tmp_path, "s4.json", analysis(200, mfpt_exact_seeds=60.0, never_fail=0))
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     # own: 0.30 with no finite push-set factor; draws 0.31 / 0.80, 0.32 / 0.90 (the censored third left out)
     assert "×nan" not in md and "it spans 0.36–0.39 (×1.1): the estimate follows the draw of its pushes" in md
+    # an agent that falls at once (Monte Carlo 1.5 apexes) is listed but left out of the headline counts
+    fast = {**_case(tmp_path, mc("fast.json", 1.5), {"1": analysis(3, mfpt_exact_seeds=1.5, never_fail=0)}), "agent": "fast"}
+    fast["mesh_draws"] = {"1": [write(tmp_path, "f1.json", analysis(3, mfpt_exact_seeds=1.5, never_fail=0))]}
+    md = mfpt_tables.decomposition({"cases": [case, fast]})[1]
+    assert "Over the 1 cases whose rollouts last 2 apexes" in md and "fast x30 (1.00–1.00 (×1.0))" in md
     # without mesh draws, neither the column nor the sentence
     del case["mesh_draws"]
     md = mfpt_tables.decomposition({"cases": [case]})[1]

@@ -11,7 +11,6 @@ apexes (steps of the apex map), the failing one included.
 from __future__ import annotations
 
 import math
-import re
 from typing import Any
 
 import pandas as pd
@@ -324,6 +323,7 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                          "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in run), default=None),
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
                          "estimate ÷ MC, other draws": draws_text(est),
+                         "draws_meshes": len(est), "draws_pushsets": len(fs),  # this case's draw counts
                          **{f"draws_estimate{d}": e for d, e in enumerate(est, 1)},
                          **{f"draws_pushset{d}": f and f[0] for d, f in enumerate(fs, 1)},
                          **{f"draws_bound{d}": f and f[1] for d, f in enumerate(fs, 1)}})
@@ -390,8 +390,9 @@ def dominant_sentence(df: pd.DataFrame) -> str:
 
 
 def _per_draw(r: dict, key: str) -> list:
-    """A row's per-draw values ``draws_<key>1``, ``draws_<key>2``, ... in draw order (NaN read as None)."""
-    n = sum(1 for c in r if re.fullmatch(rf"draws_{key}\d+", c))
+    """A row's per-draw values ``draws_<key>1``, ``draws_<key>2``, ... in draw order, as many as its own case
+    has (other cases' draws make columns too; NaN read as None)."""
+    n = int(r["draws_meshes" if key == "estimate" else "draws_pushsets"])
     return [None if pd.isna(v := r[f"draws_{key}{d}"]) else v for d in range(1, n + 1)]
 
 
@@ -416,7 +417,8 @@ def mesh_draw_sentence(df: pd.DataFrame, tol: float = 0.15) -> str:
         bounds = [bool(b) for b in _per_draw(r, "bound")]
         ests, pushes = [r["exact_seeds"] / r["mc_fresh"]] + est, [r["factor push set"]] + push
         finite = [e for e in ests if e is not None and math.isfinite(e)]
-        cases.append((ests[0], finite))
+        if r["mc_fresh"] >= DEGENERATE_MC:  # the headline counts leave out agents that fall at once
+            cases.append((ests[0], finite, [e for e in ests[1:] if e is not None]))
         if max(finite) / min(finite) < STEADY_SPREAD and len(finite) == len(ests):
             steady.append(f"{_case_label(r)} ({_span(finite)})")
             continue
@@ -441,14 +443,16 @@ def mesh_draw_sentence(df: pd.DataFrame, tol: float = 0.15) -> str:
                    + ", ".join(steady) + ".")
     if not out:
         return ""
-    far = sum(abs(math.log(own)) >= max(abs(math.log(e)) for e in fs) for own, fs in cases)
-    gm = [math.exp(sum(map(math.log, fs)) / len(fs)) for _, fs in cases]
+    # strictly the farthest: a case whose draws all give the same estimate counts as no
+    far = sum(bool(others) and abs(math.log(own)) > max(abs(math.log(e)) for e in others) for own, _, others in cases)
+    gm = [math.exp(sum(map(math.log, fs)) / len(fs)) for _, fs, _ in cases]
     near = sum(abs(g - 1) <= tol for g in gm)
-    near_own = sum(abs(own - 1) <= tol for own, _ in cases)
-    return (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box), {len(cases)} "
-            f"cases: the mesh's own draw is the farthest from Monte Carlo of its case's draws in {far}; the geometric "
-            f"mean of the estimate over the draws is within {tol:.0%} of Monte Carlo in {near} of {len(cases)}, the own "
-            f"draw alone in {near_own}. Per case: " + " ".join(out))
+    near_own = sum(abs(own - 1) <= tol for own, _, _ in cases)
+    return (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the "
+            f"{len(cases)} cases whose rollouts last {DEGENERATE_MC:g} apexes or more on average: the mesh's own draw is "
+            f"strictly the farthest from Monte Carlo of its case's draws in {far}; the geometric mean of the estimate over "
+            f"the draws is within {tol:.0%} of Monte Carlo in {near} of {len(cases)}, the own draw alone in {near_own}. "
+            "Per case: " + " ".join(out))
 
 
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
