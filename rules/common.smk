@@ -516,15 +516,15 @@ def spec_convergence():
 
 def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
-    cases = spec_mfpt(pushset=True)["cases"] + [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"])
-                                                 for a in ROBUST_AGENTS for s in RB["strengths"]]
-    n = len(MF["strengths"])  # the first n are the validation's: their coarsest paper mesh on other draws of the push set
-    for i, c in enumerate(cases):
-        c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
-        draws = MF.get("mesh_draws", 0) if i < n else RB.get("mesh_draws", 0)
-        box = max(c["estimators"]["paper"], key=float)
-        c["mesh_draws"] = {box: mesh_draw_paths(c["agent"], c["profile"], c["strength"], box, draws)}
-    return {"cases": cases}
+    validation = spec_mfpt(pushset=True)["cases"]
+    sweep = [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]) for a in ROBUST_AGENTS for s in RB["strengths"]]
+    # each case's coarsest paper mesh also on other draws of its push set, as many as its section's config asks
+    for cases, draws in ((validation, MF.get("mesh_draws", 0)), (sweep, RB.get("mesh_draws", 0))):
+        for c in cases:
+            c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
+            box = max(c["estimators"]["paper"], key=float)
+            c["mesh_draws"] = {box: mesh_draw_paths(c["agent"], c["profile"], c["strength"], box, draws)}
+    return {"cases": validation + sweep}
 
 
 def config_files():

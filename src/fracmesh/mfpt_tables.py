@@ -259,13 +259,6 @@ def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float,
     return [(d["mean"] / mc_fresh, not verdict.mc_finite(d)) if d.get("status") == "ok" else None for d in draws]
 
 
-def _draws_text(fs: list[tuple[float, bool] | None]) -> str:
-    """A cell: the factors of the other draws, in draw order (≥: a censored draw's lower bound)."""
-    if not any(fs):
-        return "n/a"
-    return ", ".join("n/a" if f is None else ("≥ " if f[1] else "") + f"{f[0]:.2f}" for f in fs)
-
-
 def draw_mfpts(analyses: list[dict]) -> list[float | None]:
     """The paper estimate (exact MFPT at the seed boxes, apexes) of each mesh built on another draw of the
     push set, in draw order: inf where that mesh never fails, None where it is incomplete or has no gait."""
@@ -282,11 +275,13 @@ def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[floa
     return [] if mc_fresh is None else [None if m is None else m / mc_fresh for m in draw_mfpts(analyses)]
 
 
-def draws_text(values: list[float | None], fmt=lambda f: f"{f:.2f}") -> str:
-    """A cell: per-draw values in draw order (∞: that mesh never fails; n/a: none), "n/a" for no draw."""
+def draws_text(values: list[float | None], fmt=lambda f: f"{f:.2f}", bounds: list[bool] | None = None) -> str:
+    """A cell: per-draw values in draw order (≥: a lower bound, where ``bounds`` says so, as a censored
+    draw's; ∞: that mesh never fails; n/a: none), "n/a" for no draw."""
     if not any(v is not None and not pd.isna(v) for v in values):
         return "n/a"
-    return ", ".join("n/a" if v is None or pd.isna(v) else "∞" if math.isinf(v) else fmt(v) for v in values)
+    return ", ".join("n/a" if v is None or pd.isna(v) else "∞" if math.isinf(v) else ("≥ " if b else "") + fmt(v)
+                     for v, b in zip(values, bounds or [False] * len(values)))
 
 
 def decomposition_rows(cases: list[dict]) -> list[dict]:
@@ -320,7 +315,7 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
                          **verdict.decompose(*stages.values()), "not_split": why or None,
-                         "push set, other draws": _draws_text(fs), "draws_min": min((f for f, _ in run), default=None),
+                         "push set, other draws": draws_text([f and f[0] for f in fs], bounds=[bool(f and f[1]) for f in fs]), "draws_min": min((f for f, _ in run), default=None),
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
                          "estimate ÷ MC, other draws": draws_text(est),
                          "draws_meshes": len(est), "draws_pushsets": len(fs),  # this case's draw counts
@@ -427,7 +422,7 @@ def mesh_draw_sentence(df: pd.DataFrame, tol: float = 0.15) -> str:
         text = (f"{_case_label(r)} box {r['box']:g}: estimate ÷ Monte Carlo {ests[0]:.2f} on the mesh's own push set, "
                 + draws_text(est) + f" on draws 1–{len(est)}"
                 + (" (∞: that mesh never fails)" if any(e is not None and math.isinf(e) for e in est) else "")
-                + (f", whose push-set factors are {_draws_text([None if p is None else (p, b) for p, b in zip(push, bounds)])}"
+                + (f", whose push-set factors are {draws_text(push, bounds=bounds)}"
                    if push else "")
                 + f"; over the {len(finite)} finite draws the estimate spans {_span(finite)}, geometric mean "
                 f"{math.exp(sum(map(math.log, finite)) / len(finite)):.2f}")
