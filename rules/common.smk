@@ -496,8 +496,16 @@ def mfpt_case(agent, profile, strength, boxes, estimators, more_profiles=(), roo
 def spec_mfpt(agent=None, pushset=False):
     """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition)."""
     agent = agent or MF["agent"]
-    return {"cases": [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset)
-                      for s in MF["strengths"]]}
+    cases = [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset) for s in MF["strengths"]]
+    return {"cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]}
+
+
+def with_mesh_draws(case, draws):
+    """``case`` with its coarsest paper mesh also built on ``draws`` other draws of its push set."""
+    if "paper" not in case["estimators"]:
+        return case
+    box = max(case["estimators"]["paper"], key=float)
+    return {**case, "mesh_draws": {box: mesh_draw_paths(case["agent"], case["profile"], case["strength"], box, draws)}}
 
 
 CV = config.get("convergence", {})
@@ -517,13 +525,10 @@ def spec_convergence():
 def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
     validation = spec_mfpt(pushset=True)["cases"]
-    sweep = [mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]) for a in ROBUST_AGENTS for s in RB["strengths"]]
-    # each case's coarsest paper mesh also on other draws of its push set, as many as its section's config asks
-    for cases, draws in ((validation, MF.get("mesh_draws", 0)), (sweep, RB.get("mesh_draws", 0))):
-        for c in cases:
-            c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
-            box = max(c["estimators"]["paper"], key=float)
-            c["mesh_draws"] = {box: mesh_draw_paths(c["agent"], c["profile"], c["strength"], box, draws)}
+    sweep = [with_mesh_draws(mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]), RB.get("mesh_draws", 0))
+             for a in ROBUST_AGENTS for s in RB["strengths"]]
+    for c in validation + sweep:
+        c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
     return {"cases": validation + sweep}
 
 

@@ -28,9 +28,9 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     figures.robustness(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
     assert [ax.get_title() for ax in shown] == ["hops"]
-    assert [t.get_text() for t in shown[0].texts] == ["∞"]
+    assert [t.get_text() for t in shown[0].texts if t.get_text()] == ["∞"]  # the censored mean's arrow has no text
     labels = shown[0].get_legend_handles_labels()[1]
-    assert "Monte Carlo, censored (≥)" in labels and "mesh exact MFPT [95 %]" in labels
+    assert "Monte Carlo, censored: ≥ (arrow)" in labels and "mesh exact MFPT [95 %], own push set" in labels
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
     # five agents on a 4-wide grid, one of them false-safe (never fails at x1 while its rollouts fall): every
@@ -40,16 +40,25 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     figures.robustness(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
     assert [bool(ax.get_xlabel()) for ax in shown] == [False, True, True, True, True]
-    assert [t.get_text() for t in shown[2].texts if "FALSE" in t.get_text()] == ["FALSE-SAFE at x1"]
+    assert [t.get_text() for t in shown[2].texts if "FALSE" in t.get_text()] == ["∞\nFALSE-\nSAFE"]
     assert not [t for ax in shown if ax is not shown[2] for t in ax.texts if "FALSE" in t.get_text()]
     plt.close(fig)
-    # the false-safe mesh on two other draws of its push set: one fails (10 apexes), one never does (at the top)
+    # the false-safe mesh on two other draws of its push set: one fails (10 apexes), one never does (counted at ∞);
+    # a failing mesh on draws of 10 and 2e4 apexes: a diamond at their geometric mean with the own 10, the 2e4 at the top
     spec["agents"]["a2"]["1"]["draws"] = [fails, safe]
+    far = write(tmp_path, "far.json", {"status": "ok", "complete": True, "mfpt_exact_seeds": 2e4, "mfpt_exact_ci": [1e4, 3e4],
+                                       "never_fail": 0})
+    spec["agents"]["a0"]["1"]["draws"] = [fails, far]
     fig = plt.figure()
     figures.robustness(spec, fig)
-    ax = [ax for ax in fig.axes if ax.axison][2]
-    line = next(ln for ln in ax.lines if ln.get_label() == "mesh on other push-set draws (top: ∞ or above the axis)")
-    assert list(line.get_ydata()) == [10.0, 1e4] and np.allclose(line.get_xdata(), [1.16, 1.16])
+    a0, a2 = [ax for ax in fig.axes if ax.axison][0], [ax for ax in fig.axes if ax.axison][2]
+    assert [t.get_text() for t in a2.texts if t.get_text()] == ["∞ 2/3\nFALSE-\nSAFE"]
+    line = next(ln for ln in a2.lines if ln.get_label() == "mesh on another push-set draw")
+    assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [1.26])
+    crosses = next(ln for ln in a0.lines if ln.get_label() == "mesh on another push-set draw")
+    assert list(crosses.get_ydata()) == [10.0, 1e4] and "2e+04" in [t.get_text() for t in a0.texts]
+    diamond = next(c for c in a0.containers if c.get_label() == "mesh over the push-set draws [95 %]")
+    assert np.allclose(diamond.lines[0].get_ydata(), [(10 * 10 * 2e4) ** (1 / 3)])
     plt.close(fig)
 
 

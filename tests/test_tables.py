@@ -31,12 +31,6 @@ def analysis(n, complete=True, status="ok", **kw):
     return {"n_states": n, "complete": complete, "status": status, **kw}
 
 
-def test_mann_whitney_known_answers():
-    # fully separated samples of 3 and 3: U = 0, exact two-sided p = 2 / C(6, 3) = 0.1
-    assert tables.mann_whitney([1, 2, 3], [4, 5, 6]) == pytest.approx(0.1)
-    assert tables.mann_whitney([1, 2], [3]) is None
-
-
 def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     sizes = {"standard": [100, 120, 140], "fractal": [10, 20, 30], "standard_noise": [90, 95, 99],
              "fractal_noise": [5, 6, 7]}
@@ -121,11 +115,6 @@ def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_paper
             in tables.mesh_sizes(spec)[1])
 
 
-def test_holm_adjusts_a_family_step_down():
-    adj = tables.holm([0.01, 0.04, 0.03, None])
-    assert adj[:3] == pytest.approx([0.03, 0.06, 0.06]) and adj[3] is None
-
-
 @pytest.mark.parametrize("env, paper", [("Hopper-v5", 64.9), ("Walker2d-v5", None)])
 def test_the_papers_values_stand_beside_the_hoppers_only(tmp_path, env, paper):
     spec = {"env": env, "boxes": [0.4], "regimes": {"standard": {"0": {"0.4": write(tmp_path, "s.json", analysis(50))}}}}
@@ -168,6 +157,35 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert ("- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases (1 of them at a converged "
             "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [47, 55] against 50; converged).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
+
+
+def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interval_between_draws(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 1000, "censored": 0, "cap": 500})
+    own = {"0.9": analysis(200, mfpt_exact_seeds=15.0, mfpt_exact_ci=[11.0, 20.0], mfpt_eigen=14.0, never_fail=0,
+                           policy_steps=1000)}
+    case = _case(tmp_path, mc, own)
+    # exact MFPTs 15, 36, 42, 70 (the own first): geometric mean sqrt(1260) = 35.5, t interval of the logs [12.8, 98.4]
+    case["mesh_draws"] = {"0.9": [write(tmp_path, f"m{d}.json", analysis(200 + d, mfpt_exact_seeds=e, mfpt_eigen=e,
+                                                                          never_fail=0, policy_steps=1000))
+                                  for d, e in enumerate([36.0, 42.0, 70.0], 1)]}
+    df, md = mfpt_tables.validation({"cases": [case]})
+    row = df[df.estimator == "paper, 4 draws"].iloc[0]
+    assert row.mfpt_exact_seeds == pytest.approx(35.50, abs=0.01) and row.n_states == 203 and row.policy_steps == 4000
+    assert (row.exact_lo, row.exact_hi) == (pytest.approx(12.8, abs=0.1), pytest.approx(98.4, abs=0.1))
+    assert row.covers_mc and not row.false_safe and row.exact_over_mc == pytest.approx(0.709, abs=0.001)
+    assert "| paper, 4 draws | 0.9 | 203 | 4.00e+03 | 35.5 [12.8, 98.4] |" in md
+    assert "- **paper, 4 draws**: within 15% of Monte Carlo, interval covering it, in 0 of 1 cases." in md
+    # one draw whose mesh never fails: the estimate over draws is infinite, and false-safe where rollouts fall
+    case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
+    df, md = mfpt_tables.validation({"cases": [case]})
+    row = df[df.estimator == "paper, 4 draws"].iloc[0]
+    assert pd.isna(row.mfpt_exact_seeds) and row.never_fail == 1 and row.false_safe
+    assert "| paper, 4 draws | 0.9 | 300 | 3.00e+03 | ∞ (never fails) |" in md
+    # no draws: no row
+    case["mesh_draws"]["0.9"] = []
+    assert "paper, 1 draws" not in mfpt_tables.validation({"cases": [case]})[1]
 
 
 def test_the_trust_rule_is_counted_from_the_rows_and_excludes_a_fixed_push_set(tmp_path):
@@ -252,7 +270,8 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     def mc(name, mean, censored=0):
         return write(tmp_path, name, {"status": "ok", "mean": mean, "stderr": 1.0, "n": 500, "censored": censored, "cap": 500})
 
-    r = analysis(200, mfpt_exact_seeds=15.0, mfpt_eigen=14.0, chain_mc={"mean": 16.0, "censored": 0}, never_fail=0)
+    r = analysis(200, mfpt_exact_seeds=15.0, mfpt_exact_ci=[11.0, 20.0], mfpt_eigen=14.0,
+                 chain_mc={"mean": 16.0, "censored": 0}, never_fail=0)
     case = _case(tmp_path, mc("mc.json", 50.0), {"0.9": r})
     case["montecarlo_pushset"] = {"p": mc("push.json", 20.0)}
     # push-set Monte Carlo of draws 1-3: 40, 45 and a censored 80 of the fresh 50 -> 0.80, 0.90, >= 1.60
@@ -263,42 +282,40 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     df, md = mfpt_tables.decomposition({"cases": [case]})
     assert "| push set, other draws | estimate ÷ MC, other draws |" in md and "| 0.80, 0.90, ≥ 1.60 | 0.72, 0.84, 1.40 |" in md
     assert df.draws_estimate2.tolist() == [pytest.approx(0.84)] and df.draws_bound3.tolist() == [True]
-    # estimates 0.30-1.40 (x4.7), geometric mean (0.30 x 0.72 x 0.84 x 1.40)^(1/4) = 0.71; over each draw's own
-    # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out): it follows its pushes
-    # of the four draws the own one (0.30) is the farthest from 1; the geometric mean 0.71 is not within 15 %
-    assert ("The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the 1 cases "
-            "whose rollouts last 2 apexes or more on average: the mesh's own draw is strictly the farthest from Monte Carlo "
-            "of its case's draws in 1; the geometric mean of the estimate over the draws is within 15% of Monte Carlo in "
-            "0 of 1, the own draw alone in 0. Per case: a x30") in md
-    assert ("a x30 box 0.9: estimate ÷ Monte Carlo 0.30 on the mesh's own push set, 0.72, 0.84, 1.40 on draws 1–3, whose "
-            "push-set factors are 0.80, 0.90, ≥ 1.60; over the 4 finite draws the estimate spans 0.30–1.40 (×4.7), "
-            "geometric mean 0.71. Divided by each draw's own push-set Monte Carlo") in md
-    assert "it spans 0.75–0.93 (×1.2): the estimate follows the draw of its pushes" in md
-    # a draw whose mesh never fails is infinite, left out of the spans; one that moves apart from its pushes is said so
+    # estimates 0.30, 0.72, 0.84, 1.40: logs' mean -0.343, sd 0.641, t_{0.975,3} = 3.18 -> geometric mean 0.71
+    # [0.26, 1.97], which covers Monte Carlo; the own posterior [11, 20] / 50 does not. Over each draw's own
+    # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out) against x4.7
+    assert ("Over the 1 cases whose rollouts last 2 apexes or more on average, the estimate over the draws (geometric "
+            "mean) is within 15% of Monte Carlo in 0 and its interval between draws covers Monte Carlo in 1; the own draw "
+            "alone is within 15% in 0 and its posterior interval covers Monte Carlo in 0 of 1. The own draw is strictly "
+            "the farthest from Monte Carlo of its case's draws in 1 of 1. The interval between draws is wide (its upper "
+            "end ×7.7–×7.7 its lower): with 4 draws the Student-t quantile is large, and the spread it measures is the one "
+            "a single draw hides. A one-draw estimate's posterior interval leaves that spread out") in md
+    assert "| a x30 box 0.9 | 0.30 | 0.72, 0.84, 1.40 | 0.71 [0.26, 1.97] | ×1.2 | ×4.7 |" in md
+    # a draw whose mesh never fails makes the estimate over draws infinite; a farther draw takes "farthest" away
     case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
     case["mesh_draws"]["0.9"][1] = write(tmp_path, "far.json", analysis(300, mfpt_exact_seeds=5.0, never_fail=0))
     md = mfpt_tables.decomposition({"cases": [case]})[1]
-    assert "0.30 on the mesh's own push set, ∞, 0.10, 1.40 on draws 1–3 (∞: that mesh never fails)" in md
-    assert "strictly the farthest from Monte Carlo of its case's draws in 0;" in md  # 0.10 and ∞ are farther
-    assert "over the 3 finite draws the estimate spans 0.10–1.40 (×14.0)" in md
-    assert "it spans 0.11–0.75 (×6.7): the estimate does not simply follow its push set" in md
-    # a case whose draws hardly move it is listed in one clause; an own push-set factor that is not finite is left out
+    assert "| a x30 box 0.9 | 0.30 | ∞, 0.10, 1.40 | ∞ | ×6.7 | ×14.0 |" in md
+    assert "within 15% of Monte Carlo in 0 and its interval between draws covers Monte Carlo in 0;" in md
+    assert "strictly the farthest from Monte Carlo of its case's draws in 0 of 1." in md
+    # an own push-set factor that is not finite is left out of the span, never printed as nan
     case["mesh_draws"]["0.9"] = [write(tmp_path, f"s{d}.json", analysis(200, mfpt_exact_seeds=e, never_fail=0))
-                                 for d, e in enumerate([15.5, 16.0, 17.0], 1)]
-    md = mfpt_tables.decomposition({"cases": [case]})[1]
-    assert "The draw hardly moves the estimate (its spread over the draws under ×1.25) in: a x30 (0.30–0.34 (×1.1))." in md
-    assert "draws in 1; the geometric mean" in md  # 0.30 against 0.31, 0.32, 0.34: strictly the farthest from 1
+                                 for d, e in enumerate([15.5, 16.0, 60.0], 1)]
     case["montecarlo_pushset"] = {"p": mc("pcens.json", 60.0, censored=5)}
-    case["mesh_draws"]["0.9"][2] = write(tmp_path, "s4.json", analysis(200, mfpt_exact_seeds=60.0, never_fail=0))
     md = mfpt_tables.decomposition({"cases": [case]})[1]
-    # own: 0.30 with no finite push-set factor; draws 0.31 / 0.80, 0.32 / 0.90 (the censored third left out)
-    assert "×nan" not in md and "it spans 0.36–0.39 (×1.1): the estimate follows the draw of its pushes" in md
-    # an agent that falls at once (Monte Carlo 1.5 apexes) is listed but left out of the headline counts
+    # own: no finite push-set factor; draws 0.31 / 0.80, 0.32 / 0.90 (the censored third left out): x1.1
+    assert "nan" not in md.split("| case |")[1] and "| a x30 box 0.9 | 0.30 | 0.31, 0.32, 1.20 | " in md and "| ×1.1 | ×4.0 |" in md
+    # an agent that falls at once is in the table but not in the counts; two cases on one profile share one draw
     fast = {**_case(tmp_path, mc("fast.json", 1.5), {"1": analysis(3, mfpt_exact_seeds=1.5, never_fail=0)}), "agent": "fast"}
     fast["mesh_draws"] = {"1": [write(tmp_path, "f1.json", analysis(3, mfpt_exact_seeds=1.5, never_fail=0))]}
-    md = mfpt_tables.decomposition({"cases": [case, fast]})[1]
-    assert "Over the 1 cases whose rollouts last 2 apexes" in md and "fast x30 (1.00–1.00 (×1.0))" in md
-    # without mesh draws, neither the column nor the sentence
+    (tmp_path / "o").mkdir()
+    other = {**case, **_case(tmp_path / "o", mc("mc.json", 50.0), {"0.9": r}), "strength": "20",
+             "montecarlo_pushset": case["montecarlo_pushset"]}
+    md = mfpt_tables.decomposition({"cases": [case, other, fast]})[1]
+    assert "Over the 2 cases whose rollouts last 2 apexes" in md and "| fast x30 box 1 (falls at once) | 1.00 | 1.00 |" in md
+    assert "in 2 of 2; 2 of them share one draw (p), every agent's own set: one draw seen once per case" in md
+    # without mesh draws, neither the column nor the table
     del case["mesh_draws"]
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     assert "estimate ÷ MC, other draws" not in md and "rebuilt on other draws" not in md
@@ -379,13 +396,38 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df["mfpt_exact_seeds"] = [None, 18.0, None, None, None]
     df["mc_cap"], df["mc_stderr"] = 60, 2.0
     text = tables.onset_findings(tables.failure_onset(df), df)
-    assert ("- Mesh against Monte Carlo, where both are finite (1 rows): the mesh's exact MFPT is above Monte Carlo's "
-            "mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 0; "
-            "mesh ÷ MC ranges 2–2.") in text
+    assert ("- Mesh against Monte Carlo, where both are finite and the rollouts last 2 apexes or more (1 rows): the mesh's "
+            "exact MFPT on its own push set is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
+            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2. No row") in text
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
     assert "in 0 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 1;" in tables.onset_findings(
         tables.failure_onset(df), df)
     assert "a sweep with no fall bounds the fall rate below about 3/600 per apex" in text and "above ~200 cannot" in text
+
+
+def test_the_sweep_counts_agents_that_fall_at_once_apart_flags_bounded_ratios_and_judges_the_draws():
+    nan = float("nan")
+    df = pd.DataFrame({"agent": ["a", "a", "sac", "b"], "strength": [20.0, 30.0, 1.0, 30.0],
+                       "mfpt_exact_seeds": [27.0, 11.7, 1.5, 1895.0], "mc_mean": [22.1, 7.8, 1.3, 43.8],
+                       "mc_stderr": [1.9, 0.6, 0.05, 3.4], "mc_n": [100] * 4, "mc_censored": [0, 0, 0, 14],
+                       "mc_cap": [100] * 4,
+                       # over the draws: a x20 1.13x [0.88, 1.45] of 22.1 meets it; a x30 1.3x [1.1, 1.6] is above
+                       "draws_over": [25.0, 10.1, 1.5, float("inf")], "draws_over_lo": [19.5, 8.6, 1.45, nan],
+                       "draws_over_hi": [32.0, 12.5, 1.55, nan]})
+    text = "\n".join(tables.mesh_against_mc(df))
+    # own draw: 27 > 22.1 + 3.8 and 11.7 > 7.8 + 1.2: both optimistic
+    assert "(2 rows): the mesh's exact MFPT on its own push set is above Monte Carlo's mean + 2 standard errors in 2" in text
+    # over the draws: 25 within 22.1 ± 3.8, 10.1 above 9.0; the intervals: [19.5, 32] meets, [8.6, 12.5] meets 7.8 ± 1.2
+    assert ("Over the draws of its push set (the geometric mean, 2 rows with a finite one) the estimate is above Monte "
+            "Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them "
+            "in 1, its interval between draws above Monte Carlo's mean + 2 standard errors in 0") in text
+    assert "meeting them in 2; ÷ MC ranges 1.13–1.29" in text
+    assert ("- The 1 rows whose rollouts fall within 2 apexes on average (sac x1): the mesh is above Monte Carlo's mean + "
+            "2 standard errors in 1") in text
+    # 14 of 100 censored at 100: fit 43.8 x 100 / 86 = 50.9, its interval far below 1895
+    assert ("- A bounded ratio, not counted above: b x30, mesh 1895 against Monte Carlo ≥ 43.8 (14 of 100 rollouts "
+            "censored), so mesh ÷ MC ≤ 43.3; against the constant-rate fit of its falls (50.9 [") in text
+    assert "the mesh is above the fit's interval (optimistic, if the rate is constant)." in text
 
 
 def _table_one_spec(tmp_path, sizes, tag=""):

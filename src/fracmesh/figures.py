@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -121,9 +123,10 @@ def mfpt(spec: dict, fig) -> None:
         for i, est in enumerate(estimators):
             pts = [r for r in sub if r["estimator"] == est]
             color = f"C{i}"
+            dodge = 1.03 ** (i - (len(estimators) - 1) / 2)  # estimators side by side at a shared box
             fin = [r for r in pts if r["mfpt_exact_seeds"] is not None]
             if fin and mc["mc_mean"]:
-                b = np.array([r["box"] for r in fin])
+                b = np.array([r["box"] for r in fin]) * dodge
                 y = np.array([r["mfpt_exact_seeds"] for r in fin]) / mc["mc_mean"]
                 lo = np.array([r["exact_lo"] or np.nan for r in fin]) / mc["mc_mean"]
                 hi = np.array([r["exact_hi"] or np.nan for r in fin]) / mc["mc_mean"]
@@ -134,14 +137,14 @@ def mfpt(spec: dict, fig) -> None:
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
                                 bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)  # on top of its bar, legible
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
-                ax.plot([r["box"] for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
+                ax.plot([r["box"] * dodge for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
                         color=color, label=f"{est}: 1/(1-λ₂)")
             for r in pts:
                 if not r["complete"]:  # stopped by the size cap: no chain to solve
                     ax.text(r["box"], 0.07, "incomplete\nmesh", ha="center", fontsize=6, color=color)
             inf = [r for r in pts if r["mfpt_exact_seeds"] is None and r["never_fail"]]
             for r in inf:
-                ax.annotate("∞", (r["box"], top), xytext=(r["box"], top / 3), ha="center", color=color,
+                ax.annotate("∞", (r["box"] * dodge, top), xytext=(r["box"] * dodge, top / 3), ha="center", color=color,
                             arrowprops={"arrowstyle": "->", "color": color},
                             bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)
         ax.axhline(1.0, color="k", lw=1)
@@ -272,8 +275,10 @@ def pca(spec: dict, fig) -> None:
 def robustness(spec: dict, fig) -> None:
     """Apexes to failure against push strength, one panel per agent: Monte Carlo mean with ±2 SE bars
     (a censored mean is a lower bound: an up-arrow from it), the mesh's exact MFPT with its 95 %
-    interval, and a mesh that never fails as ∞ at the panel's top. Agents without a gait are named
-    in a sentence below."""
+    interval, the estimate over draws of the push set with its interval between draws (where the mesh
+    was built on other draws), each other draw as a cross (one above the axis at the top, labelled), and
+    a mesh that never fails as ∞ at the panel's top, with how many of the draws never fail (red where
+    the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
     agents = list(spec["agents"].items())
     data = []
     for agent, per in agents:
@@ -294,27 +299,42 @@ def robustness(spec: dict, fig) -> None:
         ax.errorbar([x[i] for i in exact_mc], [mc[i]["mean"] for i in exact_mc],
                     yerr=[2 * mc[i]["stderr"] for i in exact_mc], fmt="s", color="tab:green", capsize=2,
                     label="Monte Carlo ±2 SE")
-        if cens:
-            ax.plot([x[i] for i in cens], [mc[i]["mean"] for i in cens], "^", color="tab:green", mfc="none",
-                    label="Monte Carlo, censored (≥)")
+        for k, i in enumerate(cens):  # a lower bound: the rollouts' mean, and an arrow up from it
+            ax.annotate("", (x[i], mc[i]["mean"] * 4), xytext=(x[i], mc[i]["mean"]),
+                        arrowprops={"arrowstyle": "->", "color": "tab:green"})
+            ax.plot(x[i], mc[i]["mean"], "_", color="tab:green", ms=8, mew=2,
+                    label="Monte Carlo, censored: ≥ (arrow)" if k == 0 else None)
+        own = mfpt_tables.draw_mfpts(an)
         fin = [i for i, r in enumerate(an) if r.get("mfpt_exact_seeds") is not None and r.get("mfpt_exact_ci")]
         if fin:
             y = np.array([an[i]["mfpt_exact_seeds"] for i in fin])
             lo = np.array([an[i]["mfpt_exact_ci"][0] for i in fin])
             hi = np.array([an[i]["mfpt_exact_ci"][1] for i in fin])
             ax.errorbar([x[i] * 1.08 for i in fin], y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)],
-                        fmt="o", color="tab:blue", capsize=2, label="mesh exact MFPT [95 %]")
+                        fmt="o", color="tab:blue", capsize=2, label="mesh exact MFPT [95 %], own push set")
+        over = [(i, mfpt_tables.over_draws([own[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
+        over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
+        if over:
+            y = np.array([o[0] for _, o in over])
+            ax.errorbar([x[i] * 1.17 for i, _ in over], y, yerr=[y - [o[1] for _, o in over], [o[2] for _, o in over] - y],
+                        fmt="D", color="tab:orange", ms=4, capsize=2, label="mesh over the push-set draws [95 %]")
+        other = [(x[i] * 1.26, m) for i, ms in enumerate(drawn) for m in ms if m is not None and math.isfinite(m)]
+        if other:  # the same mesh on other draws of its push set; one above the axis at the top, labelled
+            ax.plot(*zip(*[(b, min(m, top)) for b, m in other]), "x", color="tab:orange", ms=4, alpha=0.8,
+                    label="mesh on another push-set draw")
+            for b, m in other:
+                if m > top:
+                    ax.text(b, top * 0.55, f"{m:.2g}", ha="center", fontsize=5, color="tab:orange")
         for i, r in enumerate(an):
-            if r.get("status") == "ok" and r.get("complete") and r.get("never_fail"):
-                ax.annotate("∞", (x[i] * 1.08, top), xytext=(x[i] * 1.08, top / 4), ha="center", color="tab:blue",
-                            fontsize=8, arrowprops={"arrowstyle": "->", "color": "tab:blue"})
-        other = [(x[i] * 1.16, min(m, top)) for i, ms in enumerate(drawn) for m in ms if m is not None]
-        if other:  # the same mesh on other draws of its push set (at the top: that one never fails)
-            ax.plot(*zip(*other), "x", color="tab:blue", ms=4, alpha=0.7, label="mesh on other push-set draws (top: ∞ or above the axis)")
-        unsafe = [x[i] for i in range(len(x)) if verdict.false_safe(an[i], mc[i])]
-        if unsafe:  # the mesh never fails while rollouts fall
-            ax.text(0.03, 0.97, "FALSE-SAFE at " + ", ".join(f"x{v:g}" for v in unsafe), transform=ax.transAxes,
-                    va="top", fontsize=6, color="red")
+            n_inf = sum(m is not None and math.isinf(m) for m in [own[i], *drawn[i]])
+            if not n_inf:
+                continue
+            unsafe = verdict.mc_falls(mc[i])  # rollouts fall where some draw's mesh says never: false-safe
+            color = "red" if unsafe else "tab:blue"
+            label = "∞" + (f" {n_inf}/{1 + len(drawn[i])}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
+            at = x[i] * (1.08 if math.isinf(own[i] or 0) else 1.26)  # the own mesh's column, or the other draws'
+            ax.annotate(label, (at, top), xytext=(at, top / 6), ha="center", va="top", color=color,
+                        fontsize=6, arrowprops={"arrowstyle": "->", "color": color})
         ax.set_title(agent, fontsize=8)
         ax.set_xscale("log")
         ax.set_yscale("log")

@@ -15,7 +15,7 @@ from typing import Any
 
 import pandas as pd
 
-from fracmesh import atomic, findings, verdict
+from fracmesh import atomic, findings, stats, verdict
 
 
 def _num(x: Any) -> float | None:
@@ -99,7 +99,38 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
             for row, c in zip(block, verdict.converged([b["mfpt_exact_seeds"] for b in block], [b["_ci"] for b in block])):
                 row["converged"] = c
             rows += block
+        for box, paths in case.get("mesh_draws", {}).items():
+            if paths:
+                rows.append(over_draws_row(case, box, [case["estimators"]["paper"][box], *paths], mc))
     return rows
+
+
+def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
+    """The estimate row of the paper mesh at ``box`` over draws of its push set (``paths``: the own draw's analysis, then
+    the others'): ``over_draws`` of their exact MFPTs and of their 1/(1 - λ₂); states: the largest draw's
+    mesh; policy steps: all draws' together."""
+    rs = [atomic.read_json(p) for p in paths]
+    ok = all(r.get("status") == "ok" and r.get("complete") for r in rs)
+    exact = over_draws(draw_mfpts(rs))
+    eigen = over_draws(draw_mfpts(rs, "mfpt_eigen"))
+    never = sum(bool(r.get("never_fail")) for r in rs) if ok else None
+    fin = exact is not None and math.isfinite(exact[0])
+    ci = [exact[1], exact[2]] if fin else None
+    return {"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
+            "estimator": f"paper, {len(rs)} draws", "box": float(box),
+            "n_states": max((r.get("n_states") or 0) for r in rs), "complete": ok,
+            "policy_steps": sum(r.get("policy_steps") or 0 for r in rs) or None, "never_fail": never,
+            "mfpt_exact_seeds": exact[0] if fin else None, "exact_lo": ci and ci[0], "exact_hi": ci and ci[1],
+            "mfpt_eigen": eigen[0] if eigen and math.isfinite(eigen[0]) else None,
+            "eigen_lo": eigen[1] if eigen and math.isfinite(eigen[0]) else None,
+            "eigen_hi": eigen[2] if eigen and math.isfinite(eigen[0]) else None, "chain_mc": None,
+            "mc_mean": mc.get("mean") if mc.get("status") == "ok" else None,
+            "mc_stderr": mc.get("stderr") if mc.get("status") == "ok" else None,
+            "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
+            "exact_over_mc": exact[0] / mc["mean"] if fin and verdict.mc_finite(mc) else None,
+            "covers_mc": verdict.covers(ci, mc), "false_safe": bool(exact and not fin and verdict.mc_falls(mc)),
+            "converged": None, "_mc_text": mc_text(mc), "_ci": ci,
+            "_eigen_ci": [eigen[1], eigen[2]] if eigen and math.isfinite(eigen[0]) else None}
 
 
 def _display(rows: list[dict]) -> pd.DataFrame:
@@ -259,15 +290,39 @@ def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float,
     return [(d["mean"] / mc_fresh, not verdict.mc_finite(d)) if d.get("status") == "ok" else None for d in draws]
 
 
-def draw_mfpts(analyses: list[dict]) -> list[float | None]:
-    """The paper estimate (exact MFPT at the seed boxes, apexes) of each mesh built on another draw of the
-    push set, in draw order: inf where that mesh never fails, None where it is incomplete or has no gait."""
+def draw_mfpts(analyses: list[dict], key: str = "mfpt_exact_seeds") -> list[float | None]:
+    """The paper estimate (``key``: the exact MFPT at the seed boxes, or ``mfpt_eigen``; apexes) of each mesh
+    built on another draw of the push set, in draw order: inf where that mesh never fails, None where it is
+    incomplete or has no gait."""
     out: list[float | None] = []
     for r in analyses:
         ok = r.get("status") == "ok" and r.get("complete")
-        est = _num(r.get("mfpt_exact_seeds")) if ok else None
+        est = _num(r.get(key)) if ok else None
         out.append(est if est is not None else math.inf if ok and r.get("never_fail") else None)
     return out
+
+
+def over_draws(mfpts: list[float | None]) -> tuple[float, float | None, float | None] | None:
+    """The paper estimate over draws of its push set (apexes; the mesh's own draw and the others): the
+    geometric mean of the draws' MFPTs and the 95 % Student-t interval of their logs
+    (``stats.geometric_mean_ci``): the spread between draws, which one draw's posterior interval leaves
+    out. (inf, None, None) where some draw's mesh never fails; None with fewer than 2 draws or a draw
+    without a complete mesh."""
+    if len(mfpts) < 2 or any(m is None for m in mfpts):
+        return None
+    if any(math.isinf(m) for m in mfpts):
+        return math.inf, None, None
+    return stats.geometric_mean_ci(mfpts)
+
+
+def over_draws_text(mfpts: list[float | None]) -> str:
+    """``over_draws`` for a table cell: '35.3 [14.1, 88.2]', '∞ (2 of 4 draws never fail)' or 'n/a'."""
+    o = over_draws(mfpts)
+    if o is None:
+        return "n/a"
+    if math.isinf(o[0]):
+        return f"∞ ({sum(math.isinf(m) for m in mfpts)} of {len(mfpts)} draws never fail)"
+    return f"{_g(o[0])} [{_g(o[1])}, {_g(o[2])}]"
 
 
 def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[float | None]:
@@ -312,8 +367,10 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
             fs = draw_factors(stages["mc_fresh"], draws)
             run = [f for f in fs if f is not None]
             est = mesh_draw_factors(stages["mc_fresh"], [atomic.read_json(p) for p in case.get("mesh_draws", {}).get(box, [])])
+            ci = (r.get("mfpt_exact_ci") or [None, None]) if ok else [None, None]
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
+                         "mc_stderr": mc.get("stderr"), "exact_lo": ci[0], "exact_hi": ci[1],
                          **verdict.decompose(*stages.values()), "not_split": why or None,
                          "push set, other draws": draws_text([f and f[0] for f in fs], bounds=[bool(f and f[1]) for f in fs]), "draws_min": min((f for f, _ in run), default=None),
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
@@ -391,63 +448,83 @@ def _per_draw(r: dict, key: str) -> list:
     return [None if pd.isna(v := r[f"draws_{key}{d}"]) else v for d in range(1, n + 1)]
 
 
-def _span(fs: list[float]) -> str:
-    return f"{min(fs):.2f}–{max(fs):.2f} (×{max(fs) / min(fs):.1f})"
+def _draw_case(r: dict) -> dict | None:
+    """One decomposition row's paper estimate on every draw of its push set, ÷ the fresh Monte Carlo mean (the
+    mesh's own draw first; inf: that mesh never fails; None: no complete mesh), with what the mesh adds to
+    each draw's pushes (estimate ÷ that draw's own push-set Monte Carlo, where that one is not a bound), the
+    own draw's posterior interval and the interval over draws (``over_draws``), each ÷ Monte Carlo. None
+    for a row without mesh draws, a finite Monte Carlo mean or a failing own mesh."""
+    est, push = _per_draw(r, "estimate"), _per_draw(r, "pushset")
+    if not est or not verdict.finite(r["exact_seeds"]) or not verdict.finite(r["mc_fresh"]):
+        return None
+    mc = {"status": "ok", "mean": r["mc_fresh"], "stderr": r["mc_stderr"], "censored": 0}
+    ests = [r["exact_seeds"] / r["mc_fresh"]] + est
+    bounds = [False] + [bool(b) for b in _per_draw(r, "bound")]
+    added = [e / p for e, p, b in zip(ests, [r["factor push set"]] + push, bounds)
+             if e is not None and math.isfinite(e) and verdict.finite(p) and not b]
+    over = over_draws(ests)
+    own_ci = [r["exact_lo"], r["exact_hi"]] if verdict.finite(r["exact_lo"]) else None
+    return {"label": f"{_case_label(r)} box {r['box']:g}", "profile": r["profile"], "ests": ests, "added": added,
+            "over": over, "own_covers": verdict.covers(own_ci, mc),
+            "over_covers": verdict.covers([over[1] * r["mc_fresh"], over[2] * r["mc_fresh"]], mc)
+            if over and over[1] is not None else None,
+            "fast": r["mc_fresh"] < DEGENERATE_MC}
 
 
-STEADY_SPREAD = 1.25  # max / min of a case's estimates over the draws below which the draw hardly moves it
+def _widths(cases: list[dict]) -> str:
+    """The range of upper ÷ lower end of the cases' intervals over draws: 'its upper end ×1.6–×6.8 its lower'."""
+    w = [c["over"][2] / c["over"][1] for c in cases if c["over"] and c["over"][1]]
+    return f"its upper end ×{min(w):.1f}–×{max(w):.1f} its lower"
 
 
-def mesh_draw_sentence(df: pd.DataFrame, tol: float = 0.15) -> str:
-    """Per case and box whose paper mesh was rebuilt on other draws of its push set: the estimate ÷ Monte
-    Carlo of every draw (the mesh's own first), its spread, and the spread of estimate ÷ each draw's own
-    push-set Monte Carlo, which is what the mesh adds to its push set: where that spread is the smaller,
-    the estimate follows the draw of its pushes. Cases whose estimates spread less than ``STEADY_SPREAD``
-    are listed together."""
-    out, steady, cases = [], [], []
-    for r in df.to_dict("records"):
-        est, push = _per_draw(r, "estimate"), _per_draw(r, "pushset")
-        if not verdict.finite(r["exact_seeds"]) or not verdict.finite(r["mc_fresh"]) or not any(e is not None for e in est):
-            continue
-        bounds = [bool(b) for b in _per_draw(r, "bound")]
-        ests, pushes = [r["exact_seeds"] / r["mc_fresh"]] + est, [r["factor push set"]] + push
-        finite = [e for e in ests if e is not None and math.isfinite(e)]
-        if r["mc_fresh"] >= DEGENERATE_MC:  # the headline counts leave out agents that fall at once
-            cases.append((ests[0], finite, [e for e in ests[1:] if e is not None]))
-        if max(finite) / min(finite) < STEADY_SPREAD and len(finite) == len(ests):
-            steady.append(f"{_case_label(r)} ({_span(finite)})")
-            continue
-        added = [e / p for e, p, b in zip(ests, pushes, [False] + bounds)
-                 if e is not None and math.isfinite(e) and verdict.finite(p) and not b]
-        text = (f"{_case_label(r)} box {r['box']:g}: estimate ÷ Monte Carlo {ests[0]:.2f} on the mesh's own push set, "
-                + draws_text(est) + f" on draws 1–{len(est)}"
-                + (" (∞: that mesh never fails)" if any(e is not None and math.isinf(e) for e in est) else "")
-                + (f", whose push-set factors are {draws_text(push, bounds=bounds)}"
-                   if push else "")
-                + f"; over the {len(finite)} finite draws the estimate spans {_span(finite)}, geometric mean "
-                f"{math.exp(sum(map(math.log, finite)) / len(finite)):.2f}")
-        if len(added) > 1:
-            follows = math.log(max(added) / min(added)) < math.log(max(finite) / min(finite)) / 2
-            text += (f". Divided by each draw's own push-set Monte Carlo instead (what the mesh adds to its pushes; "
-                     f"draws whose push-set Monte Carlo is a lower bound left out) it spans {_span(added)}: "
-                     + ("the estimate follows the draw of its pushes, so the draw of the push set, not the boxes, moves it"
-                        if follows else "the estimate does not simply follow its push set"))
-        out.append(text + ".")
-    if steady:
-        out.append(f"The draw hardly moves the estimate (its spread over the draws under ×{STEADY_SPREAD:g}) in: "
-                   + ", ".join(steady) + ".")
-    if not out:
+def _ratio_span(fs: list[float]) -> str:
+    return f"×{max(fs) / min(fs):.1f}" if len(fs) > 1 else "n/a"
+
+
+def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
+    """The paper mesh rebuilt on other draws of its push set, from the decomposition rows: a headline over the
+    cases whose rollouts last ``DEGENERATE_MC`` apexes or more (the estimate over the draws, with its interval
+    between draws, against the own draw alone and its posterior interval; how often the own draw is the
+    farthest; which cases share one draw), and a table of every case. Empty without mesh draws."""
+    rows = [c for c in map(_draw_case, df.to_dict("records")) if c]
+    if not rows:
         return ""
-    # strictly the farthest: a case whose draws all give the same estimate counts as no
-    far = sum(bool(others) and abs(math.log(own)) > max(abs(math.log(e)) for e in others) for own, _, others in cases)
-    gm = [math.exp(sum(map(math.log, fs)) / len(fs)) for _, fs, _ in cases]
-    near = sum(abs(g - 1) <= tol for g in gm)
-    near_own = sum(abs(own - 1) <= tol for own, _, _ in cases)
-    return (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the "
-            f"{len(cases)} cases whose rollouts last {DEGENERATE_MC:g} apexes or more on average: the mesh's own draw is "
-            f"strictly the farthest from Monte Carlo of its case's draws in {far}; the geometric mean of the estimate over "
-            f"the draws is within {tol:.0%} of Monte Carlo in {near} of {len(cases)}, the own draw alone in {near_own}. "
-            "Per case: " + " ".join(out))
+    cases = [c for c in rows if not c["fast"]]
+    n = len(cases)
+    over_near = sum(bool(c["over"]) and math.isfinite(c["over"][0]) and abs(c["over"][0] - 1) <= tol for c in cases)
+    own_near = sum(abs(c["ests"][0] - 1) <= tol for c in cases)
+    # strictly the farthest: ties, and never-failing or missing draws, count against the own draw
+    far = sum(all(e is None or abs(math.log(c["ests"][0])) > abs(math.log(e)) for e in c["ests"][1:])
+              and any(e is not None for e in c["ests"][1:]) for c in cases)
+    shared = pd.Series([c["profile"] for c in cases]).value_counts()
+    shared = shared[shared > 1]
+    head = (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the {n} "
+            f"cases whose rollouts last {DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
+            f"(geometric mean) is within {tol:.0%} of Monte Carlo in {over_near} and its interval between draws covers "
+            f"Monte Carlo in {sum(bool(c['over_covers']) for c in cases)}; the own draw alone is within {tol:.0%} in "
+            f"{own_near} and its posterior interval covers Monte Carlo in {sum(bool(c['own_covers']) for c in cases)} "
+            f"of {n}. The own draw is strictly the farthest from Monte Carlo of its case's draws in {far} of {n}"
+            + ("; " + ", ".join(f"{k} of them share one draw ({p})" for p, k in shared.items())
+               + ", every agent's own set: one draw seen once per case, not independent evidence" if len(shared) else "")
+            + "." + (f" The interval between draws is wide ({_widths(cases)}): with {len(cases[0]['ests'])} draws "
+                     "the Student-t quantile is large, and the spread it measures is the one a single draw hides."
+                     if any(c["over"] and c["over"][1] for c in cases) else "")
+            + (" A one-draw estimate's posterior interval leaves that spread out: report the estimate over draws."
+               if sum(bool(c["over_covers"]) for c in cases) > sum(bool(c["own_covers"]) for c in cases) else ""))
+    lines = ["| case | own draw | other draws | over the draws [95 %] | ÷ own push-set MC, span | estimate, span |",
+             "|---|---|---|---|---|---|"]
+    for c in rows:
+        o = c["over"]
+        over = ("n/a" if o is None else "∞" if math.isinf(o[0]) else f"{o[0]:.2f} [{o[1]:.2f}, {o[2]:.2f}]")
+        finite = [e for e in c["ests"] if e is not None and math.isfinite(e)]
+        lines.append(f"| {c['label']}{' (falls at once)' if c['fast'] else ''} | {c['ests'][0]:.2f} | "
+                     f"{draws_text(c['ests'][1:])} | {over} | {_ratio_span(c['added'])} | {_ratio_span(finite)} |")
+    legend = ("Estimate ÷ fresh Monte Carlo mean. over the draws: the geometric mean over the own draw and the others "
+              "with the Student-t 95 % interval of their logs (∞: some draw's mesh never fails); ÷ own push-set MC: "
+              "each draw's estimate over the Monte Carlo drawing only from that draw's pushes (what the mesh adds to "
+              "its pushes; draws whose push-set Monte Carlo is censored left out), its spread (max ÷ min) over the "
+              "draws beside the estimate's: where it is the narrower, the estimate follows the draw of its pushes.")
+    return head + "\n\n" + "\n".join(lines) + "\n\n" + legend
 
 
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -462,14 +539,14 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
         show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
         show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
     drawn = ["push set, other draws", "estimate ÷ MC, other draws"]
-    cols = [c for c in show.columns if not c.startswith("draws_") and c not in drawn]
+    cols = [c for c in show.columns if not c.startswith("draws_") and c not in drawn + ["mc_stderr", "exact_lo", "exact_hi"]]
     at = cols.index("factor push set") + 1
-    if any(c.get("mesh_draws") for c in spec["cases"]):
+    if any(any(c.get("mesh_draws", {}).values()) for c in spec["cases"]):
         cols.insert(at, drawn[1])
     if any(c.get("montecarlo_pushset_draws") for c in spec["cases"]):
         cols.insert(at, drawn[0])
     show = show[cols].fillna("-")
-    sentences = "\n\n".join(t for t in (dominant_sentence(df), mesh_draw_sentence(df)) if t)
+    sentences = "\n\n".join(t for t in (dominant_sentence(df), mesh_draw_findings(df)) if t)
     legend = {drawn[0]: "push set, other draws: the push-set factor with other draws of the same push distribution (the "
                         "profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and cap; ≥: its "
                         "rollouts were censored), in draw order: the spread one draw of the set leaves in its factor.",

@@ -52,14 +52,18 @@ CAPTIONS = {  # what each figure shows, under it on the page
                          "(column) under some push, states in discovery order; column 0, marked, is the absorbing "
                          "failure state.",
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
-            "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); ∞ arrows: meshes that never fail; the "
-            "band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
+            "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); *paper, n draws* (where the run built "
+            "mfpt.mesh_draws): the paper estimate over n draws of its push set, with the interval between draws; "
+            "estimators side by side at a shared box; ∞ arrows: meshes that never fail; the band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
                    "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
-    "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (squares; "
-                  "hollow triangles: censored, a lower bound), the mesh's exact MFPT with its 95 % interval (circles), "
-                  "∞: the mesh never fails; crosses, where the run built them (robustness.mesh_draws): the same mesh on "
-                  "other draws of its push set (at the top: that one never fails, or its MFPT is above the axis).",
+    "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
+                  "squares; a bar with an up-arrow: censored, a lower bound), the mesh's exact MFPT on its own push "
+                  "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "
+                  "the estimate over the draws of the push set with its interval between draws (orange diamonds) and "
+                  "each other draw (orange crosses; one above the axis sits at the top with its value). ∞ arrows: some "
+                  "draw's mesh never fails, with how many of the draws (k/n); red and FALSE-SAFE where the rollouts "
+                  "fall there.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, findings, mfpt_tables, robots, verdict
+from fracmesh import atomic, findings, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
 from fracmesh.robots import HOPPER, Robot
 
@@ -92,79 +92,6 @@ def p_column(a: str, b: str) -> str:
     return f"p_{a}_vs_{b}"
 
 
-def mann_whitney(a: list[float], b: list[float]) -> float | None:
-    """Two-sided Mann-Whitney U p-value of two samples (None with fewer than 2 in either)."""
-    from scipy.stats import mannwhitneyu
-
-    if len(a) < 2 or len(b) < 2:
-        return None
-    return float(mannwhitneyu(a, b, alternative="two-sided").pvalue)
-
-
-def wilcoxon(a: list[float], b: list[float]) -> float | None:
-    """Two-sided Wilcoxon signed-rank p-value of paired samples (exact for small n; None with fewer than
-    2 pairs, 1.0 when every pair is tied)."""
-    from scipy.stats import wilcoxon as _w
-
-    d = np.asarray(a, float) - np.asarray(b, float)
-    if len(d) < 2:
-        return None
-    if not np.any(d):
-        return 1.0
-    return float(_w(a, b, alternative="two-sided", zero_method="wilcox").pvalue)
-
-
-def wilcoxon_floor(n: int) -> float:
-    """The smallest two-sided p an exact Wilcoxon signed-rank test of n pairs can give: 2 / 2^n (every pair
-    differing in one direction)."""
-    return 2.0 / 2**n
-
-
-def at_wilcoxon_floor(p: float | None, n: int) -> bool:
-    """Whether a paired p is that floor (all n pairs in one direction)."""
-    return p is not None and p <= wilcoxon_floor(n) * (1 + 1e-9)
-
-
-def holm(ps: list[float | None]) -> list[float | None]:
-    """Holm's step-down adjusted p-values of one family (None entries stay None)."""
-    idx = [i for i, p in enumerate(ps) if p is not None]
-    order = sorted(idx, key=lambda i: ps[i])
-    out: list[float | None] = [None] * len(ps)
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (len(order) - rank) * ps[i]))
-        out[i] = running
-    return out
-
-
-def t_ppf(n: int) -> float:
-    """The two-sided 95 % Student-t quantile for a mean of ``n`` values (n - 1 degrees of freedom)."""
-    from scipy.stats import t
-
-    return float(t.ppf(0.975, n - 1))
-
-
-def t_interval(v: list[float]) -> tuple[float, float, float] | None:
-    """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n)); None below 2 values.
-    Used where n is a handful of seeds: a percentile bootstrap of 5 values under-covers."""
-    if len(v) < 2:
-        return None
-    x = np.asarray(v, float)
-    h = t_ppf(len(x)) * x.std(ddof=1) / np.sqrt(len(x))
-    return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
-
-
-def geometric_mean_ci(v: list[float]) -> tuple[float, float | None, float | None] | None:
-    """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs,
-    exponentiated (a percentile bootstrap of 5 seeds under-covers: it never reaches beyond the sample);
-    no interval for one value, None for none."""
-    if not len(v):
-        return None
-    logs = np.log(np.asarray(v, float))
-    g = t_interval(list(logs))
-    return tuple(float(np.exp(x)) for x in g) if g else (float(np.exp(logs[0])), None, None)
-
-
 def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, int], list[str], int]:
     """Per-seed mesh sizes at ``box`` of the seeds that hop, the seeds whose mesh is incomplete, and the
     count of non-hopping ones."""
@@ -189,7 +116,7 @@ def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFra
             sizes, incomplete, no_hop = _seed_sizes(seeds, box)
             per[regime, float(box)] = sizes
             v = list(sizes.values())
-            g = geometric_mean_ci(v)
+            g = stats.geometric_mean_ci(v)
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
                          "geo_mean": g[0] if g else None, "geo_lo": g[1] if g else None, "geo_hi": g[2] if g else None,
                          "std": np.std(v, ddof=1) if len(v) > 1 else None, "min": min(v) if v else None,
@@ -205,11 +132,11 @@ def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFra
                 continue
             a_, b_ = per[ra, float(b)], per[rb, float(b)]
             common = [k for k in a_ if k in b_]
-            p = (wilcoxon([a_[k] for k in common], [b_[k] for k in common]) if paired
-                 else mann_whitney(list(a_.values()), list(b_.values())))
+            p = (stats.wilcoxon([a_[k] for k in common], [b_[k] for k in common]) if paired
+                 else stats.mann_whitney(list(a_.values()), list(b_.values())))
             tests.append({"comparison": label, "a": ra, "b": rb, "box": float(b), "paired": paired,
                           "n": len(common) if paired else f"{len(a_)}+{len(b_)}", "p_value": p})
-    for t, h in zip(tests, holm([t["p_value"] for t in tests])):
+    for t, h in zip(tests, stats.holm([t["p_value"] for t in tests])):
         t["p_holm"] = h
     for label, ra, rb, _ in COMPARISONS:
         ts = {t["box"]: t for t in tests if t["comparison"] == label}
@@ -427,7 +354,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         below = g[(g["mean"] < g.paper) & (g.incomplete == 0)].box.tolist()
         above = g[g["mean"] >= g.paper].box.tolist()
         # how sure: the paper's mean outside our mean's 95 % t interval over seeds (mean ± t s / sqrt n)
-        h = g.apply(lambda r: t_ppf(r.seeds) * r["std"] / np.sqrt(r.seeds) if r.seeds > 1 else np.nan, axis=1)
+        h = g.apply(lambda r: stats.t_ppf(r.seeds) * r["std"] / np.sqrt(r.seeds) if r.seeds > 1 else np.nan, axis=1)
         outside = g[((g.paper < g["mean"] - h) | (g.paper > g["mean"] + h)) & ~g.box.isin(capped)]
         out.append(f"- {regime.replace('_', ' ')} against the paper's means: ours below at boxes {_boxes(below)}; "
                    f"at or above at {_boxes(above)}"
@@ -443,10 +370,10 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
                    f"{best['p_holm']:.3g} after Holm); {len(sig)} of {len(ps)} tests are significant at {alpha:g} "
                    "after Holm" + (": " + "; ".join(f"{t['comparison']} at {t['box']:g}" for t in sig) if sig else "")
                    + ".")
-    floor = [t for t in ps if t["paired"] and at_wilcoxon_floor(t["p_value"], t["n"])]
+    floor = [t for t in ps if t["paired"] and stats.at_wilcoxon_floor(t["p_value"], t["n"])]
     for label in dict.fromkeys(t["comparison"] for t in floor):
         ts = [t for t in floor if t["comparison"] == label]
-        n, p_min = ts[0]["n"], wilcoxon_floor(ts[0]["n"])
+        n, p_min = ts[0]["n"], stats.wilcoxon_floor(ts[0]["n"])
         out.append(f"- {label}: every seed's pair differs in the same direction at boxes {_boxes([t['box'] for t in ts])}, "
                    f"the smallest p that {n} pairs allow ({p_min:.3g})"
                    + (f": no paired test of {n} seeds can pass {alpha:g}" if p_min >= alpha else "") + ".")
@@ -546,7 +473,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
         g = seeds[seeds.regime == regime]
         cells, row = [], {"kind": "regime mean", "agent": regime, "regime": regime, "n": len(g)}
         for i, col in enumerate(("trajectory_dim", "reachable_dim")):
-            m = t_interval(g[col].dropna().tolist())
+            m = stats.t_interval(g[col].dropna().tolist())
             means[regime, col] = m
             ranges[regime, col] = (g[col].min(), g[col].max())
             p = paper.get(regime, (None, None))[i]
@@ -563,8 +490,8 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
             a = seeds[seeds.regime == ra].set_index("seed")[col].dropna()
             b = seeds[seeds.regime == rb].set_index("seed")[col].dropna()
             common = [k for k in a.index if k in b.index]
-            tests.append((col, len(common), wilcoxon(a[common].tolist(), b[common].tolist())))
-        adj = holm([t[2] for t in tests])
+            tests.append((col, len(common), stats.wilcoxon(a[common].tolist(), b[common].tolist())))
+        adj = stats.holm([t[2] for t in tests])
         lines += ["", f"Paired test, {ra} against {rb} seed by seed (Wilcoxon signed-rank; Holm over the two):", ""]
         facts = []
         for (col, n, p), h in zip(tests, adj):
@@ -576,7 +503,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                              f"{ra.replace('_', ' ')}'s {_sig(ma[0])}"
                              + ("" if p is None else f" (p = {p:.3g}, Holm {h:.3g}"
                                 + (f"; every seed's pair in the same direction, the smallest p {n} pairs allow"
-                                   if at_wilcoxon_floor(p, n) else "")
+                                   if stats.at_wilcoxon_floor(p, n) else "")
                                 + ")") + ".")
         for regime in regimes:
             for i, col in enumerate(("trajectory_dim", "reachable_dim")):
@@ -600,6 +527,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             hops = r.get("status") == "ok"
             ok = hops and r.get("complete")
             draws = mfpt_tables.draw_mfpts([atomic.read_json(p) for p in paths.get("draws", [])])
+            every = mfpt_tables.draw_mfpts([r]) + draws if draws else []  # the own draw first
+            over = mfpt_tables.over_draws(every)
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"),
@@ -612,7 +541,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          "mfpt_eigen [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_eigen"), r.get("mfpt_eigen_ci"),
                                                                     r.get("never_fail")) if ok else "n/a",
                          "never_fail": r.get("never_fail"),
-                         **({"mfpt_exact, other draws": mfpt_tables.draws_text(draws, mfpt_tables._g)} if draws else {}),
+                         **({"mfpt_exact, other draws": mfpt_tables.draws_text(draws, mfpt_tables._g),
+                             "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text(every)} if draws else {}),
+                         **({"draws_over": over[0], "draws_over_lo": over[1], "draws_over_hi": over[2]} if over else {}),
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
@@ -628,8 +559,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     hidden = ["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"] + [c for c in df if c.startswith("draws_")]
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
-             "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order. " if any(c.startswith("draws_") for c in df)
-             else "")
+             "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
+             "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
+             "draws; ∞ where some draw's mesh never fails). " if any(c.startswith("draws_") for c in df) else "")
     detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
                        f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
@@ -655,19 +587,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
                + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
     out += false_safe_draws(fs)
-    both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)] if "mc_cap" in df else df.iloc[:0]
-    if len(both):
-        ratio = both.mfpt_exact_seeds / both.mc_mean
-        se = verdict.MC_SE * (both.mc_stderr.fillna(0.0) if "mc_stderr" in both else 0.0)
-        above = both.mfpt_exact_seeds > both.mc_mean + se
-        below = both.mfpt_exact_seeds < both.mc_mean - se
-        out.append(f"- Mesh against Monte Carlo, where both are finite ({len(both)} rows): the mesh's exact MFPT is above "
-                   f"Monte Carlo's mean + {verdict.MC_SE:g} standard errors in {int(above.sum())} (optimistic, the unsafe "
-                   f"side), below its mean - {verdict.MC_SE:g} SE in {int(below.sum())}, within them in "
-                   f"{int((~above & ~below).sum())}; mesh ÷ MC ranges "
-                   f"{ratio.min():.3g}–{ratio.max():.3g}. No row of this "
-                   "sweep passes the trust rule of the MFPT convergence table: each is one coarse box, with no "
-                   "convergence shown.")
+    out += mesh_against_mc(df)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
@@ -675,6 +595,69 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                    f"rate below about 3/{n * cap:g} per apex (95 %, the rule of three): an MFPT above ~{n * cap / 3:.3g} "
                    "cannot be told from never.")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
+
+
+def _sides(est: pd.Series, lo: pd.Series | None, hi: pd.Series | None, rows: pd.DataFrame) -> str:
+    """How many rows' estimates (or intervals, where given) lie above, below or around Monte Carlo's mean ±
+    MC_SE standard errors: 'above ... in a (optimistic, the unsafe side), below ... in b, within them in c'."""
+    se = verdict.MC_SE * rows.mc_stderr.fillna(0.0)
+    above = (lo if lo is not None else est) > rows.mc_mean + se
+    below = (hi if hi is not None else est) < rows.mc_mean - se
+    return (f"above Monte Carlo's mean + {verdict.MC_SE:g} standard errors in {int(above.sum())} (optimistic, the "
+            f"unsafe side), below its mean - {verdict.MC_SE:g} SE in {int(below.sum())}, "
+            f"{'meeting' if lo is not None else 'within'} them in {int((~above & ~below).sum())}")
+
+
+def mesh_against_mc(df: pd.DataFrame) -> list[str]:
+    """The sweep's mesh MFPTs against Monte Carlo, from its rows: where both are finite, the rows whose
+    rollouts last ``mfpt_tables.DEGENERATE_MC`` apexes or more apart from those that fall at once, the own
+    draw's estimate and (where the mesh was built on other draws) the estimate over the draws with its
+    interval between draws; and the rows whose finite mesh faces a censored Monte Carlo (a bounded ratio)."""
+    from fracmesh.montecarlo import exponential_fit
+
+    if "mc_cap" not in df:
+        return []
+    both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)]
+    slow = both[both.mc_mean >= mfpt_tables.DEGENERATE_MC]
+    fast = both[both.mc_mean < mfpt_tables.DEGENERATE_MC]
+    out = []
+    if len(slow):
+        ratio = slow.mfpt_exact_seeds / slow.mc_mean
+        text = (f"- Mesh against Monte Carlo, where both are finite and the rollouts last {mfpt_tables.DEGENERATE_MC:g} "
+                f"apexes or more ({len(slow)} rows): the mesh's exact MFPT on its own push set is "
+                + _sides(slow.mfpt_exact_seeds, None, None, slow) + f"; mesh ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}")
+        if "draws_over" in slow:
+            over = slow[slow.draws_over.notna()]
+            fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
+            if len(fin):
+                r = fin.draws_over / fin.mc_mean
+                text += (f". Over the draws of its push set (the geometric mean, {len(fin)} rows with a finite one) the "
+                         "estimate is " + _sides(fin.draws_over, None, None, fin) + f", its interval between draws "
+                         + _sides(fin.draws_over, fin.draws_over_lo, fin.draws_over_hi, fin)
+                         + f"; ÷ MC ranges {r.min():.3g}–{r.max():.3g}")
+            if len(over) > len(fin):
+                text += f"; infinite over the draws (some draw never fails): {', '.join(_labels(over[~over.index.isin(fin.index)]))}"
+        out.append(text + ". No row of this sweep passes the trust rule of the MFPT convergence table: each is one "
+                   "coarse box, with no convergence shown.")
+    if len(fast):
+        out.append(f"- The {len(fast)} rows whose rollouts fall within {mfpt_tables.DEGENERATE_MC:g} apexes on average "
+                   f"({', '.join(_labels(fast))}): the mesh is " + _sides(fast.mfpt_exact_seeds, None, None, fast)
+                   + "; there the chain has little to estimate.")
+    bounded = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored > 0)]
+    for r in bounded.itertuples():
+        fit = exponential_fit(r.mc_mean, int(r.mc_n), int(r.mc_censored))
+        out.append(f"- A bounded ratio, not counted above: {r.agent} x{r.strength:g}, mesh {r.mfpt_exact_seeds:.4g} against "
+                   f"Monte Carlo ≥ {r.mc_mean:.3g} ({int(r.mc_censored)} of {int(r.mc_n)} rollouts censored), so "
+                   f"mesh ÷ MC ≤ {r.mfpt_exact_seeds / r.mc_mean:.3g}"
+                   + (f"; against the constant-rate fit of its falls ({fit[0]:.3g} [{fit[1]:.3g}, {fit[2]:.3g}]) the mesh "
+                      + ("is above the fit's interval (optimistic, if the rate is constant)" if r.mfpt_exact_seeds > fit[2]
+                         else "is below the fit's interval" if r.mfpt_exact_seeds < fit[1] else "lies in the fit's interval")
+                      if fit else "") + ".")
+    return out
+
+
+def _labels(rows: pd.DataFrame) -> list[str]:
+    return [f"{r.agent} x{r.strength:g}" for r in rows.itertuples()]
 
 
 def false_safe_draws(fs: pd.DataFrame) -> list[str]:

@@ -1,0 +1,82 @@
+"""Small-sample statistics for tables of a handful of seeds or draws: rank tests (Mann-Whitney U for
+independent samples, the exact Wilcoxon signed-rank for paired ones, and the smallest p the latter can
+give), Holm's correction over a family, and Student-t intervals of a mean and of a geometric mean (the
+t interval of the logs). Values are plain lists of floats; p-values two-sided, intervals 95 %.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def mann_whitney(a: list[float], b: list[float]) -> float | None:
+    """Two-sided Mann-Whitney U p-value of two samples (None with fewer than 2 in either)."""
+    from scipy.stats import mannwhitneyu
+
+    if len(a) < 2 or len(b) < 2:
+        return None
+    return float(mannwhitneyu(a, b, alternative="two-sided").pvalue)
+
+
+def wilcoxon(a: list[float], b: list[float]) -> float | None:
+    """Two-sided Wilcoxon signed-rank p-value of paired samples (exact for small n; None with fewer than
+    2 pairs, 1.0 when every pair is tied)."""
+    from scipy.stats import wilcoxon as _w
+
+    d = np.asarray(a, float) - np.asarray(b, float)
+    if len(d) < 2:
+        return None
+    if not np.any(d):
+        return 1.0
+    return float(_w(a, b, alternative="two-sided", zero_method="wilcox").pvalue)
+
+
+def wilcoxon_floor(n: int) -> float:
+    """The smallest two-sided p an exact Wilcoxon signed-rank test of n pairs can give: 2 / 2^n (every pair
+    differing in one direction)."""
+    return 2.0 / 2**n
+
+
+def at_wilcoxon_floor(p: float | None, n: int) -> bool:
+    """Whether a paired p is that floor (all n pairs in one direction)."""
+    return p is not None and p <= wilcoxon_floor(n) * (1 + 1e-9)
+
+
+def holm(ps: list[float | None]) -> list[float | None]:
+    """Holm's step-down adjusted p-values of one family (None entries stay None)."""
+    idx = [i for i, p in enumerate(ps) if p is not None]
+    order = sorted(idx, key=lambda i: ps[i])
+    out: list[float | None] = [None] * len(ps)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(order) - rank) * ps[i]))
+        out[i] = running
+    return out
+
+
+def t_ppf(n: int) -> float:
+    """The two-sided 95 % Student-t quantile for a mean of ``n`` values (n - 1 degrees of freedom)."""
+    from scipy.stats import t
+
+    return float(t.ppf(0.975, n - 1))
+
+
+def t_interval(v: list[float]) -> tuple[float, float, float] | None:
+    """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n)); None below 2 values.
+    Used where n is a handful of seeds: a percentile bootstrap of 5 values under-covers."""
+    if len(v) < 2:
+        return None
+    x = np.asarray(v, float)
+    h = t_ppf(len(x)) * x.std(ddof=1) / np.sqrt(len(x))
+    return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
+
+
+def geometric_mean_ci(v: list[float]) -> tuple[float, float | None, float | None] | None:
+    """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs,
+    exponentiated (a percentile bootstrap of 5 seeds under-covers: it never reaches beyond the sample);
+    no interval for one value, None for none."""
+    if not len(v):
+        return None
+    logs = np.log(np.asarray(v, float))
+    g = t_interval(list(logs))
+    return tuple(float(np.exp(x)) for x in g) if g else (float(np.exp(logs[0])), None, None)

@@ -1,0 +1,33 @@
+"""Known answers of the small-sample statistics (fracmesh.stats)."""
+
+import math
+
+import pytest
+
+from fracmesh import stats
+
+
+def test_mann_whitney_known_answers():
+    # fully separated samples of 3 and 3: U = 0, exact two-sided p = 2 / C(6, 3) = 0.1
+    assert stats.mann_whitney([1, 2, 3], [4, 5, 6]) == pytest.approx(0.1)
+    assert stats.mann_whitney([1, 2], [3]) is None
+
+
+def test_holm_adjusts_a_family_step_down():
+    adj = stats.holm([0.01, 0.04, 0.03, None])
+    assert adj[:3] == pytest.approx([0.03, 0.06, 0.06]) and adj[3] is None
+
+
+def test_wilcoxon_exact_floor_and_ties():
+    # 5 pairs all in one direction: the exact two-sided p is 2 / 2^5
+    p = stats.wilcoxon([1, 2, 3, 4, 5], [2, 3, 4, 5, 6])
+    assert p == pytest.approx(stats.wilcoxon_floor(5)) == pytest.approx(0.0625)
+    assert stats.at_wilcoxon_floor(p, 5) and not stats.at_wilcoxon_floor(0.5, 5)
+    assert stats.wilcoxon([1, 2], [1, 2]) == 1.0 and stats.wilcoxon([1], [2]) is None
+
+
+def test_geometric_mean_interval_is_the_t_interval_of_the_logs():
+    # logs of 1, e^2: mean 1, sd sqrt(2), t_{0.975,1} = 12.706: e^(1 ± 12.706)
+    g, lo, hi = stats.geometric_mean_ci([1.0, math.e ** 2])
+    assert g == pytest.approx(math.e) and lo == pytest.approx(math.exp(1 - 12.7062), rel=1e-4) and hi == pytest.approx(math.exp(1 + 12.7062), rel=1e-4)
+    assert stats.geometric_mean_ci([5.0]) == (pytest.approx(5.0), None, None) and stats.geometric_mean_ci([]) is None
