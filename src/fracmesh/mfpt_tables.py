@@ -558,7 +558,10 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
             "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "
             "at the seed boxes; eigen, 1/(1 - λ₂). factor: stage / previous stage; share: |log factor| over the "
-            "sum of |log factors|." + "".join(" " + legend[c] for c in drawn if c in cols))
+            "sum of |log factors|. The four factors multiply to eigen ÷ mc_fresh, the paper's estimate; the first "
+            "three to exact_seeds ÷ mc_fresh, the estimate the other MFPT tables show: start states is the step from "
+            "the exact solve at the seed boxes to the quasi-stationary 1/(1 - λ₂), no part of the exact estimate's "
+            "error." + "".join(" " + legend[c] for c in drawn if c in cols))
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 
