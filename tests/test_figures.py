@@ -56,7 +56,7 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     line = next(ln for ln in a2.lines if ln.get_label() == "mesh on another push-set draw")
     assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [1.26])
     crosses = next(ln for ln in a0.lines if ln.get_label() == "mesh on another push-set draw")
-    assert list(crosses.get_ydata()) == [10.0, 1e4] and "2e+04" in [t.get_text() for t in a0.texts]
+    assert list(crosses.get_ydata()) == [10.0, 1.5e4] and "2e+04" in [t.get_text() for t in a0.texts]
     diamond = next(c for c in a0.containers if c.get_label() == "mesh over the push-set draws [95 %]")
     assert np.allclose(diamond.lines[0].get_ydata(), [(10 * 10 * 2e4) ** (1 / 3)])
     plt.close(fig)

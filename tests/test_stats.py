@@ -31,3 +31,14 @@ def test_geometric_mean_interval_is_the_t_interval_of_the_logs():
     g, lo, hi = stats.geometric_mean_ci([1.0, math.e ** 2])
     assert g == pytest.approx(math.e) and lo == pytest.approx(math.exp(1 - 12.7062), rel=1e-4) and hi == pytest.approx(math.exp(1 + 12.7062), rel=1e-4)
     assert stats.geometric_mean_ci([5.0]) == (pytest.approx(5.0), None, None) and stats.geometric_mean_ci([]) is None
+
+
+def test_a_geometric_mean_of_estimates_is_never_surer_than_their_own_intervals():
+    # logs 0 and 2: sample variance 2; intervals of half-width 2 z in log space imply a variance of 4, the floor
+    wide = [(math.exp(-2 * stats.Z95), math.exp(2 * stats.Z95)), (math.exp(2 - 2 * stats.Z95), math.exp(2 + 2 * stats.Z95))]
+    g, lo, hi = stats.geometric_mean_ci_floored([1.0, math.e ** 2], wide)
+    assert g == pytest.approx(math.e) and lo == pytest.approx(math.exp(1 - 12.7062 * math.sqrt(4 / 2)), rel=1e-4)
+    # narrow intervals leave the sample variance in charge: the plain t interval of the logs
+    narrow = [(0.99, 1.01), (math.e ** 2 * 0.99, math.e ** 2 * 1.01)]
+    assert stats.geometric_mean_ci_floored([1.0, math.e ** 2], narrow) == pytest.approx(stats.geometric_mean_ci([1.0, math.e ** 2]))
+    assert stats.geometric_mean_ci_floored([3.0], [(1.0, 9.0)]) is None

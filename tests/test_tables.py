@@ -286,18 +286,19 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     # [0.26, 1.97], which covers Monte Carlo; the own posterior [11, 20] / 50 does not. Over each draw's own
     # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out) against x4.7
     assert ("Over the 1 cases whose rollouts last 2 apexes or more on average, the estimate over the draws (geometric "
-            "mean) is within 15% of Monte Carlo in 0 and its interval between draws covers Monte Carlo in 1; the own draw "
-            "alone is within 15% in 0 and its posterior interval covers Monte Carlo in 0 of 1. The own draw is strictly "
-            "the farthest from Monte Carlo of its case's draws in 1 of 1. The interval between draws is wide (its upper "
-            "end ×7.7–×7.7 its lower): with 4 draws the Student-t quantile is large, and the spread it measures is the one "
-            "a single draw hides. A one-draw estimate's posterior interval leaves that spread out") in md
+            "mean) is within 15% of Monte Carlo in 0 and above it in 0 of the 1 finite ones (0.71–0.71 of Monte Carlo), "
+            "and its interval between draws meets Monte Carlo's mean ± 2 SE in 1; the own draw alone is within 15% in 0 "
+            "and its posterior interval meets Monte Carlo's mean ± 2 SE in 0 of 1. The own draw is strictly the farthest "
+            "from Monte Carlo of its case's draws in 1 of 1. The interval between draws is wide (its upper end ×7.7–×7.7 "
+            "its lower): 4 draws leave the Student-t quantile large") in md
+    assert "it keeps the paper estimator's bias" in md and "the sampled cell map, which draws its pushes afresh" in md
     assert "| a x30 box 0.9 | 0.30 | 0.72, 0.84, 1.40 | 0.71 [0.26, 1.97] | ×1.2 | ×4.7 |" in md
     # a draw whose mesh never fails makes the estimate over draws infinite; a farther draw takes "farthest" away
     case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
     case["mesh_draws"]["0.9"][1] = write(tmp_path, "far.json", analysis(300, mfpt_exact_seeds=5.0, never_fail=0))
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     assert "| a x30 box 0.9 | 0.30 | ∞, 0.10, 1.40 | ∞ | ×6.7 | ×14.0 |" in md
-    assert "within 15% of Monte Carlo in 0 and its interval between draws covers Monte Carlo in 0;" in md
+    assert "within 15% of Monte Carlo in 0, and its interval between draws meets Monte Carlo's mean ± 2 SE in 0;" in md
     assert "strictly the farthest from Monte Carlo of its case's draws in 0 of 1." in md
     # an own push-set factor that is not finite is left out of the span, never printed as nan
     case["mesh_draws"]["0.9"] = [write(tmp_path, f"s{d}.json", analysis(200, mfpt_exact_seeds=e, never_fail=0))
@@ -314,7 +315,7 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
              "montecarlo_pushset": case["montecarlo_pushset"]}
     md = mfpt_tables.decomposition({"cases": [case, other, fast]})[1]
     assert "Over the 2 cases whose rollouts last 2 apexes" in md and "| fast x30 box 1 (falls at once) | 1.00 | 1.00 |" in md
-    assert "in 2 of 2; 2 of them share one draw (p), every agent's own set: one draw seen once per case" in md
+    assert "in 2 of 2; 2 of them use one profile's draws (p): the same push sets in every one of those cases" in md
     # without mesh draws, neither the column nor the table
     del case["mesh_draws"]
     md = mfpt_tables.decomposition({"cases": [case]})[1]
@@ -519,3 +520,21 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     assert "| 2 of 4; left out: 0.4 (1 state), 0.1 (incomplete) |" in tables.mesh_dims(spec)[1]
     # a paper value equal to our range's end as printed is at its edge, not outside it
     assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"
+
+
+def test_a_mesh_that_fails_on_its_own_pushes_but_never_on_another_draw_is_false_safe_there(tmp_path):
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 43.8, "stderr": 3.4, "n": 100, "censored": 14, "cap": 100})
+    own = write(tmp_path, "own.json", analysis(59, mfpt_exact_seeds=1895.0, mfpt_exact_ci=[36.0, 2580.0], never_fail=0))
+    never = write(tmp_path, "never.json", analysis(60, mfpt_exact_seeds=None, mfpt_exact_ci=[50.0, 900.0], never_fail=3))
+    fails = write(tmp_path, "fails.json", analysis(61, mfpt_exact_seeds=111.0, mfpt_exact_ci=[60.0, 200.0], never_fail=0))
+    spec = {"agents": {"a": {"30": {"analysis": own, "montecarlo": mc, "draws": [fails, never]}}}}
+    df, md = tables.robustness(spec)
+    assert df.verdict.tolist() == ["FALSE-SAFE on 1 of 3 draws"]
+    assert "- FALSE-SAFE (the mesh never fails, rollouts fall): none." in md
+    assert "- FALSE-SAFE on another draw of the push set only (the own mesh fails, some other draw's never does, " \
+           "rollouts fall): a x30 (1 of 3 draws)." in md
+    assert "| ∞ (1 of 3 draws never fail) |" in md
+    # every draw fails: no clause, and the estimate over the draws is finite
+    spec["agents"]["a"]["30"]["draws"] = [fails, fails]
+    df, md = tables.robustness(spec)
+    assert df.verdict.tolist() == ["-"] and "FALSE-SAFE on" not in md and pd.notna(df.draws_over[0])

@@ -216,3 +216,27 @@ def test_changing_a_box_size_reruns_only_its_dependents(smoke):
                if line.strip().startswith("output:")]
     figures = {f for line in outputs for f in re.findall(r"results/figures/(\w+)\.png", line)}
     assert figures == {"table_one"}
+
+
+def test_the_mfpt_table_gets_the_estimate_over_draws_of_the_push_set(smoke):
+    """mfpt.mesh_draws: the MFPT validation's coarsest paper mesh also on other draws, and a row over all of them.
+    Last in this file: it rebuilds the validation table under an overlay config."""
+    from fracmesh import mfpt_tables
+
+    with open(os.path.join(smoke, "config/draws.yaml"), "w") as f:
+        f.write("mfpt: {mesh_draws: 2}\n")
+    snakemake(smoke, "results/tables/mfpt_validation.csv", "--cores", "2", "--configfile", "config/smoke.yaml",
+              "config/draws.yaml")
+    df = pd.read_csv(os.path.join(smoke, "results/tables/mfpt_validation.csv"))
+    over = df[df.estimator == "paper, 3 draws"]
+    assert sorted(over.strength) == [1.0, 15.0] and set(over.box) == {1.0}
+    for s in (1, 15):
+        paths = [f"results/analysis/fixture/random100/x{s}/box1.json"] + [
+            f"results/analysis/fixture/random100/draw{d}/x{s}/box1.json" for d in (1, 2)]
+        mfpts = mfpt_tables.draw_mfpts([json.load(open(os.path.join(smoke, p))) for p in paths])
+        row = over[over.strength == s].iloc[0]
+        o = mfpt_tables.over_draws(mfpts)
+        if np.isfinite(o[0]):
+            assert row.mfpt_exact_seeds == pytest.approx(o[0]) and row.exact_lo == pytest.approx(o[1])
+        else:  # some draw's mesh never fails
+            assert pd.isna(row.mfpt_exact_seeds) and row.never_fail == sum(np.isinf(mfpts))

@@ -97,6 +97,9 @@ def table_one(spec: dict, fig) -> None:
     fig.supxlabel("box size (training σ units), finer →", fontsize=9, y=0.13)
 
 
+ESTIMATOR_COLOURS = ("C0", "C1", "C3", "C4", "C5", "C6")  # not green: the ±15 % band is green
+
+
 def mfpt(spec: dict, fig) -> None:
     """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
     colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
@@ -122,7 +125,8 @@ def mfpt(spec: dict, fig) -> None:
         top = 10.0
         for i, est in enumerate(estimators):
             pts = [r for r in sub if r["estimator"] == est]
-            color = f"C{i}"
+            color = ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)]
+            drawn = "draws" in est  # the paper estimate over draws of its push set: its interval is between draws
             dodge = 1.03 ** (i - (len(estimators) - 1) / 2)  # estimators side by side at a shared box
             fin = [r for r in pts if r["mfpt_exact_seeds"] is not None]
             if fin and mc["mc_mean"]:
@@ -131,7 +135,7 @@ def mfpt(spec: dict, fig) -> None:
                 lo = np.array([r["exact_lo"] or np.nan for r in fin]) / mc["mc_mean"]
                 hi = np.array([r["exact_hi"] or np.nan for r in fin]) / mc["mc_mean"]
                 ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
-                            color=color, capsize=3, label=f"{est}: exact m [95 %]")
+                            color=color, capsize=3, label=f"{est}: exact m [95 %{' between draws' if drawn else ''}]")
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
                     ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center",
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
@@ -158,7 +162,7 @@ def mfpt(spec: dict, fig) -> None:
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("box size (training σ units), finer →")
         ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
-        mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {mc['mc_stderr']:.2g}") \
+        mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {2 * mc['mc_stderr']:.2g} (2 SE)") \
             if mc["mc_mean"] else "no Monte Carlo"
         ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
@@ -276,16 +280,16 @@ def robustness(spec: dict, fig) -> None:
     """Apexes to failure against push strength, one panel per agent: Monte Carlo mean with ±2 SE bars
     (a censored mean is a lower bound: an up-arrow from it), the mesh's exact MFPT with its 95 %
     interval, the estimate over draws of the push set with its interval between draws (where the mesh
-    was built on other draws), each other draw as a cross (one above the axis at the top, labelled), and
-    a mesh that never fails as ∞ at the panel's top, with how many of the draws never fail (red where
-    the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
+    was built on other draws), each other draw as a cross, and in a grey strip above the axis: a draw
+    beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
+    draws (red where the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
     agents = list(spec["agents"].items())
     data = []
     for agent, per in agents:
         s_vals = sorted(per, key=float)
         an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
         mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
-        drawn = [mfpt_tables.draw_mfpts([atomic.read_json(p) for p in per[s].get("draws", [])]) for s in s_vals]
+        drawn = [[atomic.read_json(p) for p in per[s].get("draws", [])] for s in s_vals]  # other draws' analyses
         if any(r.get("status") == "ok" for r in mc):
             data.append((agent, [float(s) for s in s_vals], an, mc, drawn))
     cols = min(4, max(len(data), 1))
@@ -312,33 +316,36 @@ def robustness(spec: dict, fig) -> None:
             hi = np.array([an[i]["mfpt_exact_ci"][1] for i in fin])
             ax.errorbar([x[i] * 1.08 for i in fin], y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)],
                         fmt="o", color="tab:blue", capsize=2, label="mesh exact MFPT [95 %], own push set")
-        over = [(i, mfpt_tables.over_draws([own[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
+        over = [(i, mfpt_tables.over_draws_of([an[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
         over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
         if over:
             y = np.array([o[0] for _, o in over])
             ax.errorbar([x[i] * 1.17 for i, _ in over], y, yerr=[y - [o[1] for _, o in over], [o[2] for _, o in over] - y],
                         fmt="D", color="tab:orange", ms=4, capsize=2, label="mesh over the push-set draws [95 %]")
-        other = [(x[i] * 1.26, m) for i, ms in enumerate(drawn) for m in ms if m is not None and math.isfinite(m)]
-        if other:  # the same mesh on other draws of its push set; one above the axis at the top, labelled
-            ax.plot(*zip(*[(b, min(m, top)) for b, m in other]), "x", color="tab:orange", ms=4, alpha=0.8,
+        other = [(x[i] * 1.26, m) for i, ds in enumerate(drawn) for m in mfpt_tables.draw_mfpts(ds)
+                 if m is not None and math.isfinite(m)]
+        if other:  # the same mesh on other draws of its push set; one above the axis sits in the strip, labelled
+            ax.plot(*zip(*[(b, min(m, top * 1.5)) for b, m in other]), "x", color="tab:orange", ms=4, alpha=0.8,
                     label="mesh on another push-set draw")
             for b, m in other:
                 if m > top:
-                    ax.text(b, top * 0.55, f"{m:.2g}", ha="center", fontsize=5, color="tab:orange")
+                    ax.text(b * 1.1, top * 1.5, f"{m:.2g}", va="center", fontsize=5, color="tab:orange")
+        ax.axhspan(top, top * 12, color="0.93", zorder=0)  # the strip above the axis: never fails, or beyond it
         for i, r in enumerate(an):
-            n_inf = sum(m is not None and math.isinf(m) for m in [own[i], *drawn[i]])
+            ms = [own[i], *mfpt_tables.draw_mfpts(drawn[i])]
+            n_inf = sum(m is not None and math.isinf(m) for m in ms)
             if not n_inf:
                 continue
             unsafe = verdict.mc_falls(mc[i])  # rollouts fall where some draw's mesh says never: false-safe
-            color = "red" if unsafe else "tab:blue"
-            label = "∞" + (f" {n_inf}/{1 + len(drawn[i])}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
-            at = x[i] * (1.08 if math.isinf(own[i] or 0) else 1.26)  # the own mesh's column, or the other draws'
-            ax.annotate(label, (at, top), xytext=(at, top / 6), ha="center", va="top", color=color,
-                        fontsize=6, arrowprops={"arrowstyle": "->", "color": color})
+            mine = math.isinf(own[i] or 0)  # the own mesh never fails (blue), or only other draws (orange)
+            color = "red" if unsafe else "tab:blue" if mine else "tab:orange"
+            label = "∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
+            ax.text(x[i] * (1.08 if mine else 1.26), top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
         ax.set_title(agent, fontsize=8)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_ylim(0.8, top * 1.6)
+        ax.set_ylim(0.8, top * 12)
+        ax.set_xlim(min(x) / 1.25, max(x) * 1.6)  # room for the offset markers and labels right of the strongest
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[len(data):]:
         ax.axis("off")

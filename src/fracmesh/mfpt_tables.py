@@ -111,8 +111,8 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
     mesh; policy steps: all draws' together."""
     rs = [atomic.read_json(p) for p in paths]
     ok = all(r.get("status") == "ok" and r.get("complete") for r in rs)
-    exact = over_draws(draw_mfpts(rs))
-    eigen = over_draws(draw_mfpts(rs, "mfpt_eigen"))
+    exact = over_draws_of(rs)
+    eigen = over_draws_of(rs, "mfpt_eigen")
     never = sum(bool(r.get("never_fail")) for r in rs) if ok else None
     fin = exact is not None and math.isfinite(exact[0])
     ci = [exact[1], exact[2]] if fin else None
@@ -155,7 +155,10 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "over its observed targets and failure), so a mesh that never fails still gets a finite range: ∞ means the "
         "maximum-likelihood chain never fails, and ≥ is the posterior's lower end. paper: Algorithm 1, one "
         "representative per box and the profile's fixed pushes; sampled: up to k arrival states per box, each "
-        "expanded with M pushes drawn afresh (fracmesh.cellmap). Monte Carlo: fresh pushes every apex; ≥ where "
+        "expanded with M pushes drawn afresh (fracmesh.cellmap); paper, n draws: the paper estimate over its own push "
+        "set and n - 1 other draws of it (config mfpt.mesh_draws), the geometric mean with the Student-t 95 % interval "
+        "of the logs between draws (their variance never below the draws' own posterior variance), states: the "
+        "largest draw's mesh, policy steps: all draws' together. Monte Carlo: fresh pushes every apex; ≥ where "
         "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
         "a constant fall rate assumed, not measured) where some fell. Verdicts: converged: the exact MFPT moved less "
         f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
@@ -302,26 +305,36 @@ def draw_mfpts(analyses: list[dict], key: str = "mfpt_exact_seeds") -> list[floa
     return out
 
 
-def over_draws(mfpts: list[float | None]) -> tuple[float, float | None, float | None] | None:
+def over_draws(mfpts: list[float | None], intervals: list | None = None) -> tuple[float, float | None, float | None] | None:
     """The paper estimate over draws of its push set (apexes; the mesh's own draw and the others): the
-    geometric mean of the draws' MFPTs and the 95 % Student-t interval of their logs
-    (``stats.geometric_mean_ci``): the spread between draws, which one draw's posterior interval leaves
-    out. (inf, None, None) where some draw's mesh never fails; None with fewer than 2 draws or a draw
-    without a complete mesh."""
+    geometric mean of the draws' MFPTs and the 95 % Student-t interval of their logs, the spread between
+    draws that one draw's posterior interval leaves out; with each draw's own 95 % ``intervals``, the
+    variance of the logs is never taken below what those imply (``stats.geometric_mean_ci_floored``: four
+    draws can agree by chance). (inf, None, None) where some draw's mesh never fails; None with fewer than
+    2 draws or a draw without a complete mesh."""
     if len(mfpts) < 2 or any(m is None for m in mfpts):
         return None
     if any(math.isinf(m) for m in mfpts):
         return math.inf, None, None
+    if intervals and all(ci and ci[0] and ci[0] > 0 for ci in intervals):
+        return stats.geometric_mean_ci_floored(mfpts, intervals)
     return stats.geometric_mean_ci(mfpts)
 
 
-def over_draws_text(mfpts: list[float | None]) -> str:
-    """``over_draws`` for a table cell: '35.3 [14.1, 88.2]', '∞ (2 of 4 draws never fail)' or 'n/a'."""
-    o = over_draws(mfpts)
+def over_draws_of(analyses: list[dict], key: str = "mfpt_exact_seeds") -> tuple[float, float | None, float | None] | None:
+    """``over_draws`` of the meshes' analyses (the own draw first): ``key`` the exact MFPT at the seed boxes
+    (with its posterior interval ``mfpt_exact_ci``) or ``mfpt_eigen`` (``mfpt_eigen_ci``)."""
+    ci = "mfpt_exact_ci" if key == "mfpt_exact_seeds" else "mfpt_eigen_ci"
+    return over_draws(draw_mfpts(analyses, key), [r.get(ci) for r in analyses])
+
+
+def over_draws_text(analyses: list[dict]) -> str:
+    """``over_draws_of`` for a table cell: '35.3 [14.1, 88.2]', '∞ (2 of 4 draws never fail)' or 'n/a'."""
+    o = over_draws_of(analyses)
     if o is None:
         return "n/a"
     if math.isinf(o[0]):
-        return f"∞ ({sum(math.isinf(m) for m in mfpts)} of {len(mfpts)} draws never fail)"
+        return f"∞ ({sum(math.isinf(m) for m in draw_mfpts(analyses))} of {len(analyses)} draws never fail)"
     return f"{_g(o[0])} [{_g(o[1])}, {_g(o[2])}]"
 
 
@@ -366,7 +379,9 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                 why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
             fs = draw_factors(stages["mc_fresh"], draws)
             run = [f for f in fs if f is not None]
-            est = mesh_draw_factors(stages["mc_fresh"], [atomic.read_json(p) for p in case.get("mesh_draws", {}).get(box, [])])
+            drawn = [atomic.read_json(p) for p in case.get("mesh_draws", {}).get(box, [])]
+            est = mesh_draw_factors(stages["mc_fresh"], drawn)
+            over = over_draws_of([r, *drawn]) if drawn and stages["mc_fresh"] else None
             ci = (r.get("mfpt_exact_ci") or [None, None]) if ok else [None, None]
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
@@ -376,6 +391,8 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
                          "estimate ÷ MC, other draws": draws_text(est),
                          "draws_meshes": len(est), "draws_pushsets": len(fs),  # this case's draw counts
+                         **({f"draws_over{k}": v and v / stages["mc_fresh"] for k, v in zip(("", "_lo", "_hi"), over)}
+                            if over else {}),
                          **{f"draws_estimate{d}": e for d, e in enumerate(est, 1)},
                          **{f"draws_pushset{d}": f and f[0] for d, f in enumerate(fs, 1)},
                          **{f"draws_bound{d}": f and f[1] for d, f in enumerate(fs, 1)}})
@@ -462,7 +479,9 @@ def _draw_case(r: dict) -> dict | None:
     bounds = [False] + [bool(b) for b in _per_draw(r, "bound")]
     added = [e / p for e, p, b in zip(ests, [r["factor push set"]] + push, bounds)
              if e is not None and math.isfinite(e) and verdict.finite(p) and not b]
-    over = over_draws(ests)
+    over = (r["draws_over"], r["draws_over_lo"], r["draws_over_hi"]) if verdict.finite(r.get("draws_over")) else (
+        (math.inf, None, None) if r.get("draws_over") == math.inf else None)
+    over = over and tuple(None if v is None or pd.isna(v) else v for v in over)
     own_ci = [r["exact_lo"], r["exact_hi"]] if verdict.finite(r["exact_lo"]) else None
     return {"label": f"{_case_label(r)} box {r['box']:g}", "profile": r["profile"], "ests": ests, "added": added,
             "over": over, "own_covers": verdict.covers(own_ci, mc),
@@ -498,19 +517,26 @@ def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
               and any(e is not None for e in c["ests"][1:]) for c in cases)
     shared = pd.Series([c["profile"] for c in cases]).value_counts()
     shared = shared[shared > 1]
+    fin = [c["over"][0] for c in cases if c["over"] and math.isfinite(c["over"][0])]
+    meets = f"meets Monte Carlo's mean ± {verdict.MC_SE:g} SE"
     head = (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the {n} "
             f"cases whose rollouts last {DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
-            f"(geometric mean) is within {tol:.0%} of Monte Carlo in {over_near} and its interval between draws covers "
-            f"Monte Carlo in {sum(bool(c['over_covers']) for c in cases)}; the own draw alone is within {tol:.0%} in "
-            f"{own_near} and its posterior interval covers Monte Carlo in {sum(bool(c['own_covers']) for c in cases)} "
-            f"of {n}. The own draw is strictly the farthest from Monte Carlo of its case's draws in {far} of {n}"
-            + ("; " + ", ".join(f"{k} of them share one draw ({p})" for p, k in shared.items())
-               + ", every agent's own set: one draw seen once per case, not independent evidence" if len(shared) else "")
-            + "." + (f" The interval between draws is wide ({_widths(cases)}): with {len(cases[0]['ests'])} draws "
-                     "the Student-t quantile is large, and the spread it measures is the one a single draw hides."
+            f"(geometric mean) is within {tol:.0%} of Monte Carlo in {over_near}"
+            + (f" and above it in {sum(f > 1 for f in fin)} of the {len(fin)} finite ones ({min(fin):.2f}–{max(fin):.2f}"
+               " of Monte Carlo)" if fin else "")
+            + f", and its interval between draws {meets} in {sum(bool(c['over_covers']) for c in cases)}; the own draw "
+            f"alone is within {tol:.0%} in {own_near} and its posterior interval {meets} in "
+            f"{sum(bool(c['own_covers']) for c in cases)} of {n}. The own draw is strictly the farthest from Monte Carlo "
+            f"of its case's draws in {far} of {n}"
+            + ("; " + ", ".join(f"{k} of them use one profile's draws ({p})" for p, k in shared.items())
+               + ": the same push sets in every one of those cases, so they are those few draws seen again, not "
+                 "independent evidence" if len(shared) else "")
+            + "." + (f" The interval between draws is wide ({_widths(cases)}): {len(cases[0]['ests'])} draws leave "
+                     "the Student-t quantile large, and each draw's posterior variance floors the spread."
                      if any(c["over"] and c["over"][1] for c in cases) else "")
-            + (" A one-draw estimate's posterior interval leaves that spread out: report the estimate over draws."
-               if sum(bool(c["over_covers"]) for c in cases) > sum(bool(c["own_covers"]) for c in cases) else ""))
+            + " The estimate over draws measures what a single draw hides; it keeps the paper estimator's bias, and "
+            "at one box with wide intervals it passes the trust rule (MFPT convergence section) no more than one draw "
+            "does: the sampled cell map, which draws its pushes afresh, is the estimator that rule recommends.")
     lines = ["| case | own draw | other draws | over the draws [95 %] | ÷ own push-set MC, span | estimate, span |",
              "|---|---|---|---|---|---|"]
     for c in rows:

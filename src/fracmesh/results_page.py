@@ -61,9 +61,10 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "squares; a bar with an up-arrow: censored, a lower bound), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "
                   "the estimate over the draws of the push set with its interval between draws (orange diamonds) and "
-                  "each other draw (orange crosses; one above the axis sits at the top with its value). ∞ arrows: some "
-                  "draw's mesh never fails, with how many of the draws (k/n); red and FALSE-SAFE where the rollouts "
-                  "fall there.",
+                  "each other draw (orange crosses); the markers stand right of their strength, side by side. Grey strip "
+                  "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
+                  "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
+                  "where the rollouts fall there.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "

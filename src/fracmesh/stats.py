@@ -80,3 +80,22 @@ def geometric_mean_ci(v: list[float]) -> tuple[float, float | None, float | None
     logs = np.log(np.asarray(v, float))
     g = t_interval(list(logs))
     return tuple(float(np.exp(x)) for x in g) if g else (float(np.exp(logs[0])), None, None)
+
+
+Z95 = 1.959964  # the two-sided 95 % normal quantile
+
+
+def geometric_mean_ci_floored(v: list[float], intervals: list[tuple[float, float]]) -> tuple[float, float, float] | None:
+    """``geometric_mean_ci`` of independent estimates that each carry their own 95 % interval (such as a
+    posterior's): the variance of their logs is taken as the larger of their sample variance and the mean
+    variance their intervals imply (((ln hi - ln lo) / (2 z))^2), since estimates that each scatter that much
+    cannot differ less between draws but for chance, which a few values leave large. Student-t with n - 1
+    degrees of freedom; None below 2 values."""
+    if len(v) < 2:
+        return None
+    logs = np.log(np.asarray(v, float))
+    within = float(np.mean([((np.log(hi) - np.log(lo)) / (2 * Z95)) ** 2 for lo, hi in intervals]))
+    h = t_ppf(len(logs)) * np.sqrt(max(float(logs.var(ddof=1)), within) / len(logs))
+    m = float(logs.mean())
+    return float(np.exp(m)), float(np.exp(m - h)), float(np.exp(m + h))
+

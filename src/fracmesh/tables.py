@@ -526,9 +526,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
             hops = r.get("status") == "ok"
             ok = hops and r.get("complete")
-            draws = mfpt_tables.draw_mfpts([atomic.read_json(p) for p in paths.get("draws", [])])
-            every = mfpt_tables.draw_mfpts([r]) + draws if draws else []  # the own draw first
-            over = mfpt_tables.over_draws(every)
+            drawn = [atomic.read_json(p) for p in paths.get("draws", [])]
+            draws = mfpt_tables.draw_mfpts(drawn)
+            over = mfpt_tables.over_draws_of([r, *drawn]) if drawn else None  # the own draw first
             rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"),
@@ -542,15 +542,17 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                                                                     r.get("never_fail")) if ok else "n/a",
                          "never_fail": r.get("never_fail"),
                          **({"mfpt_exact, other draws": mfpt_tables.draws_text(draws, mfpt_tables._g),
-                             "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text(every)} if draws else {}),
+                             "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text([r, *drawn])} if draws else {}),
                          **({"draws_over": over[0], "draws_over_lo": over[1], "draws_over_hi": over[2]} if over else {}),
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"),
-                         "verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
-                                                       "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
-                                                       "complete": r.get("complete", True) if hops else True})})
+                         "verdict": ", ".join(v for v in (mfpt_tables.flags({
+                             "false_safe": verdict.false_safe(r, mc),
+                             "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
+                             "complete": r.get("complete", True) if hops else True}), draws_false_safe(r, drawn, mc))
+                             if v and v != "-") or "-"})
     df = pd.DataFrame(rows)
     first = failure_onset(df)
     onset = _markdown(first, "Robustness versus push strength",
@@ -574,6 +576,15 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, onset + "\n#" + detail
 
 
+def draws_false_safe(own: dict, drawn: list[dict], mc: dict) -> str:
+    """A verdict clause for a mesh that fails on its own push set while some other draw's mesh never does and
+    the rollouts fall: 'FALSE-SAFE on k of n draws' (empty otherwise; a false-safe own mesh says so itself)."""
+    if not drawn or verdict.false_safe(own, mc) is not False:
+        return ""
+    unsafe = sum(bool(verdict.false_safe(d, mc)) for d in drawn)
+    return f"FALSE-SAFE on {unsafe} of {len(drawn) + 1} draws" if unsafe else ""
+
+
 def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     """The sweep's sentences, from its rows: the order in which the agents' rollouts first fall, and
     where a mesh says never while the rollouts fall (false-safe)."""
@@ -583,9 +594,15 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                             or "no strength tried") + "."]
     if never:
         out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
-    fs = df[df.verdict.str.contains("FALSE-SAFE", na=False)] if "verdict" in df else df.iloc[:0]
+    fs = (df[df.verdict.str.contains("FALSE-SAFE", na=False) & ~df.verdict.str.contains("FALSE-SAFE on", na=False)]
+          if "verdict" in df else df.iloc[:0])
     out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
                + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
+    on_draws = df[df.verdict.str.contains("FALSE-SAFE on", na=False)] if "verdict" in df else df.iloc[:0]
+    if len(on_draws):
+        out.append("- FALSE-SAFE on another draw of the push set only (the own mesh fails, some other draw's never does, "
+                   "rollouts fall): " + "; ".join(f"{r.agent} x{r.strength:g} ({r.verdict.split('FALSE-SAFE on ')[1]})"
+                                                  for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
     out += mesh_against_mc(df)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
