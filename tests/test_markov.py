@@ -179,3 +179,18 @@ def test_the_exponential_fit_of_censored_rollouts_recovers_a_constant_rate():
     steps = np.minimum(rng.geometric(1 / 400, 20000), 300)
     fit = exponential_fit(steps.mean(), len(steps), int((steps == 300).sum()))
     assert steps.mean() < 300 and fit[1] < 400 < fit[2] and abs(fit[0] / 400 - 1) < 0.05
+
+
+def test_the_fall_rate_per_apex_has_an_exact_poisson_interval_and_bounds_a_run_without_falls():
+    from fracmesh.montecarlo import fall_rate
+
+    # 4 falls over 1000 apexes: 0.004; exact Poisson 95 % for 4 events: [1.0899, 10.2416] / 1000
+    rate, lo, hi = fall_rate(100.0, 10, 6)
+    assert rate == pytest.approx(0.004) and lo == pytest.approx(1.0899e-3, rel=1e-3) and hi == pytest.approx(10.2416e-3, rel=1e-3)
+    # no fall in 100 x 100 apexes: the rate is below 3.689 / 10^4 (the exact 95 % upper end for 0 events)
+    assert fall_rate(100.0, 100, 100) == (0.0, 0.0, pytest.approx(3.6889e-4, rel=1e-3))
+    # geometric falls at p = 1/50, censored at 300: the rate is recovered inside its interval
+    rng = np.random.default_rng(1)
+    steps = np.minimum(rng.geometric(1 / 50, 5000), 300)
+    rate, lo, hi = fall_rate(steps.mean(), len(steps), int((steps == 300).sum()))
+    assert lo < 1 / 50 < hi and abs(rate * 50 - 1) < 0.05

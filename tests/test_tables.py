@@ -538,3 +538,16 @@ def test_a_mesh_that_fails_on_its_own_pushes_but_never_on_another_draw_is_false_
     spec["agents"]["a"]["30"]["draws"] = [fails, fails]
     df, md = tables.robustness(spec)
     assert df.verdict.tolist() == ["-"] and "FALSE-SAFE on" not in md and pd.notna(df.draws_over[0])
+
+
+def test_the_sweep_gives_falls_per_apex_from_monte_carlo_with_or_without_a_fall(tmp_path):
+    # 4 falls in 10 rollouts of mean 100 apexes: 0.004 [0.0011, 0.010], P(fall within 100) = 1 - e^-0.4 = 33 %
+    fell = write(tmp_path, "mc.json", {"status": "ok", "mean": 100.0, "stderr": 5.0, "n": 10, "censored": 6, "cap": 150})
+    none = write(tmp_path, "none.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
+    a = write(tmp_path, "a.json", analysis(7, mfpt_exact_seeds=None, never_fail=7))
+    spec = {"agents": {"a": {"1": {"analysis": a, "montecarlo": none}, "30": {"analysis": a, "montecarlo": fell}}}}
+    df, md = tables.robustness(spec)
+    assert df.fall_rate.tolist() == [0.0, pytest.approx(0.004)]
+    assert "| 0 (< 0.000369) |" in md and "| 0.004 [0.0011, 0.01] |" in md
+    assert "- Falls per apex at x1, from Monte Carlo" in md and "a < 0.00037 (< 4%)." in md
+    assert "- Falls per apex at x30, from Monte Carlo" in md and "a 0.004 [0.0011, 0.01] (33%)." in md

@@ -70,6 +70,18 @@ def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> 
     return total / falls, 2 * total / chi2.ppf(1 - a / 2, 2 * falls), 2 * total / chi2.ppf(a / 2, 2 * falls)
 
 
+def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
+    """Falls per apex of ``n`` rollouts (``mean`` apexes each, ``censored`` of them still hopping at the cap):
+    d falls over T = ``mean`` x n apexes, d / T, with the exact Poisson ``level`` interval
+    [chi2(a/2; 2d) / 2T, chi2(1 - a/2; 2d + 2) / 2T]. Without a fall the lower end is 0 and the upper end
+    bounds the rate. Read as a constant rate, P(a fall within N apexes) = 1 - exp(-N x rate)."""
+    from scipy.stats import chi2
+
+    falls, total, a = n - censored, mean * n, 1 - level
+    lo = chi2.ppf(a / 2, 2 * falls) / (2 * total) if falls else 0.0
+    return falls / total, float(lo), float(chi2.ppf(1 - a / 2, 2 * falls + 2) / (2 * total))
+
+
 def steps_to_failure(
     step: StepFn,
     starts: np.ndarray,

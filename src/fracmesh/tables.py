@@ -545,6 +545,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                              "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text([r, *drawn])} if draws else {}),
                          **({"draws_over": over[0], "draws_over_lo": over[1], "draws_over_hi": over[2]} if over else {}),
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
+                         **fall_rate_cells(mc),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"),
@@ -559,7 +560,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
-    hidden = ["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen"] + [c for c in df if c.startswith("draws_")]
+    hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi"]
+              + [c for c in df if c.startswith("draws_")])
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
@@ -568,12 +570,46 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
                        f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
-                       "[95 %]: posterior interval of the chain (see the MFPT validation table). mc_lower_bound: some "
+                       "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
+                       "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
+                       "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
+                       "mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
+
+
+def fall_rate_cells(mc: dict) -> dict:
+    """A Monte Carlo's falls per apex (``montecarlo.fall_rate``, exact 95 %) as numbers and a table cell:
+    '0.045 [0.037, 0.055]', or '0 (< 3.69e-04)' where none fell; nothing without a Monte Carlo."""
+    from fracmesh.montecarlo import fall_rate
+
+    if mc.get("status") != "ok" or not mc.get("n"):
+        return {}
+    rate, lo, hi = fall_rate(mc["mean"], mc["n"], mc["censored"])
+    return {"fall_rate": rate, "fall_rate_lo": lo, "fall_rate_hi": hi,
+            "MC falls per apex [95 %]": f"{rate:.2g} [{lo:.2g}, {hi:.2g}]" if rate else f"0 (< {hi:.3g})"}
+
+
+def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
+    """The sweep's Monte Carlo falls per apex at its weakest and strongest push, per agent, with the chance of
+    a fall within ``horizon`` apexes at that rate: the number a user asks for ("how often does it fall"),
+    which needs no mesh."""
+    if "fall_rate" not in df:
+        return []
+    out = []
+    for s in sorted({df.strength.min(), df.strength.max()}):
+        rows = df[(df.strength == s) & df.fall_rate.notna()]
+        cells = [f"{r.agent} {r.fall_rate:.2g} [{r.fall_rate_lo:.2g}, {r.fall_rate_hi:.2g}] "
+                 f"({1 - math.exp(-horizon * r.fall_rate):.0%})" if r.fall_rate
+                 else f"{r.agent} < {r.fall_rate_hi:.2g} (< {1 - math.exp(-horizon * r.fall_rate_hi):.0%})"
+                 for r in rows.itertuples()]
+        if cells:
+            out.append(f"- Falls per apex at x{s:g}, from Monte Carlo (exact 95 %; in brackets after it, the chance of "
+                       f"a fall within {horizon} apexes at that rate): " + "; ".join(cells) + ".")
+    return out
 
 
 def draws_false_safe(own: dict, drawn: list[dict], mc: dict) -> str:
@@ -604,6 +640,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                    "rollouts fall): " + "; ".join(f"{r.agent} x{r.strength:g} ({r.verdict.split('FALSE-SAFE on ')[1]})"
                                                   for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
+    out += fall_rate_findings(df)
     out += mesh_against_mc(df)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
