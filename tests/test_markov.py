@@ -111,6 +111,22 @@ def test_monte_carlo_censoring_is_a_lower_bound():
     assert mc.n_censored > 0 and mc.lower_bound
     assert mc.summary()["censored"] == mc.n_censored
     assert (mc.steps[mc.censored] == 20).all()
+    assert mc.summary()["lost_apex"] is None  # a step function that does not count lost apexes: unknown
+
+
+def test_monte_carlo_counts_the_failures_its_step_function_calls_lost_apexes():
+    # a walk on 0..6 that fails off either end: off the top is "lost" (counted by the step), off the bottom a fall
+    def step(x, push):
+        nxt = x + push
+        failed = (nxt[:, 0] <= 0) | (nxt[:, 0] >= 6)
+        step.lost_apex += int((nxt[:, 0] >= 6).sum())
+        return nxt, nxt, failed
+
+    step.lost_apex = 5  # counts from earlier calls are not this run's
+    sampler = lambda rng, n: rng.choice([-1.0, 1.0], size=(n, 1))
+    mc = steps_to_failure(step, np.full((2000, 1), 3.0), sampler, np.random.default_rng(2), cap=10_000)
+    # from the middle, either end equally likely: about half of the 2000 failures are lost
+    assert mc.n_censored == 0 and abs(mc.lost_apex / 2000 - 0.5) < 0.05 and mc.summary()["lost_apex"] == mc.lost_apex
 
 
 def test_failure_flux_sums_to_one_and_locates_failures():

@@ -171,8 +171,12 @@ def test_failure_rules_and_flight(hopping_policy, hop_seeds, sim):
     flight = apex_step(sim, hopping_policy, hop_seeds, tiny, cfg=ApexConfig(require_flight=True))
     assert not flight.failed.any()
     assert np.all(sim.ncon[: len(hop_seeds)] >= 0)
-    # the window switch: a 50-step window is shorter than one hop, so every transition fails
-    assert apex_step(sim, hopping_policy, hop_seeds, tiny, cfg=ApexConfig(max_steps=50)).failed.all()
+    # the window switch: a 50-step window is shorter than one hop, so every transition fails, upright: a lost
+    # apex, not a fall; a 3 kN sideways push is a fall, not a lost apex
+    short = apex_step(sim, hopping_policy, hop_seeds, tiny, cfg=ApexConfig(max_steps=50))
+    assert short.failed.all() and short.lost.all()
+    shoved = apex_step(sim, hopping_policy, hop_seeds, np.tile([[3000.0, 0.0]], (n, 1)))
+    assert shoved.failed.all() and not shoved.lost.any() and not flight.lost.any()
 
 
 def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):

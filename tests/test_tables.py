@@ -551,3 +551,10 @@ def test_the_sweep_gives_falls_per_apex_from_monte_carlo_with_or_without_a_fall(
     assert "| 0 (< 0.000369) |" in md and "| 0.004 [0.0011, 0.01] |" in md
     assert "- Falls per apex at x1, from Monte Carlo" in md and "a < 0.00037 (< 4%)." in md
     assert "- Falls per apex at x30, from Monte Carlo" in md and "a 0.004 [0.0011, 0.01] (33%)." in md
+    header = next(ln for ln in md.split("# Per agent and strength")[1].splitlines() if ln.startswith("| agent |"))
+    assert "mc_cap" in header and "mc_lost_apex" not in header  # not recorded: no column
+    # a Monte Carlo that counted its lost apexes (1 of its 4 failures): the column appears
+    write(tmp_path, "mc.json", {"status": "ok", "mean": 100.0, "stderr": 5.0, "n": 10, "censored": 6, "cap": 150,
+                                "lost_apex": 1})
+    df, md = tables.robustness(spec)
+    assert df.mc_lost_apex.tolist()[1] == 1 and "| mc_lost_apex |" in md

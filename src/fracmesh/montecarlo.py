@@ -20,11 +20,14 @@ Sampler = Callable[[np.random.Generator, int], np.ndarray]
 @dataclass(frozen=True)
 class MonteCarlo:
     """steps (R,): transitions up to and including the failing one (or cap);
-    censored (R,) bool. Summary statistics are over all rollouts."""
+    censored (R,) bool; lost_apex: how many of the failures were a lost apex (no apex within the step
+    map's limit while upright) rather than a fall, where the step function counts them (else None).
+    Summary statistics are over all rollouts."""
 
     steps: np.ndarray
     censored: np.ndarray
     cap: int
+    lost_apex: int | None = None
 
     @property
     def n(self) -> int:
@@ -53,7 +56,7 @@ class MonteCarlo:
 
     def summary(self) -> dict:
         return {"n": self.n, "mean": self.mean, "std": self.std, "stderr": self.stderr, "cap": self.cap,
-                "censored": self.n_censored, "lower_bound": self.lower_bound}
+                "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex}
 
 
 def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
@@ -101,6 +104,7 @@ def steps_to_failure(
     r = len(states)
     steps = np.zeros(r, dtype=np.int64)
     alive = np.ones(r, dtype=bool)
+    lost0 = getattr(step, "lost_apex", 0)
     with tqdm(total=cap, disable=not progress, desc="Monte Carlo", mininterval=2.0) as bar:
         for _ in range(cap):
             idx = np.flatnonzero(alive)
@@ -113,4 +117,5 @@ def steps_to_failure(
             states[idx[~failed]] = np.asarray(nxt)[~failed]
             bar.update(1)
             bar.set_postfix(alive=int(alive.sum()))
-    return MonteCarlo(steps, alive.copy(), cap)
+    lost = getattr(step, "lost_apex", None)
+    return MonteCarlo(steps, alive.copy(), cap, None if lost is None else lost - lost0)

@@ -143,12 +143,14 @@ class ApexConfig:
 @dataclass
 class Transitions:
     """Apex step map output: ``states`` (B, state_dim) next apex states, ``obs`` (B, obs_dim) the
-    observation there, ``failed`` (B,) bool, ``steps`` (B,) policy steps simulated."""
+    observation there, ``failed`` (B,) bool, ``steps`` (B,) policy steps simulated, ``lost`` (B,) bool:
+    failed without a fall (no apex within ``max_steps`` while upright: a lost apex, not a fall)."""
 
     states: np.ndarray
     obs: np.ndarray
     failed: np.ndarray
     steps: np.ndarray
+    lost: np.ndarray
 
 
 def _failing(robot, qpos: np.ndarray, qvel: np.ndarray, rule: str) -> np.ndarray:
@@ -167,6 +169,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     robot = sim.robot
     out_states = np.zeros((n, robot.state_dim))
     failed = np.zeros(n, dtype=bool)
+    lost = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     prev_state = states.copy()
     prev_z = states[:, 1].copy()
@@ -193,10 +196,12 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
         apex = (t >= cfg.min_steps) & (prev_z[active] > prev2_z[active]) & (prev_z[active] >= z) & ~errored
         if cfg.require_flight:
             apex &= prev_flight[active]
-        fail = ~apex & (errored | _failing(robot, qpos, qvel, cfg.failure) | (t + 1 == cfg.max_steps))
+        fell = errored | _failing(robot, qpos, qvel, cfg.failure)
+        fail = ~apex & (fell | (t + 1 == cfg.max_steps))
         done_apex = active[apex]
         out_states[done_apex] = prev_state[done_apex]
         failed[active[fail]] = True
+        lost[active[fail & ~fell]] = True
         cur = robot.pack_state(qpos, qvel)
         prev2_z[active] = prev_z[active]
         prev_z[active] = z
@@ -207,7 +212,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     out_obs = robot.observation(*robot.split_state(out_states))
     out_states[failed] = np.nan
     out_obs[failed] = np.nan
-    return Transitions(out_states, out_obs, failed, steps)
+    return Transitions(out_states, out_obs, failed, steps, lost)
 
 
 def apex_step(
@@ -244,7 +249,7 @@ def apex_step(
         parts.append(_apex_chunk(sim, policy, states[lo:hi], pushes[lo:hi], rows[lo:hi], cfg, push_sub))
     if len(parts) == 1:
         return parts[0]
-    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("states", "obs", "failed", "steps")))
+    return Transitions(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("states", "obs", "failed", "steps", "lost")))
 
 
 def seed_states(
@@ -288,14 +293,17 @@ def seed_states(
 
 def apex_map(sim: RobotBatch, policy: Policy, cfg: ApexConfig = ApexConfig()):
     """The robot's step function in the mesh contract: (states (B, state_dim), pushes (B, 2))
-    -> (next states, apex observations (B, obs_dim), failed (B,))."""
+    -> (next states, apex observations (B, obs_dim), failed (B,)); it counts the policy steps, the
+    transitions and the failures that were a lost apex rather than a fall (``Transitions.lost``)."""
 
     def step(states: np.ndarray, pushes: np.ndarray):
         tr = apex_step(sim, policy, states, pushes, cfg=cfg)
         step.policy_steps += int(tr.steps.sum())
         step.transitions += len(tr.steps)
+        step.lost_apex += int(tr.lost.sum())
         return tr.states, tr.obs, tr.failed
 
     step.policy_steps = 0
     step.transitions = 0
+    step.lost_apex = 0
     return step

@@ -548,7 +548,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **fall_rate_cells(mc),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
-                         "mc_lower_bound": mc.get("lower_bound"),
+                         "mc_lower_bound": mc.get("lower_bound"), "mc_lost_apex": mc.get("lost_apex"),
                          "verdict": ", ".join(v for v in (mfpt_tables.flags({
                              "false_safe": verdict.false_safe(r, mc),
                              "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
@@ -561,7 +561,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi"]
-              + [c for c in df if c.startswith("draws_")])
+              + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
@@ -573,7 +573,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
                        "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
-                       "mc_lower_bound: some "
+                       "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
+                       "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
