@@ -141,7 +141,7 @@ def mfpt(spec: dict, fig) -> None:
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
                                 bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)  # on top of its bar, legible
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
-                ax.plot([r["box"] * dodge for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",
+                ax.plot([r["box"] * dodge / 1.012 for r in eig], [r["mfpt_eigen"] / mc["mc_mean"] for r in eig], "s:", mfc="none",  # a hair finer: not hidden under the exact point
                         color=color, label=f"{est}: 1/(1-λ₂)")
             for r in pts:
                 if not r["complete"]:  # stopped by the size cap: no chain to solve
