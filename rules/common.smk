@@ -429,6 +429,7 @@ def spec_dims_per_seed(ps):
 def spec_robustness(agents=None):
     return {
         "env": ENV,
+        "profile": config["profiles"][RB["profile"]],  # for the pushes in newtons
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s),

@@ -549,6 +549,12 @@ def test_the_sweep_gives_falls_per_apex_from_monte_carlo_with_or_without_a_fall(
     df, md = tables.robustness(spec)
     assert df.fall_rate.tolist() == [0.0, pytest.approx(0.004)]
     assert "| 0 (< 0.000369) |" in md and "| 0.004 [0.0011, 0.01] |" in md
+    # the pushes in newtons, where the spec names the profile: 5-15 N at x1, 150-450 N at x30
+    spec["profile"] = {"kind": "random_xz", "n": 25, "low": 5.0, "high": 15.0, "seed": 0}
+    df = tables.robustness(spec)[0]
+    assert df["push (N)"].tolist() == ["5–15", "150–450"]
+    assert tables.push_newtons({"kind": "linear", "low": -15.0, "high": 15.0, "axis": "x"}, 2.0) == "±30 (x)"
+    del spec["profile"]
     assert "- Falls per apex at x1, from Monte Carlo" in md and "a < 0.00037 (< 4%)." in md
     assert "- Falls per apex at x30, from Monte Carlo" in md and "a 0.004 [0.0011, 0.01] (33%)." in md
     header = next(ln for ln in md.split("# Per agent and strength")[1].splitlines() if ln.startswith("| agent |"))

@@ -529,7 +529,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             drawn = [atomic.read_json(p) for p in paths.get("draws", [])]
             draws = mfpt_tables.draw_mfpts(drawn)
             over = mfpt_tables.over_draws_of([r, *drawn]) if drawn else None  # the own draw first
-            rows.append({"agent": agent, "strength": float(strength), "n_states": r.get("n_states") if hops else None,
+            rows.append({"agent": agent, "strength": float(strength),
+                         **({"push (N)": push_newtons(spec["profile"], float(strength))} if spec.get("profile") else {}),
+                         "n_states": r.get("n_states") if hops else None,
                          "complete": r.get("complete") if hops else None, "failure_fraction": r.get("failure_fraction"),
                          "lambda2": r.get("lambda2"),
                          "mfpt_exact_seeds": r.get("mfpt_exact_seeds") if ok else None,
@@ -567,7 +569,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
              "draws; ∞ where some draw's mesh never fails). " if any(c.startswith("draws_") for c in df) else "")
     detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
-                       f"MFPT in apexes ({robot.cycle}s). n_states and complete n/a: the agent {no_gait(robot)}, "
+                       f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
+                       "one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
                        f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
@@ -580,6 +583,14 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
+
+
+def push_newtons(profile: dict, strength: float) -> str:
+    """The pushes of a profile at a strength, in newtons, for a table cell: '50–150' (random magnitudes, any
+    direction in the x-z plane) or '±150 (x)' (linear along an axis)."""
+    if profile["kind"] == "random_xz":
+        return f"{profile['low'] * strength:g}–{profile['high'] * strength:g}"
+    return f"±{max(abs(profile['low']), abs(profile['high'])) * strength:g} ({profile.get('axis', 'x')})"
 
 
 def fall_rate_cells(mc: dict) -> dict:
