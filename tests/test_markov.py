@@ -186,9 +186,10 @@ def test_chain_montecarlo_censors_walks_that_cannot_fail_without_walking_them():
 def test_the_exponential_fit_of_censored_rollouts_recovers_a_constant_rate():
     from fracmesh.montecarlo import exponential_fit
 
-    # total 1000 steps over 10 rollouts, 4 falls: MLE 250; exact interval from chi2 with 8 degrees of freedom
+    # total 1000 steps over 10 rollouts, 4 falls: MLE 250; the fall rate's exact interval inverted: chi2 with 10
+    # degrees of freedom for the lower end, 8 for the upper
     tau, lo, hi = exponential_fit(100.0, 10, 6)
-    assert tau == pytest.approx(250.0) and lo == pytest.approx(2000 / 17.5345, rel=1e-4) and hi == pytest.approx(2000 / 2.17973, rel=1e-4)
+    assert tau == pytest.approx(250.0) and lo == pytest.approx(2000 / 20.4832, rel=1e-4) and hi == pytest.approx(2000 / 2.17973, rel=1e-4)
     assert exponential_fit(100.0, 10, 10) is None
     # geometric falls at rate 1/400, censored at 300: the fit finds ~400 where the mean is only a bound
     rng = np.random.default_rng(0)

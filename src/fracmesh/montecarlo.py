@@ -59,20 +59,6 @@ class MonteCarlo:
                 "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex}
 
 
-def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
-    """MFPT from censored rollouts under a constant fall rate: the exponential MLE T / d (T the total
-    steps of all ``n`` rollouts, ``mean`` x n; d = n - ``censored`` falls) with its exact ``level``
-    interval [2T / chi2(1 - a/2; 2d), 2T / chi2(a/2; 2d)]. A model, not a measurement: it extrapolates
-    the falls seen before the cap. None without a fall."""
-    from scipy.stats import chi2
-
-    falls = n - censored
-    if falls <= 0:
-        return None
-    total, a = mean * n, 1 - level
-    return total / falls, 2 * total / chi2.ppf(1 - a / 2, 2 * falls), 2 * total / chi2.ppf(a / 2, 2 * falls)
-
-
 def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
     """Falls per apex of ``n`` rollouts (``mean`` apexes each, ``censored`` of them still hopping at the cap):
     d falls over T = ``mean`` x n apexes, d / T, with the exact Poisson ``level`` interval
@@ -83,6 +69,17 @@ def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[
     falls, total, a = n - censored, mean * n, 1 - level
     lo = chi2.ppf(a / 2, 2 * falls) / (2 * total) if falls else 0.0
     return falls / total, float(lo), float(chi2.ppf(1 - a / 2, 2 * falls + 2) / (2 * total))
+
+
+def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
+    """MFPT from censored rollouts under a constant fall rate: the exponential MLE T / d (T the total
+    steps of all ``n`` rollouts, ``mean`` x n; d = n - ``censored`` falls), 1 / ``fall_rate``, with that
+    rate's exact ``level`` interval inverted, [2T / chi2(1 - a/2; 2d + 2), 2T / chi2(a/2; 2d)]. A model, not
+    a measurement: it extrapolates the falls seen before the cap. None without a fall."""
+    if n - censored <= 0:
+        return None
+    rate, lo, hi = fall_rate(mean, n, censored, level)
+    return 1 / rate, 1 / hi, 1 / lo
 
 
 def steps_to_failure(
