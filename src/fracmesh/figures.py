@@ -331,7 +331,7 @@ def robustness(spec: dict, fig) -> None:
                 if m > top:
                     ax.text(b * 1.1, top * 1.5, f"{m:.2g}", va="center", fontsize=5, color="tab:orange")
         ax.axhspan(top, top * 12, color="0.93", zorder=0)  # the strip above the axis: never fails, or beyond it
-        for i, r in enumerate(an):
+        for i in range(len(an)):
             ms = [own[i], *mfpt_tables.draw_mfpts(drawn[i])]
             n_inf = sum(m is not None and math.isinf(m) for m in ms)
             if not n_inf:
