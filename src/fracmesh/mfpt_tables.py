@@ -116,21 +116,20 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
     never = sum(bool(r.get("never_fail")) for r in rs) if ok else None
     fin = exact is not None and math.isfinite(exact[0])
     ci = [exact[1], exact[2]] if fin else None
+    eigen = eigen if eigen and math.isfinite(eigen[0]) else (None, None, None)
     return {"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
             "estimator": f"paper, {len(rs)} draws", "box": float(box),
             "n_states": max((r.get("n_states") or 0) for r in rs), "complete": ok,
             "policy_steps": sum(r.get("policy_steps") or 0 for r in rs) or None, "never_fail": never,
             "mfpt_exact_seeds": exact[0] if fin else None, "exact_lo": ci and ci[0], "exact_hi": ci and ci[1],
-            "mfpt_eigen": eigen[0] if eigen and math.isfinite(eigen[0]) else None,
-            "eigen_lo": eigen[1] if eigen and math.isfinite(eigen[0]) else None,
-            "eigen_hi": eigen[2] if eigen and math.isfinite(eigen[0]) else None, "chain_mc": None,
+            "mfpt_eigen": eigen[0], "eigen_lo": eigen[1], "eigen_hi": eigen[2], "chain_mc": None,
             "mc_mean": mc.get("mean") if mc.get("status") == "ok" else None,
             "mc_stderr": mc.get("stderr") if mc.get("status") == "ok" else None,
             "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
             "exact_over_mc": exact[0] / mc["mean"] if fin and verdict.mc_finite(mc) else None,
             "covers_mc": verdict.covers(ci, mc), "false_safe": bool(exact and not fin and verdict.mc_falls(mc)),
             "converged": None, "_mc_text": mc_text(mc), "_ci": ci,
-            "_eigen_ci": [eigen[1], eigen[2]] if eigen and math.isfinite(eigen[0]) else None}
+            "_eigen_ci": [eigen[1], eigen[2]] if eigen[0] is not None else None}
 
 
 def _display(rows: list[dict]) -> pd.DataFrame:
@@ -328,14 +327,13 @@ def over_draws_of(analyses: list[dict], key: str = "mfpt_exact_seeds") -> tuple[
     return over_draws(draw_mfpts(analyses, key), [r.get(ci) for r in analyses])
 
 
-def over_draws_text(analyses: list[dict]) -> str:
-    """``over_draws_of`` for a table cell: '35.3 [14.1, 88.2]', '∞ (2 of 4 draws never fail)' or 'n/a'."""
-    o = over_draws_of(analyses)
-    if o is None:
+def over_draws_text(over: tuple[float, float | None, float | None] | None, mfpts: list[float | None]) -> str:
+    """``over_draws`` of ``mfpts`` for a table cell: '35.3 [14.1, 88.2]', '∞ (2 of 4 draws never fail)' or 'n/a'."""
+    if over is None:
         return "n/a"
-    if math.isinf(o[0]):
-        return f"∞ ({sum(math.isinf(m) for m in draw_mfpts(analyses))} of {len(analyses)} draws never fail)"
-    return f"{_g(o[0])} [{_g(o[1])}, {_g(o[2])}]"
+    if math.isinf(over[0]):
+        return f"∞ ({sum(m is not None and math.isinf(m) for m in mfpts)} of {len(mfpts)} draws never fail)"
+    return f"{_g(over[0])} [{_g(over[1])}, {_g(over[2])}]"
 
 
 def mesh_draw_factors(mc_fresh: float | None, analyses: list[dict]) -> list[float | None]:
@@ -479,9 +477,9 @@ def _draw_case(r: dict) -> dict | None:
     bounds = [False] + [bool(b) for b in _per_draw(r, "bound")]
     added = [e / p for e, p, b in zip(ests, [r["factor push set"]] + push, bounds)
              if e is not None and math.isfinite(e) and verdict.finite(p) and not b]
-    over = (r["draws_over"], r["draws_over_lo"], r["draws_over_hi"]) if verdict.finite(r.get("draws_over")) else (
-        (math.inf, None, None) if r.get("draws_over") == math.inf else None)
-    over = over and tuple(None if v is None or pd.isna(v) else v for v in over)
+    o = r.get("draws_over")  # over the draws, ÷ MC: NaN where the row has none, inf (no interval) where some draw never fails
+    over = None if o is None or pd.isna(o) else tuple(
+        None if v is None or pd.isna(v) else v for v in (o, r["draws_over_lo"], r["draws_over_hi"]))
     own_ci = [r["exact_lo"], r["exact_hi"]] if verdict.finite(r["exact_lo"]) else None
     return {"label": f"{_case_label(r)} box {r['box']:g}", "profile": r["profile"], "ests": ests, "added": added,
             "over": over, "own_covers": verdict.covers(own_ci, mc),

@@ -61,24 +61,25 @@ def t_ppf(n: int) -> float:
     return float(t.ppf(0.975, n - 1))
 
 
-def t_interval(v: list[float]) -> tuple[float, float, float] | None:
-    """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n)); None below 2 values.
-    Used where n is a handful of seeds: a percentile bootstrap of 5 values under-covers."""
+def t_interval(v: list[float], min_var: float = 0.0) -> tuple[float, float, float] | None:
+    """Mean of values and its 95 % Student-t interval (mean ± t_{0.975, n-1} s / sqrt(n), with s^2 never taken
+    below ``min_var``); None below 2 values. Used where n is a handful of seeds: a percentile bootstrap of 5
+    values under-covers."""
     if len(v) < 2:
         return None
     x = np.asarray(v, float)
-    h = t_ppf(len(x)) * x.std(ddof=1) / np.sqrt(len(x))
+    h = t_ppf(len(x)) * np.sqrt(max(float(x.var(ddof=1)), min_var) / len(x))
     return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
 
 
-def geometric_mean_ci(v: list[float]) -> tuple[float, float | None, float | None] | None:
-    """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs,
-    exponentiated (a percentile bootstrap of 5 seeds under-covers: it never reaches beyond the sample);
-    no interval for one value, None for none."""
+def geometric_mean_ci(v: list[float], min_log_var: float = 0.0) -> tuple[float, float | None, float | None] | None:
+    """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs (their
+    variance never below ``min_log_var``), exponentiated (a percentile bootstrap of 5 seeds under-covers: it
+    never reaches beyond the sample); no interval for one value, None for none."""
     if not len(v):
         return None
     logs = np.log(np.asarray(v, float))
-    g = t_interval(list(logs))
+    g = t_interval(list(logs), min_log_var)
     return tuple(float(np.exp(x)) for x in g) if g else (float(np.exp(logs[0])), None, None)
 
 
@@ -93,9 +94,5 @@ def geometric_mean_ci_floored(v: list[float], intervals: list[tuple[float, float
     degrees of freedom; None below 2 values."""
     if len(v) < 2:
         return None
-    logs = np.log(np.asarray(v, float))
     within = float(np.mean([((np.log(hi) - np.log(lo)) / (2 * Z95)) ** 2 for lo, hi in intervals]))
-    h = t_ppf(len(logs)) * np.sqrt(max(float(logs.var(ddof=1)), within) / len(logs))
-    m = float(logs.mean())
-    return float(np.exp(m)), float(np.exp(m - h)), float(np.exp(m + h))
-
+    return geometric_mean_ci(v, within)

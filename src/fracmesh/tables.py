@@ -529,6 +529,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             drawn = [atomic.read_json(p) for p in paths.get("draws", [])]
             draws = mfpt_tables.draw_mfpts(drawn)
             over = mfpt_tables.over_draws_of([r, *drawn]) if drawn else None  # the own draw first
+            every = mfpt_tables.draw_mfpts([r]) + draws
             rows.append({"agent": agent, "strength": float(strength),
                          **({"push (N)": push_newtons(spec["profile"], float(strength))} if spec.get("profile") else {}),
                          "n_states": r.get("n_states") if hops else None,
@@ -544,7 +545,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                                                                     r.get("never_fail")) if ok else "n/a",
                          "never_fail": r.get("never_fail"),
                          **({"mfpt_exact, other draws": mfpt_tables.draws_text(draws, mfpt_tables._g),
-                             "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text([r, *drawn])} if draws else {}),
+                             "mfpt_exact over the draws [95 %]": mfpt_tables.over_draws_text(over, every)} if draws else {}),
                          **({"draws_over": over[0], "draws_over_lo": over[1], "draws_over_hi": over[2]} if over else {}),
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          **fall_rate_cells(mc),
