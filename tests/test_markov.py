@@ -211,3 +211,36 @@ def test_the_fall_rate_per_apex_has_an_exact_poisson_interval_and_bounds_a_run_w
     steps = np.minimum(rng.geometric(1 / 50, 5000), 300)
     rate, lo, hi = fall_rate(steps.mean(), len(steps), int((steps == 300).sum()))
     assert lo < 1 / 50 < hi and abs(rate * 50 - 1) < 0.05
+
+
+def test_the_chance_of_a_fall_within_k_steps_is_geometric_and_sums_to_the_exact_mfpt():
+    # one state failing with p = 0.1 per step: P(fall within k) = 1 - 0.9^k
+    T = chain([[1, 0], [0.1, 0.9]])
+    assert markov.fall_within(T, np.array([1]), [1, 10, 3]) == pytest.approx([0.1, 1 - 0.9**10, 1 - 0.9**3])
+    # a random chain: sum over k >= 0 of P(no fall within k) is the exact MFPT at the starts
+    rng = np.random.default_rng(3)
+    C = rng.random((6, 6)) * (rng.random((6, 6)) < 0.7)
+    C[:, 0] += 0.05
+    C[0] = [1, 0, 0, 0, 0, 0]
+    T = markov.from_counts(C)
+    starts = np.array([1, 3, 3])
+    ks = np.arange(1, 3000)
+    survive = 1 + np.sum(1 - markov.fall_within(T, starts, list(ks)))
+    assert survive == pytest.approx(np.mean(markov.mfpt_exact(T)[starts - 1]), rel=1e-6)
+    # a start that can reach a never-failing state: the chance stays below 1 (here 1/2 forever)
+    T = chain([[1, 0, 0], [0.5, 0, 0.5], [0, 0, 1]])
+    assert markov.fall_within(T, np.array([1]), [1, 100]) == pytest.approx([0.5, 0.5])
+
+
+def test_the_chance_of_a_fall_within_the_cap_has_an_exact_binomial_interval():
+    from fracmesh.montecarlo import fall_within_cap
+
+    # none of 100 fell: [0, 1 - 0.025^(1/100)]; all fell: [0.025^(1/100), 1] (Clopper-Pearson's closed forms)
+    assert fall_within_cap(100, 100) == (0.0, 0.0, pytest.approx(1 - 0.025 ** 0.01))
+    assert fall_within_cap(100, 0) == (1.0, pytest.approx(0.025 ** 0.01), 1.0)
+    # 86 of 100 fell: the interval holds 0.86 and matches scipy's exact binomial test
+    from scipy.stats import binomtest
+
+    p, lo, hi = fall_within_cap(100, 14)
+    ci = binomtest(86, 100).proportion_ci(method="exact")
+    assert p == 0.86 and (lo, hi) == (pytest.approx(ci.low), pytest.approx(ci.high))

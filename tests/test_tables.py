@@ -157,6 +157,12 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert ("- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases (1 of them at a converged "
             "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [47, 55] against 50; converged).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
+    # the chance of a fall within the Monte Carlo's cap of 500: all 100 rollouts fell, [0.964, 1]; a mesh that
+    # computed it at 500 shows its own, one that did not shows n/a
+    per_box["0.9"]["fall_within"] = {"apexes": [100, 500], "p": [0.7, 0.999]}
+    df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
+    assert df.p_fall_mesh.tolist()[0] == 0.999 and df.p_fall_mesh[1:].isna().all() and (df.p_fall_mc == 1.0).all()
+    assert "| 0.999 · 1 [0.964, 1] |" in md and "| n/a · 1 [0.964, 1] |" in md
 
 
 def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interval_between_draws(tmp_path):
@@ -564,3 +570,25 @@ def test_the_sweep_gives_falls_per_apex_from_monte_carlo_with_or_without_a_fall(
                                 "lost_apex": 1})
     df, md = tables.robustness(spec)
     assert df.mc_lost_apex.tolist()[1] == 1 and "| mc_lost_apex |" in md
+
+
+def test_the_sweep_compares_the_chance_of_a_fall_within_the_cap_of_mesh_and_rollouts(tmp_path):
+    # 86 of 100 rollouts fell within the cap of 100 apexes: 0.86 [0.78, 0.921]. Meshes: one never fails (0:
+    # optimistic), one gives 0.85 (inside), one 0.99 at that cap (above); an incomplete mesh has no chain
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 100})
+    fw = lambda p: {"apexes": [10, 100, 500], "p": [0.1, p, 1.0]}  # noqa: E731
+    rows = {"1": analysis(9, mfpt_exact_seeds=None, never_fail=9, fall_within=fw(0.0)),
+            "5": analysis(9, mfpt_exact_seeds=55.0, never_fail=0, fall_within=fw(0.85)),
+            "10": analysis(9, mfpt_exact_seeds=20.0, never_fail=0, fall_within=fw(0.99)),
+            "20": analysis(2500, complete=False)}
+    spec = {"agents": {"a": {s: {"analysis": write(tmp_path, f"a{s}.json", r), "montecarlo": mc} for s, r in rows.items()}}}
+    df, md = tables.robustness(spec)
+    assert df.p_fall_mesh.tolist()[:3] == [0.0, 0.85, 0.99] and pd.isna(df.p_fall_mesh[3])
+    assert df.p_fall_mc_lo[0] == pytest.approx(0.776, abs=1e-3) and df.p_fall_mc_hi[0] == pytest.approx(0.921, abs=1e-3)
+    assert "| 0 · 0.86 [0.78, 0.921] |" in md and "| 0.85 · 0.86 [0.78, 0.921] |" in md and "| n/a · 0.86 [0.78, 0.921] |" in md
+    assert ("- The chance of a fall within the Monte Carlo's cap (100 apexes), mesh against rollouts, 3 rows (none left "
+            "out for censoring or a never-failing mesh): the mesh's lies inside the rollouts' exact 95 % interval in 1, "
+            "below it (optimistic) in 1 (a x1), above it in 1 (a x10); the largest gap is 0.86 (a x1).") in md
+    # a cap the analysis did not compute the chance at: no mesh value, never a neighbouring horizon's
+    write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 150})
+    assert tables.robustness(spec)[0].p_fall_mesh.isna().all()

@@ -170,11 +170,17 @@ def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
     return np.unique([index[k.tobytes()] for k in np.ascontiguousarray(keys)])
 
 
+# Apexes within which analyse_mesh gives the chain's chance of a fall from the seed boxes: the Monte Carlo
+# caps a table compares it with (the robustness sweep's 100, the MFPT cases' 500 to 2000) and decades between.
+FALL_HORIZONS = (10, 20, 50, 100, 200, 500, 1000, 2000)
+
+
 def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
                  chain_rollouts: int = 1000, chain_cap: int = 100_000) -> dict[str, Any]:
     """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seed boxes) with 95 %
     posterior intervals from the transition counts (``markov.posterior``, ``draws`` draws), a
-    Monte Carlo of the chain itself from the seed boxes, and the mass curve summary.
+    Monte Carlo of the chain itself from the seed boxes, its chance of a fall within each of
+    ``FALL_HORIZONS`` apexes (``markov.fall_within``), and the mass curve summary.
 
     Infinite MFPTs are reported as None with ``never_fail`` > 0 (their intervals are finite: the
     prior's failure mass); an incomplete or empty mesh reports its size and status only.
@@ -203,6 +209,7 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         mfpt_exact_ci=list(markov.interval(exact_d)), mfpt_eigen_ci=list(markov.interval(eigen_d)),
         posterior_draws=draws, seed_boxes=int(len(starts)),
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
+        fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist()},
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
     )
     return out

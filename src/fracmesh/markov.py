@@ -140,6 +140,25 @@ def analyse(T: sp.spmatrix) -> MFPT:
     return MFPT(lam, float("inf") if lam >= 1.0 else 1.0 / (1.0 - lam), _mfpt_exact(T, closed), closed)
 
 
+def fall_within(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.ndarray:
+    """(H,) probability that the chain, started uniformly on state ids ``starts``, fails within k
+    transitions, for each k of ``horizons`` (>= 1): 1 - s Q^k 1, the failing transition counted as in
+    the MFPT (so sum over k >= 0 of 1 - fall_within(k) is the exact MFPT at ``starts``). Below 1 for every k
+    where some start can reach a never-failing class."""
+    T = _check_T(T)
+    n = T.shape[0] - 1
+    v = np.zeros(n)
+    np.add.at(v, np.asarray(starts) - 1, 1.0 / len(starts))
+    Qt = T[1:, 1:].T.tocsr()
+    want = np.asarray(horizons, dtype=np.int64)
+    out, k = np.empty(len(want)), 0
+    for i in np.argsort(want, kind="stable"):
+        while k < want[i]:
+            v, k = Qt @ v, k + 1
+        out[i] = 1.0 - v.sum()
+    return np.clip(out, 0.0, 1.0)
+
+
 def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:
     """(S,) probability that the chain, started uniformly on state ids ``starts``, fails from each state.
 

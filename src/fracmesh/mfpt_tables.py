@@ -52,6 +52,36 @@ def mc_text(mc: dict) -> str:
     return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"
 
 
+FALL_WITHIN = "P(fall within the cap): mesh · MC [95 %]"
+
+
+def fall_within_cells(r: dict, mc: dict) -> dict:
+    """The chance of a fall within a Monte Carlo's cap: the mesh chain's (its analysis' ``fall_within`` at that
+    horizon; none for an incomplete mesh, ``r`` empty, or a cap it was not computed at) beside the share of the
+    rollouts that fell (``montecarlo.fall_within_cap``, exact 95 %), as numbers and a table cell."""
+    from fracmesh.montecarlo import fall_within_cap
+
+    if mc.get("status") != "ok" or not mc.get("n"):
+        return {}
+    p, lo, hi = fall_within_cap(mc["n"], mc.get("censored", 0))
+    fw = r.get("fall_within") or {}
+    mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(mc.get("cap"))
+    return {"p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
+            FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"}
+
+
+def prob_text(p: float | None) -> str:
+    """A probability for a cell, two significant digits of its distance from 0 or 1 (0.036, 0.86, 0.9993):
+    'n/a', '0', '1', or beyond six decimals '< 1e-06' / '> 0.999999'."""
+    if p is None:
+        return "n/a"
+    if p in (0.0, 1.0):
+        return f"{p:g}"
+    d = min(6, max(2, 1 - math.floor(math.log10(min(p, 1 - p)))))
+    t = f"{p:.{d}f}".rstrip("0").rstrip(".")
+    return {"0": "< 1e-06", "1": "> 0.999999"}.get(t, t)
+
+
 def flags(row: dict) -> str:
     """The verdict words of one estimate."""
     out = []
@@ -92,7 +122,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
                     "exact_over_mc": exact / mc["mean"] if exact and verdict.mc_finite(mc) else None,
                     "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
-                    "false_safe": verdict.false_safe(r, mc),
+                    "false_safe": verdict.false_safe(r, mc), **_fall_within(r if ok else {}, mc),
                     "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
                     "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None,
                 })
@@ -103,6 +133,13 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
             if paths:
                 rows.append(over_draws_row(case, box, [case["estimators"]["paper"][box], *paths], mc))
     return rows
+
+
+def _fall_within(r: dict, mc: dict) -> dict:
+    """``fall_within_cells`` for an estimate row: its numbers, and its cell under a private key."""
+    cells = fall_within_cells(r, mc)
+    return {**{k: cells.get(k) for k in ("p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi")},
+            "_fall_within": cells.get(FALL_WITHIN, "n/a")}
 
 
 def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
@@ -128,7 +165,7 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
             "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
             "exact_over_mc": exact[0] / mc["mean"] if fin and verdict.mc_finite(mc) else None,
             "covers_mc": verdict.covers(ci, mc), "false_safe": bool(exact and not fin and verdict.mc_falls(mc)),
-            "converged": None, "_mc_text": mc_text(mc), "_ci": ci,
+            "converged": None, **_fall_within({}, mc), "_mc_text": mc_text(mc), "_ci": ci,
             "_eigen_ci": [eigen[1], eigen[2]] if eigen[0] is not None else None}
 
 
@@ -141,6 +178,7 @@ def _display(rows: list[dict]) -> pd.DataFrame:
         "1/(1-λ₂) [95 %]": mfpt_text(r["mfpt_eigen"], r["_eigen_ci"], r["never_fail"]),
         "Monte Carlo": r["_mc_text"],
         "exact / MC": f"{r['exact_over_mc']:.2f}" if r["exact_over_mc"] else "n/a",
+        FALL_WITHIN: r["_fall_within"],
         "verdict": flags(r)} for r in rows])
 
 
@@ -159,7 +197,10 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "of the logs between draws (their variance never below the draws' own posterior variance), states: the "
         "largest draw's mesh, policy steps: all draws' together. Monte Carlo: fresh pushes every apex; ≥ where "
         "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
-        "a constant fall rate assumed, not measured) where some fell. Verdicts: converged: the exact MFPT moved less "
+        "a constant fall rate assumed, not measured) where some fell. P(fall within the cap): the chance of a fall within "
+        "the Monte Carlo's cap from the seed boxes, the estimator's chain's (1 - s Q^cap 1; n/a over draws) beside the "
+        "share of rollouts that fell, with its exact (Clopper-Pearson) 95 % interval: no rate assumed, no censoring. "
+        "Verdicts: converged: the exact MFPT moved less "
         f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
         f"±{verdict.CONVERGED_TOLERANCE:.0%} of their estimates (the move is resolved); not converged: it moved more, "
         "and the two intervals do not meet; convergence unresolved: neither (the intervals are wider than the move "

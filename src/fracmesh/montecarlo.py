@@ -71,6 +71,18 @@ def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[
     return falls / total, float(lo), float(chi2.ppf(1 - a / 2, 2 * falls + 2) / (2 * total))
 
 
+def fall_within_cap(n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
+    """The share of ``n`` rollouts that fell before the cap (``censored`` reached it), with its exact
+    Clopper-Pearson ``level`` interval: a measured chance of a fall within the cap, no rate assumed and
+    no censoring to bound (every rollout either fell within the cap or did not)."""
+    from scipy.stats import beta
+
+    falls, a = n - censored, 1 - level
+    lo = float(beta.ppf(a / 2, falls, censored + 1)) if falls else 0.0
+    hi = float(beta.ppf(1 - a / 2, falls + 1, censored)) if censored else 1.0
+    return falls / n, lo, hi
+
+
 def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
     """MFPT from censored rollouts under a constant fall rate: the exponential MLE T / d (T the total
     steps of all ``n`` rollouts, ``mean`` x n; d = n - ``censored`` falls), 1 / ``fall_rate``, with that

@@ -549,6 +549,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **({"draws_over": over[0], "draws_over_lo": over[1], "draws_over_hi": over[2]} if over else {}),
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          **fall_rate_cells(mc),
+                         **mfpt_tables.fall_within_cells(r if ok else {}, mc),
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"), "mc_lost_apex": mc.get("lost_apex"),
@@ -563,7 +564,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
-    hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi"]
+    hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
+               "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi"]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
@@ -577,6 +579,10 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
                        "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
+                       "P(fall within the cap): the chance of a fall within the Monte Carlo's cap (mc_cap apexes) from "
+                       "the seed states, the mesh's from its chain (1 - s Q^cap 1, s uniform on the seed boxes; 0 where it "
+                       "never fails) beside the share of rollouts that fell, with its exact (Clopper-Pearson) 95 % "
+                       "interval: measured, with no rate assumed and no censoring. "
                        "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
                        "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
@@ -604,6 +610,25 @@ def fall_rate_cells(mc: dict) -> dict:
     rate, lo, hi = fall_rate(mc["mean"], mc["n"], mc["censored"])
     return {"fall_rate": rate, "fall_rate_lo": lo, "fall_rate_hi": hi,
             "MC falls per apex [95 %]": f"{rate:.2g} [{lo:.2g}, {hi:.2g}]" if rate else f"0 (< {hi:.3g})"}
+
+
+def fall_within_findings(df: pd.DataFrame) -> list[str]:
+    """The mesh's chance of a fall within the Monte Carlo's cap against the rollouts' (exact 95 %), over every row
+    with both: no censoring, so the never-failing meshes and the censored Monte Carlo compare as the others do."""
+    if "p_fall_mesh" not in df:
+        return []
+    both = df[df.p_fall_mesh.notna() & df.p_fall_mc.notna()]
+    if not len(both):
+        return []
+    low, high = both[both.p_fall_mesh < both.p_fall_mc_lo], both[both.p_fall_mesh > both.p_fall_mc_hi]
+    inside = len(both) - len(low) - len(high)
+    gap = (both.p_fall_mesh - both.p_fall_mc).abs()
+    return [f"- The chance of a fall within the Monte Carlo's cap ({_boxes(sorted(set(both.mc_cap)))} apexes), mesh "
+            f"against rollouts, {len(both)} rows (none left out for censoring or a never-failing mesh): the mesh's lies "
+            f"inside the rollouts' exact 95 % interval in {inside}, below it (optimistic) in {len(low)}"
+            + (f" ({', '.join(_labels(low))})" if len(low) else "") + f", above it in {len(high)}"
+            + (f" ({', '.join(_labels(high))})" if len(high) else "")
+            + f"; the largest gap is {gap.max():.2g} ({_labels(both.loc[[gap.idxmax()]])[0]})."]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
@@ -654,6 +679,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                                   for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
     out += fall_rate_findings(df)
+    out += fall_within_findings(df)
     out += mesh_against_mc(df)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
