@@ -325,7 +325,8 @@ MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [confi
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
     ("mesh_sizes_pooled",) if TM.get("pooled_scale") else ())
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
-FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "learning_curves")
+FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "fall_within",
+                "learning_curves")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
     f"{RES}/figures/convergence.{ext}" for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
@@ -566,7 +567,7 @@ def spec_agent_report(agent):
     """One agent's report (`fracmesh analyse-policy`): its Table I meshes, MFPT validation, robustness sweep."""
     d = f"{RES}/agents/{agent}"
     tables = {"baselines": spec_baselines([agent]), "mfpt_validation": spec_mfpt(agent), "robustness": spec_robustness([agent])}
-    figures = {"mfpt": spec_mfpt(agent), "robustness": spec_robustness([agent])}
+    figures = {"mfpt": spec_mfpt(agent), "robustness": spec_robustness([agent]), "fall_within": spec_robustness([agent])}
     return {
         "page": {"title": f"fracmesh analysis of {agent} ({policy_path(agent)})", "intro": None, "notes": None,
                  "config": config_files(),
@@ -652,5 +653,6 @@ FIGURE_SPECS = {
     "mass": spec_high_res,
     "pca": spec_pca,
     "robustness": spec_robustness,
+    "fall_within": spec_robustness,
     "learning_curves": spec_learning,
 }

@@ -110,3 +110,30 @@ def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean
     assert len(bound) == 1 and list(bound[0].get_xdata()) == [0.4, 0.3]
     assert not [line for line in fra.lines if line.get_label() == "mean over capped meshes: a lower bound"]
     plt.close(fig)
+
+
+def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_failing_and_censored_included(tmp_path):
+    # x1: none of 100 rollouts fell within the cap of 100 and the mesh never fails (0); x30: all fell, the mesh
+    # gives 0.9 on its own push set and 0.5 on another draw; an incomplete mesh has no point
+    none = write(tmp_path, "none.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "censored": 100, "n": 100, "cap": 100})
+    fell = write(tmp_path, "fell.json", {"status": "ok", "mean": 12.0, "stderr": 1.0, "censored": 0, "n": 100, "cap": 100})
+    fw = lambda p: {"status": "ok", "complete": True, "fall_within": {"apexes": [10, 100], "p": [p / 2, p]}}  # noqa: E731
+    spec = {"agents": {"hops": {"1": {"analysis": write(tmp_path, "a1.json", fw(0.0)), "montecarlo": none},
+                                "30": {"analysis": write(tmp_path, "a30.json", fw(0.9)), "montecarlo": fell,
+                                       "draws": [write(tmp_path, "d.json", fw(0.5))]},
+                                "40": {"analysis": write(tmp_path, "inc.json", {**fw(0.7), "complete": False}),
+                                       "montecarlo": fell}},
+                       "no_data": {"1": {"analysis": write(tmp_path, "e.json", {"status": "no_hop: fell"}),
+                                         "montecarlo": write(tmp_path, "en.json", {"status": "no_hop: fell"})}}}}
+    fig = plt.figure()
+    figures.fall_within(spec, fig)
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert [ax.get_title() for ax in shown] == ["hops"] and shown[0].get_ylabel() == "P(fall within the cap)"
+    lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
+    assert list(lines["mesh, own push set"].get_ydata()) == [0.0, 0.9]  # x40's incomplete mesh: no point
+    assert list(lines["mesh on another push-set draw"].get_ydata()) == [0.5]
+    mc = shown[0].containers[0]  # the Monte Carlo error bars: 0 of 100 fell at x1, all at x30 and x40
+    assert list(mc.lines[0].get_ydata()) == [0.0, 1.0, 1.0]
+    assert any(t.get_text() == "within 100 apexes" for t in shown[0].texts)
+    assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
+    plt.close(fig)

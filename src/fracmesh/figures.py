@@ -283,18 +283,7 @@ def robustness(spec: dict, fig) -> None:
     was built on other draws), each other draw as a cross, and in a grey strip above the axis: a draw
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
     draws (red where the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
-    agents = list(spec["agents"].items())
-    data = []
-    for agent, per in agents:
-        s_vals = sorted(per, key=float)
-        an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
-        mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
-        drawn = [[atomic.read_json(p) for p in per[s].get("draws", [])] for s in s_vals]  # other draws' analyses
-        if any(r.get("status") == "ok" for r in mc):
-            data.append((agent, [float(s) for s in s_vals], an, mc, drawn))
-    cols = min(4, max(len(data), 1))
-    rows = max(1, -(-len(data) // cols))
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
+    data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn) in zip(axes, data):
         ok = [i for i, r in enumerate(mc) if r.get("status") == "ok"]
@@ -341,10 +330,34 @@ def robustness(spec: dict, fig) -> None:
             color = "red" if unsafe else "tab:blue" if mine else "tab:orange"
             label = "∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
             ax.text(x[i] * (1.08 if mine else 1.26), top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
-        ax.set_title(agent, fontsize=8)
-        ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(0.8, top * 12)
+    _finish_panels(spec, fig, data, axes, "apexes to failure", "lower left")
+
+
+def _sweep_panels(spec: dict, fig) -> tuple[list[tuple], np.ndarray]:
+    """The robustness sweep's agents with a Monte Carlo, each as (agent, strengths, analyses, Monte Carlos, other
+    draws' analyses per strength), and one panel each (4 columns, shared axes)."""
+    data = []
+    for agent, per in spec["agents"].items():
+        s_vals = sorted(per, key=float)
+        an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
+        mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
+        drawn = [[atomic.read_json(p) for p in per[s].get("draws", [])] for s in s_vals]  # other draws' analyses
+        if any(r.get("status") == "ok" for r in mc):
+            data.append((agent, [float(s) for s in s_vals], an, mc, drawn))
+    cols = min(4, max(len(data), 1))
+    rows = max(1, -(-len(data) // cols))
+    return data, np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
+
+
+def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel: str, legend_at: str) -> None:
+    """Titles, log strength axes, labels on the outer panels, the legend, and a sentence naming the agents without
+    a gait (no Monte Carlo, no panel)."""
+    cols = min(4, max(len(data), 1))
+    for ax, (agent, x, *_) in zip(axes, data):
+        ax.set_title(agent, fontsize=8)
+        ax.set_xscale("log")
         ax.set_xlim(min(x) / 1.25, max(x) * 1.6)  # room for the offset markers and labels right of the strongest
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[len(data):]:
@@ -354,14 +367,43 @@ def robustness(spec: dict, fig) -> None:
         if k + cols >= len(data):  # the lowest panel of its column: the axis label
             ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
     for ax in axes[::cols]:
-        ax.set_ylabel("apexes to failure", fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8)
     if data:
-        axes[0].legend(fontsize=6, loc="lower left")
-    missing = [a for a, _ in agents if a not in {d[0] for d in data}]
+        axes[0].legend(fontsize=6, loc=legend_at)
+    missing = [a for a in spec["agents"] if a not in {d[0] for d in data}]
     if missing:
         fig.text(0.01, 0.005, "No gait, so no Monte Carlo: " + ", ".join(missing), fontsize=7)
     if not data:
         axes[0].text(0.5, 0.5, "no agent has a gait", ha="center", transform=axes[0].transAxes)
+
+
+def fall_within(spec: dict, fig) -> None:
+    """The chance of a fall within the Monte Carlo's cap against push strength, one panel per agent (the robustness
+    sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its own push set;
+    0 where it never fails), and each other draw's. A probability, so censored rollouts and never-failing meshes
+    are points like the others."""
+    data, axes = _sweep_panels(spec, fig)
+    for ax, (agent, x, an, mc, drawn) in zip(axes, data):
+        cells = [mfpt_tables.fall_within_cells(r if r.get("complete") else {}, m) for r, m in zip(an, mc)]
+        ok = [i for i, c in enumerate(cells) if c]
+        p = np.array([cells[i]["p_fall_mc"] for i in ok])
+        ax.errorbar([x[i] for i in ok], p, yerr=[p - [cells[i]["p_fall_mc_lo"] for i in ok],
+                                                 [cells[i]["p_fall_mc_hi"] for i in ok] - p],
+                    fmt="s", color="tab:green", capsize=2, label="Monte Carlo, share fallen [95 %]")
+        own = [(x[i] * 1.08, cells[i]["p_fall_mesh"]) for i in ok if cells[i]["p_fall_mesh"] is not None]
+        if own:
+            ax.plot(*zip(*own), "o", color="tab:blue", label="mesh, own push set")
+        other = [(x[i] * 1.17, c["p_fall_mesh"]) for i in ok for d in drawn[i]
+                 for c in [mfpt_tables.fall_within_cells(d if d.get("complete") else {}, mc[i])]
+                 if c.get("p_fall_mesh") is not None]
+        if other:
+            ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
+        caps = sorted({mc[i]["cap"] for i in ok if mc[i].get("cap")})
+        if caps:
+            ax.text(0.97, 0.03, "within " + "/".join(f"{c:g}" for c in caps) + " apexes", ha="right", fontsize=6,
+                    transform=ax.transAxes)
+        ax.set_ylim(-0.03, 1.03)
+    _finish_panels(spec, fig, data, axes, "P(fall within the cap)", "upper left")
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:
@@ -407,16 +449,17 @@ def learning_curves(spec: dict, fig) -> None:
 
 
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
-FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness}
+FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness,
+        "fall_within": fall_within}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "robustness", "table_one") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
+    wide = which in ("learning_curves", "robustness", "fall_within", "table_one") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
     panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence") \
-        else len(spec.get("agents", {})) if which == "robustness" else 1
-    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "mfpt", "convergence") else 4.5
+        else len(spec.get("agents", {})) if which in ("robustness", "fall_within") else 1
+    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", "mfpt", "convergence") else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

@@ -30,7 +30,7 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
 ]
 FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_sizes_pooled": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
               "mfpt_validation": ["mfpt"], "mfpt_decomposition": [], "convergence": ["convergence"],
-              "robustness": ["robustness"], "baselines": [],
+              "robustness": ["robustness", "fall_within"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
 
 
@@ -65,6 +65,11 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
                   "where the rollouts fall there.",
+    "fall_within": "The chance of a fall within the Monte Carlo's cap (its apexes named in each panel) against push "
+                   "strength, one panel per agent: the share of rollouts that fell with its exact 95 % interval (green "
+                   "squares), the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never "
+                   "fails) and on each other draw of the push set (orange crosses). A probability needs no censoring: "
+                   "every row of the robustness table is a point here.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "
