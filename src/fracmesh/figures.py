@@ -400,8 +400,8 @@ def fall_within(spec: dict, fig) -> None:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
         caps = sorted({mc[i]["cap"] for i in ok if mc[i].get("cap")})
         if caps:
-            ax.text(0.97, 0.03, "within " + "/".join(f"{c:g}" for c in caps) + " apexes", ha="right", fontsize=6,
-                    transform=ax.transAxes)
+            ax.text(0.03, 0.5, "within " + "/".join(f"{c:g}" for c in caps) + " apexes", va="center", fontsize=6,
+                    color="0.4", transform=ax.transAxes)  # mid-height, left: the points sit near 0 and 1
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within the cap)", "upper left")
 
