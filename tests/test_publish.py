@@ -72,15 +72,21 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
         f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
         f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
         "fracmesh figure --which pca --spec '{\"mesh\": \"results/mesh/b.npz\"}' --out-png results/figures/p.png 2> l",
-        "fracmesh results-page --spec '{}' --out results/RESULTS.md --front results/report/front.rst 2> l",
+        "fracmesh figure --which new --spec '{}' --out-png results/figures/new.png 2> l",
+        "fracmesh results-page --spec '{\"figures\": [\"results/figures/new.png\", \"results/figures/p.png\"]}' "
+        "--out results/RESULTS.md --front results/report/front.rst 2> l",
     ])
     cmds = redraw.redraw_commands(plan, exists=lambda p: p in published)
-    assert [c[1] for c in cmds] == ["table", "results-page"]  # the mesh is not redrawn; the figure has no mesh
+    assert [c[1] for c in cmds] == ["table", "figure", "results-page"]  # the mesh is not redrawn; pca has no mesh
     table = cmds[0]
     s = json.loads(table[table.index("--spec") + 1])
     assert s["regimes"]["s"]["0"]["0.4"] == "reference/analysis/a.json" and s["x"] == "results/analysis/missing.json"
     assert table[table.index("--out-md") + 1] == "reference/tables/m.md"
-    assert "--front" not in cmds[1]
+    assert "--front" not in cmds[2]
+    # the page reads a figure the redraw writes from the published folder, even where it is new there; the
+    # skipped figure, never published, stays where the run would write it
+    page = json.loads(cmds[2][cmds[2].index("--spec") + 1])
+    assert page["figures"] == ["reference/figures/new.png", "results/figures/p.png"]
     with pytest.raises(ValueError, match="no table, figure or results-page command"):
         (tmp_path / "plan.txt").write_text("fracmesh mesh --out x 2> y")
         redraw.main(str(tmp_path / "plan.txt"), "results", "reference")

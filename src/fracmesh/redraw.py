@@ -36,25 +36,32 @@ def _published(x, results: str, published: str, exists: Callable[[str], bool]):
 
 def redraw_commands(plan: str, results: str = "results", published: str = "reference",
                     exists: Callable[[str], bool] = os.path.exists) -> list[list[str]]:
-    """The argv lists that redraw ``published`` from a dry-run ``plan`` (each command once, in plan order)."""
-    out = []
+    """The argv lists that redraw ``published`` from a dry-run ``plan`` (each command once, in plan order). A
+    published path that one of them writes counts as there (a figure new to this run is read from where the
+    redraw puts it, not from ``results/``)."""
+    commands = []
     for text in dict.fromkeys(m.group(0) for m in _COMMAND.finditer(plan)):
         argv = shlex.split(text)  # ["fracmesh", one of SUBCOMMANDS, ...]: the pattern admits no other
+        if argv[1] == "figure" and "mesh" in (spec := json.loads(argv[argv.index("--spec") + 1])) \
+                and not exists(mesh := _published(spec["mesh"], results, published, exists)):
+            print(f"redraw: skipping figure {argv[argv.index('--which') + 1]}: mesh {mesh} is not here", file=sys.stderr)
+            continue
+        commands.append(argv)
+    written = {published + arg[len(results):] for argv in commands for prev, arg in zip(argv[1:], argv[2:])
+               if prev.startswith("--out") and arg.startswith(results + "/")}
+    there = lambda p: p in written or exists(p)  # noqa: E731
+    out = []
+    for argv in commands:
         new = argv[:2]
         for prev, arg in zip(argv[1:], argv[2:]):
             if prev == "--spec":
-                arg = json.dumps(_published(json.loads(arg), results, published, exists))
+                arg = json.dumps(_published(json.loads(arg), results, published, there))
             elif prev.startswith("--out") and arg.startswith(results + "/"):
                 arg = published + arg[len(results):]
             new.append(arg)
         if "--front" in new:  # the HTML report's front page belongs to results/, not to the published copy
             i = new.index("--front")
             del new[i : i + 2]
-        if argv[1] == "figure" and "mesh" in (spec := json.loads(new[new.index("--spec") + 1])) \
-                and not exists(spec["mesh"]):
-            print(f"redraw: skipping figure {new[new.index('--which') + 1]}: mesh {spec['mesh']} is not here",
-                  file=sys.stderr)
-            continue
         out.append(new)
     return out
 
