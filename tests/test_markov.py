@@ -244,3 +244,12 @@ def test_the_chance_of_a_fall_within_the_cap_has_an_exact_binomial_interval():
     p, lo, hi = fall_within_cap(100, 14)
     ci = binomtest(86, 100).proportion_ci(method="exact")
     assert p == 0.86 and (lo, hi) == (pytest.approx(ci.low), pytest.approx(ci.high))
+
+
+def test_a_monte_carlo_counts_its_falls_within_each_horizon_up_to_its_cap():
+    from fracmesh.montecarlo import MonteCarlo
+
+    # falls at 5, 10, 30 and 150 apexes, one rollout censored at the cap of 200: within 10: 2, 20: 2, 50: 3,
+    # 100: 3, 200: 4 (the censored one never fell); horizons beyond the cap are not counted
+    mc = MonteCarlo(np.array([5, 10, 30, 150, 200]), np.array([False, False, False, False, True]), 200)
+    assert mc.summary()["falls_within"] == {"apexes": [10, 20, 50, 100, 200], "falls": [2, 2, 3, 3, 4]}

@@ -14,7 +14,7 @@ from fracmesh import disturbances, markov, robots
 from fracmesh.cellmap import SampledMesh, build_sampled_mesh
 from fracmesh.dimension import mesh_dimension_fit
 from fracmesh.mesh import Mesh, build_mesh
-from fracmesh.montecarlo import MonteCarlo, steps_to_failure
+from fracmesh.montecarlo import FALL_HORIZONS, MonteCarlo, steps_to_failure
 from fracmesh.policies import Policy
 from fracmesh.rollouts import ApexConfig, apex_map, run_episodes, seed_states
 from fracmesh.robots import HOPPER, Robot
@@ -168,11 +168,6 @@ def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
     keys = box_keys(key_points(mesh.seeds, robot_of(mesh)), mesh.center, mesh.scale, mesh.box_size)
     index = {k.tobytes(): i + 1 for i, k in enumerate(np.ascontiguousarray(mesh.keys))}
     return np.unique([index[k.tobytes()] for k in np.ascontiguousarray(keys)])
-
-
-# Apexes within which analyse_mesh gives the chain's chance of a fall from the seed boxes: the Monte Carlo
-# caps a table compares it with (the robustness sweep's 100, the MFPT cases' 500 to 2000) and decades between.
-FALL_HORIZONS = (10, 20, 50, 100, 200, 500, 1000, 2000)
 
 
 def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,

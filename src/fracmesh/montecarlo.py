@@ -15,6 +15,10 @@ import numpy as np
 from fracmesh.mesh import StepFn
 
 Sampler = Callable[[np.random.Generator, int], np.ndarray]
+# Apexes within which a Monte Carlo summary counts its falls and a mesh analysis gives its chain's chance of a
+# fall (``markov.fall_within``): the caps the tables compare at (the robustness sweep's 100, the MFPT cases' 500
+# to 2000) and the decades between.
+FALL_HORIZONS = (10, 20, 50, 100, 200, 500, 1000, 2000)
 
 
 @dataclass(frozen=True)
@@ -54,9 +58,17 @@ class MonteCarlo:
         """True when some rollouts were censored: the true mean is larger than ``mean``."""
         return self.n_censored > 0
 
+    def falls_within(self, horizons: tuple[int, ...] = FALL_HORIZONS) -> dict:
+        """Rollouts that fell within k apexes, for each k of ``horizons`` up to the cap (a censored rollout
+        never fell within it): {"apexes": [k...], "falls": [count...]}, the Monte Carlo's survival curve."""
+        ks = [k for k in horizons if k <= self.cap]
+        fell = self.steps[~self.censored]
+        return {"apexes": ks, "falls": [int(np.sum(fell <= k)) for k in ks]}
+
     def summary(self) -> dict:
         return {"n": self.n, "mean": self.mean, "std": self.std, "stderr": self.stderr, "cap": self.cap,
-                "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex}
+                "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex,
+                "falls_within": self.falls_within()}
 
 
 def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
