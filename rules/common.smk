@@ -325,8 +325,8 @@ MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [confi
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
     ("mesh_sizes_pooled",) if TM.get("pooled_scale") else ())
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
-FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "fall_within",
-                "learning_curves")
+FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "survival", "transition_matrix", "mass", "pca", "robustness",
+                "fall_within", "learning_curves")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
     f"{RES}/figures/convergence.{ext}" for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
@@ -567,7 +567,7 @@ def spec_agent_report(agent):
     """One agent's report (`fracmesh analyse-policy`): its Table I meshes, MFPT validation, robustness sweep."""
     d = f"{RES}/agents/{agent}"
     tables = {"baselines": spec_baselines([agent]), "mfpt_validation": spec_mfpt(agent), "robustness": spec_robustness([agent])}
-    figures = {"mfpt": spec_mfpt(agent), "robustness": spec_robustness([agent]), "fall_within": spec_robustness([agent])}
+    figures = {"mfpt": spec_mfpt(agent), "survival": spec_mfpt(agent), "robustness": spec_robustness([agent]), "fall_within": spec_robustness([agent])}
     return {
         "page": {"title": f"fracmesh analysis of {agent} ({policy_path(agent)})", "intro": None, "notes": None,
                  "config": config_files(),
@@ -648,6 +648,7 @@ FIGURE_SPECS = {
     "table_one": spec_mesh_sizes,
     "mesh_sizes": lambda: {"agents": {k: v["analyses"] for k, v in spec_larger()["agents"].items()}},
     "mfpt": spec_mfpt,
+    "survival": spec_mfpt,
     "convergence": spec_convergence,
     "transition_matrix": spec_high_res,
     "mass": spec_high_res,

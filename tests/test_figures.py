@@ -137,3 +137,29 @@ def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_fail
     assert any(t.get_text() == "within 100 apexes" for t in shown[0].texts)
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
+
+
+def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_against_apexes(tmp_path):
+    # 100 rollouts capped at 100: 40 fell within 10, 70 within 20, 95 within 50, 99 within 100; the paper mesh at
+    # two boxes and the sampled one at one; a second case's Monte Carlo predates the survival counts
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 15.0, "stderr": 1.0, "n": 100, "censored": 1, "cap": 100,
+                                     "falls_within": {"apexes": [10, 20, 50, 100], "falls": [40, 70, 95, 99]}})
+    old = write(tmp_path, "old.json", {"status": "ok", "mean": 15.0, "stderr": 1.0, "n": 100, "censored": 1, "cap": 100})
+    fw = lambda ps: {"status": "ok", "complete": True, "fall_within": {"apexes": [10, 20, 50, 100, 200], "p": ps}}  # noqa: E731
+    est = {"paper": {"0.9": write(tmp_path, "p9.json", fw([0.5, 0.8, 0.99, 1.0, 1.0])),
+                     "0.7": write(tmp_path, "p7.json", fw([0.45, 0.75, 0.97, 1.0, 1.0]))},
+           "sampled": {"0.9": write(tmp_path, "s9.json", fw([0.38, 0.69, 0.95, 0.99, 1.0]))}}
+    spec = {"cases": [{"agent": "a", "strength": "30", "profile": "random100", "montecarlo": mc, "estimators": est},
+                      {"agent": "b", "strength": "1", "profile": "random100", "montecarlo": old, "estimators": est}]}
+    fig = plt.figure()
+    figures.survival(spec, fig)
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert [ax.get_title() for ax in shown] == ["a x30 (random100)"]
+    bars = shown[0].containers[0]
+    assert np.allclose(bars.lines[0].get_ydata(), [0.4, 0.7, 0.95, 0.99])
+    lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
+    assert set(lines) == {"paper, box 0.9", "paper, box 0.7", "sampled, box 0.9", "constant rate 0.066/apex"}
+    assert list(lines["paper, box 0.9"].get_xdata()) == [10, 20, 50, 100]  # not beyond the rollouts' cap
+    assert lines["paper, box 0.7"].get_linestyle() == "--" and lines["paper, box 0.9"].get_linestyle() == "-"
+    assert any("No survival counts" in t.get_text() and "b x1" in t.get_text() for t in fig.texts)
+    plt.close(fig)

@@ -175,7 +175,7 @@ def test_the_report_front_page_shows_every_table_and_figure_in_a_browser(report,
     dom = subprocess.run([*run, "--dump-dom", f"file://{report}"], capture_output=True, text=True, timeout=120,
                          check=True).stdout
     rendered = re.sub(r"<script[^>]*>.*?</script>", "", dom, flags=re.S)
-    for figure in ("table_one", "mesh_sizes", "mfpt", "transition_matrix", "mass", "pca", "robustness", "fall_within",
+    for figure in ("table_one", "mesh_sizes", "mfpt", "survival", "transition_matrix", "mass", "pca", "robustness", "fall_within",
                    "learning_curves"):
         assert re.search(rf'<img alt="{figure}" src="data:image/png;base64,', rendered), figure
     headings = re.findall(r"<h2[^>]*>(.*?)</h2>", rendered)

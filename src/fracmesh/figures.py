@@ -175,6 +175,52 @@ def mfpt(spec: dict, fig) -> None:
         axes[0].text(0.5, 0.5, "no case in which anything falls", ha="center", transform=axes[0].transAxes)
 
 
+def survival(spec: dict, fig) -> None:
+    """The chance of a fall within k apexes against k, one panel per MFPT case (agent, push strength): the
+    share of Monte Carlo rollouts fallen within k (``falls_within`` of its summary) with its exact 95 %
+    interval, each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
+    finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases whose
+    Monte Carlo holds no survival counts (run before it kept them) are named in a sentence."""
+    from fracmesh.montecarlo import fall_rate, fall_within_cap
+
+    cases = [(c, atomic.read_json(c["montecarlo"])) for c in spec["cases"]]
+    shown = [(c, mc) for c, mc in cases if mc.get("status") == "ok" and mc.get("falls_within")]
+    cols = min(4, max(len(shown), 1))
+    axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False, sharey=True)).ravel()
+    for ax in axes[len(shown):]:
+        ax.axis("off")
+    for ax, (case, mc) in zip(axes, shown):
+        ks = np.array(mc["falls_within"]["apexes"], dtype=float)
+        ci = np.array([fall_within_cap(mc["n"], mc["n"] - f) for f in mc["falls_within"]["falls"]])
+        ax.errorbar(ks, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="s", color="k", capsize=2,
+                    label=f"Monte Carlo, share fallen [95 %] (n = {mc['n']})", zorder=5)
+        rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
+        if rate:
+            k = np.geomspace(ks[0], ks[-1], 50)
+            ax.plot(k, 1 - np.exp(-k * rate), ":", color="0.5", label=f"constant rate {rate:.2g}/apex")
+        for i, (label, per_box) in enumerate(case["estimators"].items()):
+            color = ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)]
+            for j, (box, path) in enumerate(sorted(per_box.items(), key=lambda kv: -float(kv[0]))):
+                fw = atomic.read_json(path).get("fall_within")
+                if not fw:
+                    continue
+                pts = [(k, p) for k, p in zip(fw["apexes"], fw["p"]) if k <= ks[-1]]
+                ax.plot(*zip(*pts), "o" + ("-" if j == 0 else "--" if j == 1 else ":"), color=color, ms=3,
+                        label=f"{label}, box {float(box):g}")
+        ax.set_xscale("log")
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_xlabel("apexes k")
+        ax.set_title(f"{case['agent']} x{float(case['strength']):g} ({case['profile']})", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, loc="upper left")
+    axes[0].set_ylabel("P(fall within k apexes)")
+    missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if (c, mc) not in shown]
+    if missing:
+        fig.text(0.01, 0.005, "No survival counts in the Monte Carlo of: " + "; ".join(missing), fontsize=7)
+    if not shown:
+        axes[0].text(0.5, 0.5, "no Monte Carlo with survival counts", ha="center", transform=axes[0].transAxes)
+
+
 def transition_matrix(spec: dict, ax) -> None:
     """Sparsity pattern of T (all non-zeros alike)."""
     m = Mesh.load(spec["mesh"])
@@ -450,16 +496,17 @@ def learning_curves(spec: dict, fig) -> None:
 
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
 FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness,
-        "fall_within": fall_within}
+        "fall_within": fall_within, "survival": survival}
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "robustness", "fall_within", "table_one") or (which in ("mfpt", "convergence") and len(spec.get("cases", [])) > 1)
-    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence") \
+    wide = which in ("learning_curves", "robustness", "fall_within", "table_one") or (
+        which in ("mfpt", "convergence", "survival") and len(spec.get("cases", [])) > 1)
+    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence", "survival") \
         else len(spec.get("agents", {})) if which in ("robustness", "fall_within") else 1
-    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", "mfpt", "convergence") else 4.5
+    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", "mfpt", "convergence", "survival") else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

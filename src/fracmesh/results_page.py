@@ -29,7 +29,7 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("cost", "Cost"),
 ]
 FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_sizes_pooled": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
-              "mfpt_validation": ["mfpt"], "mfpt_decomposition": [], "convergence": ["convergence"],
+              "mfpt_validation": ["mfpt", "survival"], "mfpt_decomposition": [], "convergence": ["convergence"],
               "robustness": ["robustness", "fall_within"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
 
@@ -55,6 +55,12 @@ CAPTIONS = {  # what each figure shows, under it on the page
             "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); *paper, n draws* (where the run built "
             "mfpt.mesh_draws): the paper estimate over n draws of its push set, with the interval between draws; "
             "estimators side by side at a shared box; ∞ arrows: meshes that never fail; the band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
+    "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
+                "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
+                "cap), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
+                "solid, finer dashed, then dotted), and the constant-rate reading of the rollouts' falls, "
+                "1 − exp(−k r) (grey dots). Where the curves part, the MFPT's error is not one factor: the mesh gets "
+                "the shape of survival wrong, not only its scale.",
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
                    "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
