@@ -129,3 +129,23 @@ def test_cost_table_leaves_the_training_of_published_agents_out_of_the_total(tmp
     _, md = cost.table(spec)
     assert "| train_ars (published agents, trained before this run) | 1 |" in md
     assert "Total wall time of these jobs: 1.0 min" in md and "nor the training before this run" in md
+
+
+def test_plan_prices_at_the_physics_bound_it_is_given_and_measures_this_machines():
+    profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
+    text = f"    fracmesh mesh --agent a.npz --seeds results/seeds/standard_s0.npz --profile '{profile}' --box 0.1 --out m.npz 2> log"
+    model, slow = plan.estimate(text)["mesh"], plan.estimate(text, bound=plan.BOUND / 4)["mesh"]
+    # a machine four times slower: the simulation four times longer, the per-job overhead unchanged
+    overhead = plan.JOB_OVERHEAD_S["mesh"]
+    assert slow.policy_steps == model.policy_steps
+    assert slow.core_seconds - overhead == pytest.approx(4 * (model.core_seconds - overhead))
+    measured = plan.machine_bound(seconds=0.2)
+    assert 100 < measured < 1e6  # policy steps/s of a bare loop on this machine, whatever its speed today
+
+
+def test_plan_bound_option_is_model_measure_or_a_positive_number():
+    from fracmesh.cli import main
+
+    for bad in ("fast", "-3", "0"):
+        with pytest.raises(SystemExit):
+            main(["plan", "--bound", bad])

@@ -253,3 +253,15 @@ def test_a_monte_carlo_counts_its_falls_within_each_horizon_up_to_its_cap():
     # 100: 3, 200: 4 (the censored one never fell); horizons beyond the cap are not counted
     mc = MonteCarlo(np.array([5, 10, 30, 150, 200]), np.array([False, False, False, False, True]), 200)
     assert mc.summary()["falls_within"] == {"apexes": [10, 20, 50, 100, 200], "falls": [2, 2, 3, 3, 4]}
+
+
+def test_a_summary_without_survival_counts_has_them_only_where_nothing_fell():
+    from fracmesh.montecarlo import falls_within_of
+
+    kept = {"status": "ok", "n": 10, "censored": 3, "cap": 100, "falls_within": {"apexes": [10], "falls": [7]}}
+    assert falls_within_of(kept) == {"apexes": [10], "falls": [7]}
+    # every rollout reached the cap of 100: none fell within 10, 20, 50 or 100
+    assert falls_within_of({"status": "ok", "n": 10, "censored": 10, "cap": 100}) == {
+        "apexes": [10, 20, 50, 100], "falls": [0, 0, 0, 0]}
+    assert falls_within_of({"status": "ok", "n": 10, "censored": 3, "cap": 100}) is None  # some fell: unknown when
+    assert falls_within_of({"status": "no_hop"}) is None

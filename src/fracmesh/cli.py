@@ -403,6 +403,8 @@ OPTION_HELP = {
     "dry_run": "plan the jobs and print them, run nothing",
     "hyper": "JSON ARS hyperparameters (config ars.hyper keys)",
     "hyperparams": "JSON SB3 hyperparameters",
+    "bound": "policy steps/s of one core's bare physics loop to price jobs at: 'model' (the machine the plan's "
+             "constants were fitted on), 'measure' (this machine now, 2 s), or a number",
 }
 
 
@@ -438,10 +440,13 @@ def cmd_plan(a) -> None:
     from fracmesh import plan
     from fracmesh.analyse_policy import workflow_root
 
-    stages = plan.estimate(plan.dry_run(a.target, a.configfile, workflow_root()))
+    text = plan.dry_run(a.target, a.configfile, workflow_root())
+    bound = plan.machine_bound() if a.bound == "measure" else plan.BOUND if a.bound == "model" else float(a.bound)
     print(f"Plan of `snakemake {a.target}` with {' '.join(a.configfile) or 'config/config.yaml'} (every job, "
-          "cached or not):\n")
-    print(plan.render(stages, a.cores))
+          f"cached or not), on cores of physics bound {bound:.3g} policy steps/s"
+          + (f" (measured now: x{bound / plan.BOUND:.2f} the model's {plan.BOUND:.3g})" if a.bound == "measure" else "")
+          + ":\n")
+    print(plan.render(plan.estimate(text, bound), a.cores))
 
 
 def cmd_physics_bound(a) -> None:
@@ -459,6 +464,13 @@ def cmd_cost(a) -> None:
     from fracmesh import cost
 
     cost.main(_json(a.spec), a.out_csv, a.out_md)
+
+
+def _bound(text: str) -> str:
+    """--bound: 'model', 'measure' or a positive number (as its text); anything else is one usage line."""
+    if text not in ("model", "measure"):
+        _number(float, 0.0, strict=True)(text)
+    return text
 
 
 def parser() -> argparse.ArgumentParser:
@@ -522,7 +534,7 @@ def parser() -> argparse.ArgumentParser:
     cmd("physics-bound", cmd_physics_bound, policy=req(), env=env, seconds=opt(float, 5.0), out=req())
     cmd("cost", cmd_cost, spec=req(), out_csv=req(), out_md=req())
     cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
-        cores={"type": int, "nargs": "+", "default": [2, 16, 64]})
+        cores={"type": int, "nargs": "+", "default": [2, 16, 64]}, bound=opt(_bound, "model"))
     ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},
              normalization=norm, env=env, cores=opt(POSITIVE, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
              dry_run={"action": "store_true"})

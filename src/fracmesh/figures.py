@@ -181,10 +181,10 @@ def survival(spec: dict, fig) -> None:
     interval, each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
     finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases whose
     Monte Carlo holds no survival counts (run before it kept them) are named in a sentence."""
-    from fracmesh.montecarlo import fall_rate, fall_within_cap
+    from fracmesh.montecarlo import fall_rate, fall_within_cap, falls_within_of
 
     cases = [(c, atomic.read_json(c["montecarlo"])) for c in spec["cases"]]
-    shown = [(c, mc) for c, mc in cases if mc.get("status") == "ok" and mc.get("falls_within")]
+    shown = [(c, {**mc, "falls_within": falls_within_of(mc)}) for c, mc in cases if falls_within_of(mc)]
     cols = min(4, max(len(shown), 1))
     axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False, sharey=True)).ravel()
     for ax in axes[len(shown):]:
@@ -214,7 +214,7 @@ def survival(spec: dict, fig) -> None:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6, loc="upper left")
     axes[0].set_ylabel("P(fall within k apexes)")
-    missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if (c, mc) not in shown]
+    missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if not falls_within_of(mc)]
     if missing:
         fig.text(0.01, 0.005, "No survival counts in the Monte Carlo of: " + "; ".join(missing), fontsize=7)
     if not shown:

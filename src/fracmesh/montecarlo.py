@@ -71,6 +71,17 @@ class MonteCarlo:
                 "falls_within": self.falls_within()}
 
 
+def falls_within_of(summary: dict) -> dict | None:
+    """A Monte Carlo summary's survival counts (``MonteCarlo.falls_within``): its own, or, for a summary written
+    before it kept them, zeros where every rollout reached the cap (nothing fell within it); else None."""
+    if summary.get("falls_within"):
+        return summary["falls_within"]
+    if summary.get("status") == "ok" and summary.get("n") and summary.get("censored") == summary["n"]:
+        ks = [k for k in FALL_HORIZONS if k <= summary["cap"]]
+        return {"apexes": ks, "falls": [0] * len(ks)}
+    return None
+
+
 def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
     """Falls per apex of ``n`` rollouts (``mean`` apexes each, ``censored`` of them still hopping at the cap):
     d falls over T = ``mean`` x n apexes, d / T, with the exact Poisson ``level`` interval

@@ -133,8 +133,9 @@ def _group(o: dict[str, str]) -> str:
     return agent_group(os.path.splitext(os.path.basename(o.get("seeds", "")))[0])
 
 
-def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
-    """(stage, policy steps, core-seconds) of one planned fracmesh command."""
+def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, float, float]:
+    """(stage, policy steps, core-seconds) of one planned fracmesh command, on cores whose bare physics loop
+    runs ``bound`` policy steps/s (the model's reference machine by default; ``machine_bound`` measures this one)."""
     if sub == "train-ars":
         hyper = json.loads(o.get("hyper", "{}"))
         epochs = int(o["epochs"])
@@ -143,40 +144,41 @@ def job_cost(sub: str, o: dict[str, str]) -> tuple[str, float, float]:
             epochs = max(1, epochs - hyper.get("base_epochs", 200))
         per_epoch = 2 * hyper.get("n_directions", 50) + hyper.get("eval_episodes", 3)
         steps = epochs * per_epoch * 1000 * fill
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, steps / (bound * EFFICIENCY[sub])
     if sub == "train-sb3":
         steps = float(o["timesteps"])
         return sub, steps, steps / SB3_RATE.get(o["algo"], 100.0)
     if sub == "seeds":
         steps = int(o.get("n-initial", 10)) * (int(o.get("drop", 5)) + int(o.get("keep", 3))) * 120 + 10_000
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, steps / (bound * EFFICIENCY[sub])
     if sub == "mesh":  # a build stops at --max-states (then flagged incomplete)
         profile = json.loads(o["profile"])
         states = mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o))
         states = min(states, float(o.get("max-states") or "inf"))
         steps = states * profile.get("n", 25) * STEPS_PER_TRANSITION
-        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
     if sub == "sampled-mesh":  # boxes like the paper mesh's; each gets min(k, SAMPLED_ARRIVALS) samples of M pushes
         profile = json.loads(o["profile"])
         boxes = min(SAMPLED_BOX_RATIO * mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o)),
                     float(o.get("max-states") or "inf"))
         samples = boxes * min(int(o.get("samples-per-box", 10)), SAMPLED_ARRIVALS)
         steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
-        return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (BOUND * EFFICIENCY["mesh"])
+        return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (bound * EFFICIENCY["mesh"])
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
         steps = rollouts * capped_apexes(strength, cap, _group(o)) * STEPS_PER_HOP
         if "unless-censored" in o:  # skipped where the fresh Monte Carlo (the same rollouts and cap) was censored
             steps *= 1.0 - censored_probability(strength, cap, rollouts, _group(o))
-        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
     if sub == "trajectory-dim":
         steps = float(o.get("steps", 10000))
-        return sub, steps, steps / (BOUND * EFFICIENCY[sub])
+        return sub, steps, steps / (bound * EFFICIENCY[sub])
     return sub, 0.0, LIGHT_JOB_S
 
 
-def estimate(dry_run: str) -> dict[str, Stage]:
-    """Per stage: jobs, policy steps and core-seconds of the fracmesh commands in ``dry_run``'s text."""
+def estimate(dry_run: str, bound: float = BOUND) -> dict[str, Stage]:
+    """Per stage: jobs, policy steps and core-seconds of the fracmesh commands in ``dry_run``'s text, on cores of
+    physics bound ``bound`` (``job_cost``)."""
     stages: dict[str, Stage] = defaultdict(Stage)
     base_epochs = {}
     cmds = [m.group(0) for line in dry_run.splitlines() for m in [re.search(r"fracmesh [a-z0-9-]+ .*?(?= 2> |$)", line)] if m]
@@ -187,13 +189,27 @@ def estimate(dry_run: str) -> dict[str, Stage]:
     for sub, o in parsed:
         if sub == "train-ars" and "init" in o:
             o = {**o, "hyper": json.dumps({**json.loads(o.get("hyper", "{}")), "base_epochs": base_epochs.get(o["seed"], 200)})}
-        stage, steps, secs = job_cost(sub, o)
+        stage, steps, secs = job_cost(sub, o, bound)
         st = stages[stage]
         st.jobs += 1
         st.policy_steps += steps
         st.core_seconds += secs
         st.longest_s = max(st.longest_s, secs / max(1, int(o.get("threads", "1") or 1)))
     return dict(stages)
+
+
+def machine_bound(seconds: float = 2.0, robot=None) -> float:
+    """This machine's physics bound now: policy steps/s of one core's bare ``mj_step`` loop
+    (``physics_bound.physics_bound`` with a zero linear policy, ``robot`` Hopper by default). Shared machines
+    drift several-fold from day to day; a plan priced at the model's ``BOUND`` assumes the machine its
+    constants were fitted on."""
+    from fracmesh.physics_bound import physics_bound
+    from fracmesh.policies import LinearPolicy
+    from fracmesh.robots import HOPPER
+
+    robot = robot or HOPPER
+    policy = LinearPolicy(np.zeros((robot.act_dim, robot.obs_dim)), np.zeros(robot.obs_dim), np.ones(robot.obs_dim))
+    return physics_bound(policy, seconds, robot)
 
 
 def render(stages: dict[str, Stage], cores: list[int]) -> str:
