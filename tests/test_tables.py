@@ -588,7 +588,10 @@ def test_the_sweep_compares_the_chance_of_a_fall_within_the_cap_of_mesh_and_roll
     assert "| 0 · 0.86 [0.78, 0.921] |" in md and "| 0.85 · 0.86 [0.78, 0.921] |" in md and "| n/a · 0.86 [0.78, 0.921] |" in md
     assert ("- The chance of a fall within the Monte Carlo's cap (100 apexes), mesh against rollouts, 3 rows (none left "
             "out for censoring or a never-failing mesh): the mesh's lies inside the rollouts' exact 95 % interval in 1, "
-            "below it (optimistic) in 1 (a x1), above it in 1 (a x10); the largest gap is 0.86 (a x1).") in md
+            "0 of them where none or all of the rollouts fell (a 0 or a 1 asks little of a chain); below it (optimistic) "
+            "in 1 (a x1: mesh 0, rollouts 0.86 [0.78, 0.921]); above it in 1 (a x10: mesh 0.99, rollouts 0.86 "
+            "[0.78, 0.921]).") in md
+    assert "{no_gait" not in md  # the note names the gait, not its code
     # a cap the analysis did not compute the chance at: no mesh value, never a neighbouring horizon's
     write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 150})
     assert tables.robustness(spec)[0].p_fall_mesh.isna().all()

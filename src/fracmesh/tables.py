@@ -573,7 +573,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
              "draws; ∞ where some draw's mesh never fails). " if any(c.startswith("draws_") for c in df) else "")
     detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
-                       "one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
+                       f"one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
                        f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
@@ -614,21 +614,29 @@ def fall_rate_cells(mc: dict) -> dict:
 
 def fall_within_findings(df: pd.DataFrame) -> list[str]:
     """The mesh's chance of a fall within the Monte Carlo's cap against the rollouts' (exact 95 %), over every row
-    with both: no censoring, so the never-failing meshes and the censored Monte Carlo compare as the others do."""
+    with both: no censoring, so the never-failing meshes and the censored Monte Carlo compare as the others do.
+    Rows where none or all of the rollouts fell are counted apart (a 0 or a 1 asks little of a chain); the rows
+    outside the interval are named with both values."""
     if "p_fall_mesh" not in df:
         return []
     both = df[df.p_fall_mesh.notna() & df.p_fall_mc.notna()]
     if not len(both):
         return []
     low, high = both[both.p_fall_mesh < both.p_fall_mc_lo], both[both.p_fall_mesh > both.p_fall_mc_hi]
-    inside = len(both) - len(low) - len(high)
-    gap = (both.p_fall_mesh - both.p_fall_mc).abs()
+    inside = both[~both.index.isin(low.index) & ~both.index.isin(high.index)]
+    settled = int(inside.p_fall_mc.isin([0.0, 1.0]).sum())
+
+    def named(rows: pd.DataFrame) -> str:
+        pt = mfpt_tables.prob_text
+        cells = [f"{r.agent} x{r.strength:g}: mesh {pt(r.p_fall_mesh)}, rollouts {pt(r.p_fall_mc)} "
+                 f"[{pt(r.p_fall_mc_lo)}, {pt(r.p_fall_mc_hi)}]" for r in rows.itertuples()]
+        return f" ({'; '.join(cells)})" if cells else ""
+
     return [f"- The chance of a fall within the Monte Carlo's cap ({_boxes(sorted(set(both.mc_cap)))} apexes), mesh "
             f"against rollouts, {len(both)} rows (none left out for censoring or a never-failing mesh): the mesh's lies "
-            f"inside the rollouts' exact 95 % interval in {inside}, below it (optimistic) in {len(low)}"
-            + (f" ({', '.join(_labels(low))})" if len(low) else "") + f", above it in {len(high)}"
-            + (f" ({', '.join(_labels(high))})" if len(high) else "")
-            + f"; the largest gap is {gap.max():.2g} ({_labels(both.loc[[gap.idxmax()]])[0]})."]
+            f"inside the rollouts' exact 95 % interval in {len(inside)}, {settled} of them where none or all of the "
+            f"rollouts fell (a 0 or a 1 asks little of a chain); below it (optimistic) in {len(low)}{named(low)}; "
+            f"above it in {len(high)}{named(high)}."]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
