@@ -328,7 +328,7 @@ TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv
 FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "survival", "transition_matrix", "mass", "pca", "robustness",
                 "fall_within", "learning_curves")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
-    f"{RES}/figures/convergence.{ext}" for ext in ("png", "pdf")]
+    f"{RES}/figures/{f}.{ext}" for f in ("convergence", "convergence_survival") for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
 FRONT_PAGE = res("report/front.rst")  # the HTML report's front page, written beside the results page
 ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + [res("summary.md"), res("cost.md"), res("RESULTS.md"), FRONT_PAGE]
@@ -650,6 +650,7 @@ FIGURE_SPECS = {
     "mfpt": spec_mfpt,
     "survival": spec_mfpt,
     "convergence": spec_convergence,
+    "convergence_survival": spec_convergence,
     "transition_matrix": spec_high_res,
     "mass": spec_high_res,
     "pca": spec_pca,

@@ -149,17 +149,29 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     est = {"paper": {"0.9": write(tmp_path, "p9.json", fw([0.5, 0.8, 0.99, 1.0, 1.0])),
                      "0.7": write(tmp_path, "p7.json", fw([0.45, 0.75, 0.97, 1.0, 1.0]))},
            "sampled": {"0.9": write(tmp_path, "s9.json", fw([0.38, 0.69, 0.95, 0.99, 1.0]))}}
+    quiet = write(tmp_path, "quiet.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 100})
     spec = {"cases": [{"agent": "a", "strength": "30", "profile": "random100", "montecarlo": mc, "estimators": est},
-                      {"agent": "b", "strength": "1", "profile": "random100", "montecarlo": old, "estimators": est}]}
+                      {"agent": "b", "strength": "1", "profile": "random100", "montecarlo": old, "estimators": est},
+                      {"agent": "c", "strength": "1", "profile": "random100", "montecarlo": quiet, "estimators": est}]}
     fig = plt.figure()
     figures.survival(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
-    assert [ax.get_title() for ax in shown] == ["a x30 (random100)"]
+    assert [ax.get_title() for ax in shown] == ["a x30 (MC: 100, cap 100)"]
     bars = shown[0].containers[0]
     assert np.allclose(bars.lines[0].get_ydata(), [0.4, 0.7, 0.95, 0.99])
     lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
     assert set(lines) == {"paper, box 0.9", "paper, box 0.7", "sampled, box 0.9", "constant rate 0.066/apex"}
     assert list(lines["paper, box 0.9"].get_xdata()) == [10, 20, 50, 100]  # not beyond the rollouts' cap
     assert lines["paper, box 0.7"].get_linestyle() == "--" and lines["paper, box 0.9"].get_linestyle() == "-"
-    assert any("No survival counts" in t.get_text() and "b x1" in t.get_text() for t in fig.texts)
+    assert [t.get_text() for t in fig.texts] == [
+        "No rollout fell within its cap in: c x1. No survival counts in the Monte Carlo of: b x1."]
+    plt.close(fig)
+    # a case with the sampled map alone draws it in the colour it has beside the paper's elsewhere
+    spec["cases"].append({"agent": "d", "strength": "20", "profile": "random100", "montecarlo": mc,
+                          "estimators": {"sampled": est["sampled"]}})
+    fig = plt.figure()
+    figures.survival(spec, fig)
+    a, d = [ax for ax in fig.axes if ax.axison]
+    colour = lambda ax: next(ln.get_color() for ln in ax.lines if ln.get_label() == "sampled, box 0.9")  # noqa: E731
+    assert colour(a) == colour(d) and d.get_ylabel() == ""  # one y label per row, on its first panel
     plt.close(fig)

@@ -163,6 +163,17 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
     assert df.p_fall_mesh.tolist()[0] == 0.999 and df.p_fall_mesh[1:].isna().all() and (df.p_fall_mc == 1.0).all()
     assert "| 0.999 · 1 [0.964, 1] |" in md and "| n/a · 1 [0.964, 1] |" in md
+    assert "**Survival**" not in md  # the Monte Carlo kept no survival counts (and some rollouts fell)
+    # with them: 30 of 100 fell within 10 apexes [0.212, 0.400], 90 within 100 [0.824, 0.951]; the box-0.9 chain
+    # (0.7 and 0.999) is above both, the box-0.7 chain (0.35, 0.9) inside both
+    write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500,
+                                "falls_within": {"apexes": [10, 100, 500], "falls": [30, 90, 100]}})
+    per_box["0.9"]["fall_within"] = {"apexes": [10, 100], "p": [0.7, 0.999]}
+    per_box["0.7"]["fall_within"] = {"apexes": [10, 100], "p": [0.35, 0.9]}
+    md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
+    assert ("- **Survival**, a x30 (the chance of a fall within k apexes, k = 10, 100, 500, against the rollouts' "
+            "exact 95 % interval): paper box 0.9: inside at 0 of 2, above (falls sooner) at 2, below (optimistic) at 0; paper box "
+            "0.7: inside at 2 of 2, above (falls sooner) at 0, below (optimistic) at 0.") in md
 
 
 def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interval_between_draws(tmp_path):

@@ -179,12 +179,18 @@ def survival(spec: dict, fig) -> None:
     """The chance of a fall within k apexes against k, one panel per MFPT case (agent, push strength): the
     share of Monte Carlo rollouts fallen within k (``falls_within`` of its summary) with its exact 95 %
     interval, each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
-    finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases whose
-    Monte Carlo holds no survival counts (run before it kept them) are named in a sentence."""
+    finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
+    rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
+    sentence."""
     from fracmesh.montecarlo import fall_rate, fall_within_cap, falls_within_of
 
     cases = [(c, atomic.read_json(c["montecarlo"])) for c in spec["cases"]]
-    shown = [(c, {**mc, "falls_within": falls_within_of(mc)}) for c, mc in cases if falls_within_of(mc)]
+    shown = [(c, {**mc, "falls_within": falls_within_of(mc)}) for c, mc in cases
+             if falls_within_of(mc) and any(falls_within_of(mc)["falls"])]
+    quiet = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases
+             if falls_within_of(mc) and not any(falls_within_of(mc)["falls"])]
+    labels = dict.fromkeys(label for c, _ in shown for label in c["estimators"])  # one colour per estimator, every panel
+    colours = {label: ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)] for i, label in enumerate(labels)}
     cols = min(4, max(len(shown), 1))
     axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False, sharey=True)).ravel()
     for ax in axes[len(shown):]:
@@ -193,13 +199,13 @@ def survival(spec: dict, fig) -> None:
         ks = np.array(mc["falls_within"]["apexes"], dtype=float)
         ci = np.array([fall_within_cap(mc["n"], mc["n"] - f) for f in mc["falls_within"]["falls"]])
         ax.errorbar(ks, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="s", color="k", capsize=2,
-                    label=f"Monte Carlo, share fallen [95 %] (n = {mc['n']})", zorder=5)
+                    label="Monte Carlo, share fallen [95 %]", zorder=5)
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
         if rate:
             k = np.geomspace(ks[0], ks[-1], 50)
             ax.plot(k, 1 - np.exp(-k * rate), ":", color="0.5", label=f"constant rate {rate:.2g}/apex")
-        for i, (label, per_box) in enumerate(case["estimators"].items()):
-            color = ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)]
+        for label, per_box in case["estimators"].items():
+            color = colours[label]
             for j, (box, path) in enumerate(sorted(per_box.items(), key=lambda kv: -float(kv[0]))):
                 fw = atomic.read_json(path).get("fall_within")
                 if not fw:
@@ -210,13 +216,16 @@ def survival(spec: dict, fig) -> None:
         ax.set_xscale("log")
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel("apexes k")
-        ax.set_title(f"{case['agent']} x{float(case['strength']):g} ({case['profile']})", fontsize=8)
+        ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, loc="upper left")
-    axes[0].set_ylabel("P(fall within k apexes)")
+        ax.legend(fontsize=6, loc="best")
+    for ax in axes[::cols]:
+        ax.set_ylabel("P(fall within k apexes)")
     missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if not falls_within_of(mc)]
-    if missing:
-        fig.text(0.01, 0.005, "No survival counts in the Monte Carlo of: " + "; ".join(missing), fontsize=7)
+    notes = ([f"No rollout fell within its cap in: {'; '.join(quiet)}"] if quiet else []) + (
+        [f"No survival counts in the Monte Carlo of: {'; '.join(missing)}"] if missing else [])
+    if notes:
+        fig.text(0.01, 0.005, ". ".join(notes) + ".", fontsize=7)
     if not shown:
         axes[0].text(0.5, 0.5, "no Monte Carlo with survival counts", ha="center", transform=axes[0].transAxes)
 
@@ -496,17 +505,20 @@ def learning_curves(spec: dict, fig) -> None:
 
 AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
 FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness,
-        "fall_within": fall_within, "survival": survival}
+        "fall_within": fall_within, "survival": survival, "convergence_survival": survival}
+
+
+CASE_FIGURES = ("mfpt", "convergence", "survival", "convergence_survival")  # a panel per MFPT case
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
     wide = which in ("learning_curves", "robustness", "fall_within", "table_one") or (
-        which in ("mfpt", "convergence", "survival") and len(spec.get("cases", [])) > 1)
-    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in ("mfpt", "convergence", "survival") \
+        which in CASE_FIGURES and len(spec.get("cases", [])) > 1)
+    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in CASE_FIGURES \
         else len(spec.get("agents", {})) if which in ("robustness", "fall_within") else 1
-    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", "mfpt", "convergence", "survival") else 4.5
+    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", *CASE_FIGURES) else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

@@ -211,11 +211,45 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "prior's failure weight pulls the interval below the point, and the point then says little.")
 
 
+def survival_sentences(cases: list[dict]) -> str:
+    """Per case whose rollouts fell within their cap and whose Monte Carlo kept its survival counts: for each
+    estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) the chain's
+    chance of a fall lies inside the rollouts' exact 95 % interval, above it (it falls sooner than the robot)
+    or below it (later: optimistic)."""
+    from fracmesh.montecarlo import fall_within_cap, falls_within_of
+
+    out = []
+    for case in cases:
+        mc = atomic.read_json(case["montecarlo"])
+        fw = falls_within_of(mc)
+        if not fw or not any(fw["falls"]):
+            continue
+        ci = {k: fall_within_cap(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"])}
+        cells = []
+        for label, per_box in case["estimators"].items():
+            for box, path in sorted(per_box.items(), key=lambda kv: -float(kv[0])):
+                own = atomic.read_json(path).get("fall_within") or {}
+                chain = dict(zip(own.get("apexes", []), own.get("p", [])))
+                ks = [k for k in ci if k in chain]
+                if not ks:
+                    continue
+                above = sum(chain[k] > ci[k][2] for k in ks)
+                below = sum(chain[k] < ci[k][1] for k in ks)
+                cells.append(f"{label} box {float(box):g}: inside at {len(ks) - above - below} of {len(ks)}, above "
+                             f"(falls sooner) at {above}, below (optimistic) at {below}")
+        if cells:
+            out.append(f"- **Survival**, {case['agent']} x{float(case['strength']):g} (the chance of a fall within k "
+                       f"apexes, k = {', '.join(f'{k:g}' for k in ci)}, against the rollouts' exact 95 % interval): "
+                       + "; ".join(cells) + ".")
+    return "\n".join(out)
+
+
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict."""
     rows = estimate_rows(spec["cases"])
+    sentences = "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t)
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
-                   findings.block(verdict_sentences(rows)) + "\n\n" + NOTE)
+                   findings.block(sentences) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 
@@ -320,7 +354,8 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
-                   findings.block(verdict_sentences(rows) + "\n\n" + trust_guide(rows)) + "\n\n" + NOTE)
+                   findings.block("\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t)
+                                  + "\n\n" + trust_guide(rows)) + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 

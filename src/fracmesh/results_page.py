@@ -29,7 +29,7 @@ SECTIONS = [  # (table or figure name, heading), in the paper's order, then frac
     ("cost", "Cost"),
 ]
 FIGURES_OF = {"mesh_sizes": ["table_one"], "mesh_sizes_pooled": [], "mesh_dims": ["mesh_sizes"], "high_res": ["transition_matrix", "mass", "pca"],
-              "mfpt_validation": ["mfpt", "survival"], "mfpt_decomposition": [], "convergence": ["convergence"],
+              "mfpt_validation": ["mfpt", "survival"], "mfpt_decomposition": [], "convergence": ["convergence", "convergence_survival"],
               "robustness": ["robustness", "fall_within"], "baselines": [],
               "learning_curves": ["learning_curves"], "cost": []}
 
@@ -59,8 +59,11 @@ CAPTIONS = {  # what each figure shows, under it on the page
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
                 "solid, finer dashed, then dotted), and the constant-rate reading of the rollouts' falls, "
-                "1 − exp(−k r) (grey dots). Where the curves part, the MFPT's error is not one factor: the mesh gets "
+                "1 − exp(−k r) (grey dots); a case in which no rollout fell within its cap is a sentence, not a panel. Where the curves part, the MFPT's error is not one factor: the mesh gets "
                 "the shape of survival wrong, not only its scale.",
+    "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
+                            "figure above: the rollouts' share with its exact 95 % interval, each estimator's chain at "
+                            "each box and push set (the paper estimator also with 25 pushes where the case has them).",
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
                    "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
