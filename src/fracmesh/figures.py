@@ -227,7 +227,8 @@ def survival(spec: dict, fig) -> None:
     if notes:
         fig.text(0.01, 0.005, ". ".join(notes) + ".", fontsize=7)
     if not shown:
-        axes[0].text(0.5, 0.5, "no Monte Carlo with survival counts", ha="center", transform=axes[0].transAxes)
+        axes[0].text(0.5, 0.5, "no case in which a rollout fell (named below)" if cases else "no MFPT case",
+                     ha="center", transform=axes[0].transAxes)
 
 
 def transition_matrix(spec: dict, ax) -> None:
