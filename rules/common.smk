@@ -327,8 +327,9 @@ TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_valid
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "survival", "transition_matrix", "mass", "pca", "robustness",
                 "fall_within", "learning_curves")
+CONVERGENCE_FIGURES = ("convergence", "convergence_survival")
 CONVERGENCE_TARGETS = [f"{RES}/tables/convergence.{ext}" for ext in ("csv", "md")] + [
-    f"{RES}/figures/{f}.{ext}" for f in ("convergence", "convergence_survival") for ext in ("png", "pdf")]
+    f"{RES}/figures/{f}.{ext}" for f in CONVERGENCE_FIGURES for ext in ("png", "pdf")]
 FIGURE_TARGETS = [f"{RES}/figures/{f}.{ext}" for f in FIGURE_NAMES for ext in ("png", "pdf")]
 FRONT_PAGE = res("report/front.rst")  # the HTML report's front page, written beside the results page
 ALL_TARGETS = TABLE_TARGETS + FIGURE_TARGETS + [res("summary.md"), res("cost.md"), res("RESULTS.md"), FRONT_PAGE]
@@ -555,7 +556,7 @@ def spec_results_page():
         "config": config_files(),
         "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
         "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES + (("convergence",) if CV.get("cases") else ())},
-        "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES + (("convergence",) if CV.get("cases") else ())},
+        "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES + (CONVERGENCE_FIGURES if CV.get("cases") else ())},
         "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"]),
                      "label": mesh_label(HR)},
         "pca": {**spec_pca(), "label": mesh_label(config.get("pca", HR))},

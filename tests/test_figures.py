@@ -128,13 +128,15 @@ def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_fail
     fig = plt.figure()
     figures.fall_within(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
-    assert [ax.get_title() for ax in shown] == ["hops"] and shown[0].get_ylabel() == "P(fall within the cap)"
+    assert [ax.get_title() for ax in shown] == ["hops"] and shown[0].get_ylabel() == "P(fall within k apexes)"
     lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
     assert list(lines["mesh, own push set"].get_ydata()) == [0.0, 0.9]  # x40's incomplete mesh: no point
     assert list(lines["mesh on another push-set draw"].get_ydata()) == [0.5]
     mc = shown[0].containers[0]  # the Monte Carlo error bars: 0 of 100 fell at x1, all at x30 and x40
     assert list(mc.lines[0].get_ydata()) == [0.0, 1.0, 1.0]
     assert any(t.get_text() == "within 100 apexes" for t in shown[0].texts)
+    assert not [t for t in shown[0].texts if "FALSE" in t.get_text()]  # x1's never-failing mesh: no rollout fell
+    assert [t.get_text() for t in shown[0].get_xticklabels()] == ["1", "30", "40"]
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
 
@@ -174,4 +176,14 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     a, d = [ax for ax in fig.axes if ax.axison]
     colour = lambda ax: next(ln.get_color() for ln in ax.lines if ln.get_label() == "sampled, box 0.9")  # noqa: E731
     assert colour(a) == colour(d) and d.get_ylabel() == ""  # one y label per row, on its first panel
+    plt.close(fig)
+
+
+def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fall(tmp_path):
+    fell = write(tmp_path, "fell.json", {"status": "ok", "mean": 98.0, "stderr": 1.0, "censored": 98, "n": 100, "cap": 100})
+    never = write(tmp_path, "never.json", {"status": "ok", "complete": True, "fall_within": {"apexes": [100], "p": [0.0]}})
+    fig = plt.figure()
+    figures.fall_within({"agents": {"a": {"10": {"analysis": never, "montecarlo": fell}}}}, fig)
+    ax = next(ax for ax in fig.axes if ax.axison)
+    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
     plt.close(fig)

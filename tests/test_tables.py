@@ -162,7 +162,7 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     per_box["0.9"]["fall_within"] = {"apexes": [100, 500], "p": [0.7, 0.999]}
     df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
     assert df.p_fall_mesh.tolist()[0] == 0.999 and df.p_fall_mesh[1:].isna().all() and (df.p_fall_mc == 1.0).all()
-    assert "| 0.999 · 1 [0.964, 1] |" in md and "| n/a · 1 [0.964, 1] |" in md
+    assert "| 0.999 · 1 [0.964, 1] (500) |" in md and "| n/a · 1 [0.964, 1] (500) |" in md
     assert "**Survival**" not in md  # the Monte Carlo kept no survival counts (and some rollouts fell)
     # with them: 30 of 100 fell within 10 apexes [0.212, 0.400], 90 within 100 [0.824, 0.951]; the box-0.9 chain
     # (0.7 and 0.999) is above both, the box-0.7 chain (0.35, 0.9) inside both
@@ -171,9 +171,11 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     per_box["0.9"]["fall_within"] = {"apexes": [10, 100], "p": [0.7, 0.999]}
     per_box["0.7"]["fall_within"] = {"apexes": [10, 100], "p": [0.35, 0.9]}
     md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
-    assert ("- **Survival**, a x30 (the chance of a fall within k apexes, k = 10, 100, 500, against the rollouts' "
-            "exact 95 % interval): paper box 0.9: inside at 0 of 2, above (falls sooner) at 2, below (optimistic) at 0; paper box "
-            "0.7: inside at 2 of 2, above (falls sooner) at 0, below (optimistic) at 0.") in md
+    # k = 500 (all 100 fell) is left out: a 1 asks little of a chain
+    assert ("- **Survival**, a x30 (the chance of a fall within k apexes at k = 10, 100, where some but not all rollouts "
+            "had fallen, against the rollouts' pointwise exact 95 % interval; the horizons are nested, so the counts are "
+            "not independent evidence): paper box 0.9: inside at 0 of 2, below (optimistic) at 0, above (pessimistic) at "
+            "2; paper box 0.7: inside at 2 of 2, below (optimistic) at 0, above (pessimistic) at 0.") in md
 
 
 def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interval_between_draws(tmp_path):
@@ -596,12 +598,23 @@ def test_the_sweep_compares_the_chance_of_a_fall_within_the_cap_of_mesh_and_roll
     df, md = tables.robustness(spec)
     assert df.p_fall_mesh.tolist()[:3] == [0.0, 0.85, 0.99] and pd.isna(df.p_fall_mesh[3])
     assert df.p_fall_mc_lo[0] == pytest.approx(0.776, abs=1e-3) and df.p_fall_mc_hi[0] == pytest.approx(0.921, abs=1e-3)
-    assert "| 0 · 0.86 [0.78, 0.921] |" in md and "| 0.85 · 0.86 [0.78, 0.921] |" in md and "| n/a · 0.86 [0.78, 0.921] |" in md
-    assert ("- The chance of a fall within the Monte Carlo's cap (100 apexes), mesh against rollouts, 3 rows (none left "
-            "out for censoring or a never-failing mesh): the mesh's lies inside the rollouts' exact 95 % interval in 1, "
-            "0 of them where none or all of the rollouts fell (a 0 or a 1 asks little of a chain); below it (optimistic) "
-            "in 1 (a x1: mesh 0, rollouts 0.86 [0.78, 0.921]); above it in 1 (a x10: mesh 0.99, rollouts 0.86 "
-            "[0.78, 0.921]).") in md
+    # no survival counts in the summary: k is the cap
+    assert "| 0 · 0.86 [0.78, 0.921] (100) |" in md and "| 0.85 · 0.86 [0.78, 0.921] (100) |" in md
+    assert "| n/a · 0.86 [0.78, 0.921] (100) |" in md
+    assert ("Where some but not all rollouts fell within k (3 rows), the mesh's lies inside the rollouts' exact 95 % "
+            "interval in 1, below it (optimistic) in 1, above it (pessimistic) in 1: a x1 within 100: mesh 0, rollouts "
+            "0.86 [0.78, 0.921], optimistic; a x5 within 100: mesh 0.85, rollouts 0.86 [0.78, 0.921], inside; a x10 "
+            "within 100: mesh 0.99, rollouts 0.86 [0.78, 0.921], pessimistic. Where none or all fell (0 rows), the mesh "
+            "agrees in 0") in md
+    # with them, k is the largest counted horizon not above the mean of 60 apexes: 50 (40 of 100 fell within it)
+    write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 100,
+                                "falls_within": {"apexes": [10, 20, 50, 100], "falls": [5, 15, 40, 86]}})
+    for s_, r in rows.items():
+        if r.get("fall_within"):
+            r["fall_within"] = {"apexes": [10, 50, 100], "p": [0.1, 0.41, 0.9]}
+        write(tmp_path, f"a{s_}.json", r)
+    df = tables.robustness(spec)[0]
+    assert df.p_fall_k.tolist()[:3] == [50] * 3 and df.p_fall_mc[0] == 0.4 and df.p_fall_mesh[0] == 0.41
     assert "{no_gait" not in md  # the note names the gait, not its code
     # a cap the analysis did not compute the chance at: no mesh value, never a neighbouring horizon's
     write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 150})

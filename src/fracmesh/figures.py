@@ -218,7 +218,7 @@ def survival(spec: dict, fig) -> None:
         ax.set_xlabel("apexes k")
         ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, loc="best")
+        ax.legend(fontsize=6, loc="best", handlelength=3.5)  # long enough to tell solid, dashed and dotted apart
     for ax in axes[::cols]:
         ax.set_ylabel("P(fall within k apexes)")
     missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if not falls_within_of(mc)]
@@ -415,6 +415,8 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
         ax.set_title(agent, fontsize=8)
         ax.set_xscale("log")
         ax.set_xlim(min(x) / 1.25, max(x) * 1.6)  # room for the offset markers and labels right of the strongest
+        ax.set_xticks(x, [f"{v:g}" for v in x])  # the strengths swept, not decades
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[len(data):]:
         ax.axis("off")
@@ -434,10 +436,10 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
 
 
 def fall_within(spec: dict, fig) -> None:
-    """The chance of a fall within the Monte Carlo's cap against push strength, one panel per agent (the robustness
-    sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its own push set;
-    0 where it never fails), and each other draw's. A probability, so censored rollouts and never-failing meshes
-    are points like the others."""
+    """The chance of a fall within k apexes (``mfpt_tables.fall_horizon``) against push strength, one panel per agent
+    (the robustness sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its
+    own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), and each other draw's. A probability, so
+    censored rollouts and never-failing meshes are points like the others."""
     data, axes = _sweep_panels(spec, fig)
     for ax, (agent, x, an, mc, drawn) in zip(axes, data):
         cells = [mfpt_tables.fall_within_cells(r if r.get("complete") else {}, m) for r, m in zip(an, mc)]
@@ -454,12 +456,16 @@ def fall_within(spec: dict, fig) -> None:
                  if c.get("p_fall_mesh") is not None]
         if other:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
-        caps = sorted({mc[i]["cap"] for i in ok if mc[i].get("cap")})
-        if caps:
-            ax.text(0.03, 0.5, "within " + "/".join(f"{c:g}" for c in caps) + " apexes", va="center", fontsize=6,
+        ks = sorted({cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")})
+        if ks:
+            ax.text(0.03, 0.5, "within " + "/".join(f"{k:g}" for k in ks) + " apexes", va="center", fontsize=6,
                     color="0.4", transform=ax.transAxes)  # mid-height, left: the points sit near 0 and 1
+        for i in ok:  # the mesh never fails within k while rollouts fall: FALSE-SAFE, marked as in the robustness figure
+            if cells[i]["p_fall_mesh"] == 0.0 and cells[i]["p_fall_mc"] > 0:
+                ax.annotate("FALSE-\nSAFE", (x[i] * 1.08, 0.0), xytext=(x[i] * 1.08, 0.22), ha="center", fontsize=6,
+                            color="red", arrowprops={"arrowstyle": "->", "color": "red"})
         ax.set_ylim(-0.03, 1.03)
-    _finish_panels(spec, fig, data, axes, "P(fall within the cap)", "upper left")
+    _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:

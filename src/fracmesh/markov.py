@@ -21,6 +21,7 @@ import scipy.sparse.linalg as spla
 from fracmesh.mesh import Mesh
 
 DENSE_LIMIT = 400
+ROUNDING = 1e-12  # a chance of a fall below this is the rounding of a sum of probabilities: 0
 
 
 def transition_matrix(mesh: Mesh) -> sp.csr_matrix:
@@ -156,7 +157,7 @@ def fall_within(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.n
         while k < want[i]:
             v, k = Qt @ v, k + 1
         out[i] = 1.0 - v.sum()
-    return np.clip(out, 0.0, 1.0)
+    return np.where(out < ROUNDING, 0.0, np.minimum(out, 1.0))  # a chain that cannot fail gives 0, not rounding error
 
 
 def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:

@@ -16,6 +16,7 @@ from typing import Any
 import pandas as pd
 
 from fracmesh import atomic, findings, stats, verdict
+from fracmesh.markov import ROUNDING
 
 
 def _num(x: Any) -> float | None:
@@ -52,22 +53,42 @@ def mc_text(mc: dict) -> str:
     return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"
 
 
-FALL_WITHIN = "P(fall within the cap): mesh · MC [95 %]"
+FALL_WITHIN = "P(fall within k): mesh · MC [95 %] (k)"
+
+
+def fall_horizon(mc: dict) -> int:
+    """The horizon k a table compares the chance of a fall at: the largest of the Monte Carlo's counted horizons
+    (``montecarlo.falls_within_of``) not above its mean apexes (at least the first), where about 60 % of
+    constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where the summary kept
+    no counts (there the share fallen is known only at the cap)."""
+    from fracmesh.montecarlo import falls_within_of
+
+    fw = falls_within_of(mc)
+    if not fw:
+        return int(mc["cap"])
+    below = [k for k in fw["apexes"] if k <= mc["mean"]]
+    return int(below[-1] if below else fw["apexes"][0])
 
 
 def fall_within_cells(r: dict, mc: dict) -> dict:
-    """The chance of a fall within a Monte Carlo's cap: the mesh chain's (its analysis' ``fall_within`` at that
-    horizon; none for an incomplete mesh, ``r`` empty, or a cap it was not computed at) beside the share of the
-    rollouts that fell (``montecarlo.fall_within_cap``, exact 95 %), as numbers and a table cell."""
-    from fracmesh.montecarlo import fall_within_cap
+    """The chance of a fall within k apexes (``fall_horizon``): the mesh chain's (its analysis' ``fall_within`` at
+    k; none for an incomplete mesh, ``r`` empty, or a k it was not computed at) beside the share of the rollouts
+    that fell within k (exact 95 %, ``montecarlo.fall_within_cap``), as numbers and a table cell."""
+    from fracmesh.montecarlo import fall_within_cap, falls_within_of
 
     if mc.get("status") != "ok" or not mc.get("n"):
         return {}
-    p, lo, hi = fall_within_cap(mc["n"], mc.get("censored", 0))
+    k = fall_horizon(mc) if mc.get("cap") else None
+    counts = falls_within_of(mc) if k else None
+    fell = dict(zip(counts["apexes"], counts["falls"])).get(k) if counts else None
+    fell = mc["n"] - mc.get("censored", 0) if fell is None else fell
+    p, lo, hi = fall_within_cap(mc["n"], mc["n"] - fell)
     fw = r.get("fall_within") or {}
-    mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(mc.get("cap"))
-    return {"p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
-            FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"}
+    mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(k)
+    mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh  # analyses written before fall_within rounded so
+    return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
+            FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"
+                         + (f" ({k:g})" if k else "")}
 
 
 def prob_text(p: float | None) -> str:
@@ -138,7 +159,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
 def _fall_within(r: dict, mc: dict) -> dict:
     """``fall_within_cells`` for an estimate row: its numbers, and its cell under a private key."""
     cells = fall_within_cells(r, mc)
-    return {**{k: cells.get(k) for k in ("p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi")},
+    return {**{k: cells.get(k) for k in ("p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi")},
             "_fall_within": cells.get(FALL_WITHIN, "n/a")}
 
 
@@ -197,9 +218,11 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "of the logs between draws (their variance never below the draws' own posterior variance), states: the "
         "largest draw's mesh, policy steps: all draws' together. Monte Carlo: fresh pushes every apex; ≥ where "
         "rollouts were censored (a lower bound), with the exponential fit (total hops / falls, exact 95 % interval: "
-        "a constant fall rate assumed, not measured) where some fell. P(fall within the cap): the chance of a fall within "
-        "the Monte Carlo's cap from the seed boxes, the estimator's chain's (1 - s Q^cap 1; n/a over draws) beside the "
-        "share of rollouts that fell, with its exact (Clopper-Pearson) 95 % interval: no rate assumed, no censoring. "
+        "a constant fall rate assumed, not measured) where some fell. P(fall within k): the chance of a fall within k apexes "
+        "from the seed boxes, the estimator's chain's (1 - s Q^k 1; n/a over draws) beside the share of rollouts that "
+        "fell within k, with its exact (Clopper-Pearson) 95 % interval (no rate assumed, no censoring); k, in brackets: "
+        "the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean, so that neither side is pinned at "
+        "0 or 1 (its cap where the summary kept no survival counts). "
         "Verdicts: converged: the exact MFPT moved less "
         f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
         f"±{verdict.CONVERGED_TOLERANCE:.0%} of their estimates (the move is resolved); not converged: it moved more, "
@@ -213,9 +236,9 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
 
 def survival_sentences(cases: list[dict]) -> str:
     """Per case whose rollouts fell within their cap and whose Monte Carlo kept its survival counts: for each
-    estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) the chain's
-    chance of a fall lies inside the rollouts' exact 95 % interval, above it (it falls sooner than the robot)
-    or below it (later: optimistic)."""
+    estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) where some but not
+    all rollouts had fallen the chain's chance of a fall lies inside the rollouts' pointwise exact 95 % interval,
+    below it (later than the robot: optimistic) or above it (sooner: pessimistic)."""
     from fracmesh.montecarlo import fall_within_cap, falls_within_of
 
     out = []
@@ -224,7 +247,10 @@ def survival_sentences(cases: list[dict]) -> str:
         fw = falls_within_of(mc)
         if not fw or not any(fw["falls"]):
             continue
-        ci = {k: fall_within_cap(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"])}
+        # pointwise, at the horizons where some but not all rollouts had fallen (a 0 or a 1 asks little of a chain)
+        ci = {k: fall_within_cap(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"]) if 0 < f < mc["n"]}
+        if not ci:
+            continue
         cells = []
         for label, per_box in case["estimators"].items():
             for box, path in sorted(per_box.items(), key=lambda kv: -float(kv[0])):
@@ -235,12 +261,13 @@ def survival_sentences(cases: list[dict]) -> str:
                     continue
                 above = sum(chain[k] > ci[k][2] for k in ks)
                 below = sum(chain[k] < ci[k][1] for k in ks)
-                cells.append(f"{label} box {float(box):g}: inside at {len(ks) - above - below} of {len(ks)}, above "
-                             f"(falls sooner) at {above}, below (optimistic) at {below}")
+                cells.append(f"{label} box {float(box):g}: inside at {len(ks) - above - below} of {len(ks)}, below "
+                             f"(optimistic) at {below}, above (pessimistic) at {above}")
         if cells:
             out.append(f"- **Survival**, {case['agent']} x{float(case['strength']):g} (the chance of a fall within k "
-                       f"apexes, k = {', '.join(f'{k:g}' for k in ci)}, against the rollouts' exact 95 % interval): "
-                       + "; ".join(cells) + ".")
+                       f"apexes at k = {', '.join(f'{k:g}' for k in ci)}, where some but not all rollouts had fallen, "
+                       "against the rollouts' pointwise exact 95 % interval; the horizons are nested, so the counts are "
+                       "not independent evidence): " + "; ".join(cells) + ".")
     return "\n".join(out)
 
 

@@ -59,8 +59,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
                 "solid, finer dashed, then dotted), and the constant-rate reading of the rollouts' falls, "
-                "1 − exp(−k r) (grey dots); a case in which no rollout fell within its cap is a sentence, not a panel. Where the curves part, the MFPT's error is not one factor: the mesh gets "
-                "the shape of survival wrong, not only its scale.",
+                "1 − exp(−k r) (grey dots); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
+                "rollouts' curve shifted sideways; the counts in the table's findings are pointwise at nested horizons.",
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
                             "figure above: the rollouts' share with its exact 95 % interval, each estimator's chain at "
                             "each box and push set (the paper estimator also with 25 pushes where the case has them).",
@@ -74,11 +74,12 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
                   "where the rollouts fall there.",
-    "fall_within": "The chance of a fall within the Monte Carlo's cap (its apexes named in each panel) against push "
-                   "strength, one panel per agent: the share of rollouts that fell with its exact 95 % interval (green "
-                   "squares), the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never "
-                   "fails) and on each other draw of the push set (orange crosses). A probability needs no censoring: "
-                   "every row of the robustness table is a point here.",
+    "fall_within": "The chance of a fall within k apexes (k named in each panel: the table's) against push strength, "
+                   "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
+                   "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "
+                   "FALSE-SAFE where rollouts fall) and on each other draw of the push set (orange crosses); the marks "
+                   "stand right of their strength, side by side. A probability needs no censoring: every row of the "
+                   "robustness table is a point here. Chain points, not posterior intervals.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "

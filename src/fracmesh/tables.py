@@ -565,7 +565,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
-               "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi"]
+               "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi"]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
@@ -579,10 +579,11 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
                        "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
-                       "P(fall within the cap): the chance of a fall within the Monte Carlo's cap (mc_cap apexes) from "
-                       "the seed states, the mesh's from its chain (1 - s Q^cap 1, s uniform on the seed boxes; 0 where it "
-                       "never fails) beside the share of rollouts that fell, with its exact (Clopper-Pearson) 95 % "
-                       "interval: measured, with no rate assumed and no censoring. "
+                       "P(fall within k): the chance of a fall within k apexes from the seed states, the mesh's from its "
+                       "chain (1 - s Q^k 1, s uniform on the seed boxes; 0 where it never fails) beside the share of "
+                       "rollouts that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
+                       "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
+                       "Monte Carlo's mean where its summary kept survival counts, else its cap. "
                        "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
                        "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
@@ -613,30 +614,35 @@ def fall_rate_cells(mc: dict) -> dict:
 
 
 def fall_within_findings(df: pd.DataFrame) -> list[str]:
-    """The mesh's chance of a fall within the Monte Carlo's cap against the rollouts' (exact 95 %), over every row
-    with both: no censoring, so the never-failing meshes and the censored Monte Carlo compare as the others do.
-    Rows where none or all of the rollouts fell are counted apart (a 0 or a 1 asks little of a chain); the rows
-    outside the interval are named with both values."""
+    """The mesh's chance of a fall within k apexes against the rollouts' (exact 95 %), over every row with both (no
+    censoring: never-failing meshes and censored Monte Carlo compare as the others do), led by the rows where some
+    but not all rollouts fell within k (the informative ones, named with both values); the rows where none or all
+    fell are counted after (a 0 or a 1 asks little of a chain, and a never-failing mesh at a push nothing falls
+    under is no evidence of safety)."""
     if "p_fall_mesh" not in df:
         return []
     both = df[df.p_fall_mesh.notna() & df.p_fall_mc.notna()]
     if not len(both):
         return []
-    low, high = both[both.p_fall_mesh < both.p_fall_mc_lo], both[both.p_fall_mesh > both.p_fall_mc_hi]
-    inside = both[~both.index.isin(low.index) & ~both.index.isin(high.index)]
-    settled = int(inside.p_fall_mc.isin([0.0, 1.0]).sum())
+    pt = mfpt_tables.prob_text
 
-    def named(rows: pd.DataFrame) -> str:
-        pt = mfpt_tables.prob_text
-        cells = [f"{r.agent} x{r.strength:g}: mesh {pt(r.p_fall_mesh)}, rollouts {pt(r.p_fall_mc)} "
-                 f"[{pt(r.p_fall_mc_lo)}, {pt(r.p_fall_mc_hi)}]" for r in rows.itertuples()]
-        return f" ({'; '.join(cells)})" if cells else ""
+    def side(r) -> str:
+        return ("optimistic" if r.p_fall_mesh < r.p_fall_mc_lo else "pessimistic" if r.p_fall_mesh > r.p_fall_mc_hi
+                else "inside")
 
-    return [f"- The chance of a fall within the Monte Carlo's cap ({_boxes(sorted(set(both.mc_cap)))} apexes), mesh "
-            f"against rollouts, {len(both)} rows (none left out for censoring or a never-failing mesh): the mesh's lies "
-            f"inside the rollouts' exact 95 % interval in {len(inside)}, {settled} of them where none or all of the "
-            f"rollouts fell (a 0 or a 1 asks little of a chain); below it (optimistic) in {len(low)}{named(low)}; "
-            f"above it in {len(high)}{named(high)}."]
+    mid = both[(both.p_fall_mc > 0) & (both.p_fall_mc < 1)]
+    ends = both[~both.index.isin(mid.index)]
+    sides = [side(r) for r in mid.itertuples()]
+    cells = [f"{r.agent} x{r.strength:g} within {r.p_fall_k:g}: mesh {pt(r.p_fall_mesh)}, rollouts {pt(r.p_fall_mc)} "
+             f"[{pt(r.p_fall_mc_lo)}, {pt(r.p_fall_mc_hi)}], {sd}" for r, sd in zip(mid.itertuples(), sides)]
+    agree = sum(side(r) == "inside" for r in ends.itertuples())
+    return [f"- The chance of a fall within k apexes, mesh against rollouts (k per row, in the table; {len(both)} rows, "
+            f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
+            f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
+            f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
+            + (f": {'; '.join(cells)}" if cells else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
+            f"agrees in {agree}: a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
+            "no evidence of safety. The point of the chain is compared, not its posterior."]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
