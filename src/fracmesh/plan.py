@@ -200,9 +200,10 @@ def estimate(dry_run: str, bound: float = BOUND) -> dict[str, Stage]:
 
 def machine_bound(seconds: float = 2.0, robot=None) -> float:
     """This machine's physics bound now: policy steps/s of one core's bare ``mj_step`` loop
-    (``physics_bound.physics_bound`` with a zero linear policy, ``robot`` Hopper by default). Shared machines
-    drift several-fold from day to day; a plan priced at the model's ``BOUND`` assumes the machine its
-    constants were fitted on."""
+    (``physics_bound.physics_bound`` with a zero linear policy, ``robot`` Hopper by default; a robot that falls
+    and lies in contact runs ~15 % slower than a hopping one, measured: 2537 against 2936 steps/s). Shared
+    machines drift several-fold from day to day; a plan priced at the model's ``BOUND`` assumes the machine
+    its constants were fitted on."""
     from fracmesh.physics_bound import physics_bound
     from fracmesh.policies import LinearPolicy
     from fracmesh.robots import HOPPER
