@@ -58,8 +58,8 @@ FALL_WITHIN = "P(fall within k): mesh · MC [95 %] (k)"
 
 def fall_horizon(mc: dict) -> int:
     """The horizon k a table compares the chance of a fall at: the largest of the Monte Carlo's counted horizons
-    (``montecarlo.falls_within_of``) not above its mean apexes (at least the first), where about 60 % of
-    constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where the summary kept
+    (``montecarlo.falls_within_of``) not above its mean apexes (at least the first), by which up to 1 - 1/e
+    (63 %) of constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where the summary kept
     no counts (there the share fallen is known only at the cap)."""
     from fracmesh.montecarlo import falls_within_of
 
@@ -85,7 +85,8 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     p, lo, hi = fall_within_cap(mc["n"], mc["n"] - fell)
     fw = r.get("fall_within") or {}
     mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(k)
-    mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh  # analyses written before fall_within rounded so
+    # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
+    mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
             FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"
                          + (f" ({k:g})" if k else "")}
