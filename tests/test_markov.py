@@ -233,15 +233,15 @@ def test_the_chance_of_a_fall_within_k_steps_is_geometric_and_sums_to_the_exact_
 
 
 def test_the_chance_of_a_fall_within_the_cap_has_an_exact_binomial_interval():
-    from fracmesh.montecarlo import fall_within_cap
+    from fracmesh.montecarlo import share_fallen
 
     # none of 100 fell: [0, 1 - 0.025^(1/100)]; all fell: [0.025^(1/100), 1] (Clopper-Pearson's closed forms)
-    assert fall_within_cap(100, 100) == (0.0, 0.0, pytest.approx(1 - 0.025 ** 0.01))
-    assert fall_within_cap(100, 0) == (1.0, pytest.approx(0.025 ** 0.01), 1.0)
+    assert share_fallen(100, 100) == (0.0, 0.0, pytest.approx(1 - 0.025 ** 0.01))
+    assert share_fallen(100, 0) == (1.0, pytest.approx(0.025 ** 0.01), 1.0)
     # 86 of 100 fell: the interval holds 0.86 and matches scipy's exact binomial test
     from scipy.stats import binomtest
 
-    p, lo, hi = fall_within_cap(100, 14)
+    p, lo, hi = share_fallen(100, 14)
     ci = binomtest(86, 100).proportion_ci(method="exact")
     assert p == 0.86 and (lo, hi) == (pytest.approx(ci.low), pytest.approx(ci.high))
 

@@ -182,7 +182,7 @@ def survival(spec: dict, fig) -> None:
     finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
     rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
     sentence."""
-    from fracmesh.montecarlo import fall_rate, fall_within_cap, falls_within_of
+    from fracmesh.montecarlo import fall_rate, share_fallen, falls_within_of
 
     cases = [(c, atomic.read_json(c["montecarlo"])) for c in spec["cases"]]
     shown = [(c, {**mc, "falls_within": falls_within_of(mc)}) for c, mc in cases
@@ -197,7 +197,7 @@ def survival(spec: dict, fig) -> None:
         ax.axis("off")
     for ax, (case, mc) in zip(axes, shown):
         ks = np.array(mc["falls_within"]["apexes"], dtype=float)
-        ci = np.array([fall_within_cap(mc["n"], mc["n"] - f) for f in mc["falls_within"]["falls"]])
+        ci = np.array([share_fallen(mc["n"], mc["n"] - f) for f in mc["falls_within"]["falls"]])
         ax.errorbar(ks, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="s", color="k", capsize=2,
                     label="Monte Carlo, share fallen [95 %]", zorder=5)
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]

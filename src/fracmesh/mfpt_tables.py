@@ -73,8 +73,8 @@ def fall_horizon(mc: dict) -> int:
 def fall_within_cells(r: dict, mc: dict) -> dict:
     """The chance of a fall within k apexes (``fall_horizon``): the mesh chain's (its analysis' ``fall_within`` at
     k; none for an incomplete mesh, ``r`` empty, or a k it was not computed at) beside the share of the rollouts
-    that fell within k (exact 95 %, ``montecarlo.fall_within_cap``), as numbers and a table cell."""
-    from fracmesh.montecarlo import fall_within_cap, falls_within_of
+    that fell within k (exact 95 %, ``montecarlo.share_fallen``), as numbers and a table cell."""
+    from fracmesh.montecarlo import share_fallen, falls_within_of
 
     if mc.get("status") != "ok" or not mc.get("n"):
         return {}
@@ -82,7 +82,7 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     counts = falls_within_of(mc) if k else None
     fell = dict(zip(counts["apexes"], counts["falls"])).get(k) if counts else None
     fell = mc["n"] - mc.get("censored", 0) if fell is None else fell
-    p, lo, hi = fall_within_cap(mc["n"], mc["n"] - fell)
+    p, lo, hi = share_fallen(mc["n"], mc["n"] - fell)
     fw = r.get("fall_within") or {}
     mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(k)
     # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
@@ -240,7 +240,7 @@ def survival_sentences(cases: list[dict]) -> str:
     estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) where some but not
     all rollouts had fallen the chain's chance of a fall lies inside the rollouts' pointwise exact 95 % interval,
     below it (later than the robot: optimistic) or above it (sooner: pessimistic)."""
-    from fracmesh.montecarlo import fall_within_cap, falls_within_of
+    from fracmesh.montecarlo import share_fallen, falls_within_of
 
     out = []
     for case in cases:
@@ -249,7 +249,7 @@ def survival_sentences(cases: list[dict]) -> str:
         if not fw or not any(fw["falls"]):
             continue
         # pointwise, at the horizons where some but not all rollouts had fallen (a 0 or a 1 asks little of a chain)
-        ci = {k: fall_within_cap(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"]) if 0 < f < mc["n"]}
+        ci = {k: share_fallen(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"]) if 0 < f < mc["n"]}
         if not ci:
             continue
         cells = []

@@ -94,15 +94,15 @@ def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[
     return falls / total, float(lo), float(chi2.ppf(1 - a / 2, 2 * falls + 2) / (2 * total))
 
 
-def fall_within_cap(n: int, censored: int, level: float = 0.95) -> tuple[float, float, float]:
-    """The share of ``n`` rollouts that fell before the cap (``censored`` reached it), with its exact
-    Clopper-Pearson ``level`` interval: a measured chance of a fall within the cap, no rate assumed and
-    no censoring to bound (every rollout either fell within the cap or did not)."""
+def share_fallen(n: int, standing: int, level: float = 0.95) -> tuple[float, float, float]:
+    """The share of ``n`` rollouts that fell within a horizon (``standing`` of them still hopping at it: at the
+    cap, the censored ones), with its exact Clopper-Pearson ``level`` interval: a measured chance of a fall
+    within the horizon, no rate assumed and no censoring to bound (every rollout fell within it or did not)."""
     from scipy.stats import beta
 
-    falls, a = n - censored, 1 - level
-    lo = float(beta.ppf(a / 2, falls, censored + 1)) if falls else 0.0
-    hi = float(beta.ppf(1 - a / 2, falls + 1, censored)) if censored else 1.0
+    falls, a = n - standing, 1 - level
+    lo = float(beta.ppf(a / 2, falls, standing + 1)) if falls else 0.0
+    hi = float(beta.ppf(1 - a / 2, falls + 1, standing)) if standing else 1.0
     return falls / n, lo, hi
 
 
