@@ -182,37 +182,33 @@ def survival(spec: dict, fig) -> None:
     finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
     rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
     sentence."""
-    from fracmesh.montecarlo import fall_rate, share_fallen, falls_within_of
+    from fracmesh.montecarlo import fall_rate, share_fallen
 
-    cases = [(c, atomic.read_json(c["montecarlo"])) for c in spec["cases"]]
-    shown = [(c, {**mc, "falls_within": falls_within_of(mc)}) for c, mc in cases
-             if falls_within_of(mc) and any(falls_within_of(mc)["falls"])]
-    quiet = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases
-             if falls_within_of(mc) and not any(falls_within_of(mc)["falls"])]
-    labels = dict.fromkeys(label for c, _ in shown for label in c["estimators"])  # one colour per estimator, every panel
+    cases = [(c, *mfpt_tables.case_survival(c)) for c in spec["cases"]]
+    shown = [t for t in cases if t[2] and any(t[2]["falls"])]
+    name = lambda c: f"{c['agent']} x{float(c['strength']):g}"  # noqa: E731
+    quiet = [name(c) for c, _, fw, _ in cases if fw and not any(fw["falls"])]
+    missing = [name(c) for c, _, fw, _ in cases if not fw]
+    labels = dict.fromkeys(label for _, _, _, chains in shown for label, *_ in chains)  # one colour per estimator, every panel
     colours = {label: ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)] for i, label in enumerate(labels)}
     cols = min(4, max(len(shown), 1))
     axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False, sharey=True)).ravel()
     for ax in axes[len(shown):]:
         ax.axis("off")
-    for ax, (case, mc) in zip(axes, shown):
-        ks = np.array(mc["falls_within"]["apexes"], dtype=float)
-        ci = np.array([share_fallen(mc["n"], mc["n"] - f) for f in mc["falls_within"]["falls"]])
+    for ax, (case, mc, fw, chains) in zip(axes, shown):
+        ks = np.array(fw["apexes"], dtype=float)
+        ci = np.array([share_fallen(mc["n"], mc["n"] - f) for f in fw["falls"]])
         ax.errorbar(ks, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="s", color="k", capsize=2,
                     label="Monte Carlo, share fallen [95 %]", zorder=5)
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
         if rate:
             k = np.geomspace(ks[0], ks[-1], 50)
             ax.plot(k, 1 - np.exp(-k * rate), ":", color="0.5", label=f"constant rate {rate:.2g}/apex")
-        for label, per_box in case["estimators"].items():
-            color = colours[label]
-            for j, (box, path) in enumerate(sorted(per_box.items(), key=lambda kv: -float(kv[0]))):
-                fw = atomic.read_json(path).get("fall_within")
-                if not fw:
-                    continue
-                pts = [(k, p) for k, p in zip(fw["apexes"], fw["p"]) if k <= ks[-1]]
-                ax.plot(*zip(*pts), "o" + ("-" if j == 0 else "--" if j == 1 else ":"), color=color, ms=3,
-                        label=f"{label}, box {float(box):g}")
+        for label, j, box, chain in chains:
+            pts = [(k, p) for k, p in chain.items() if k <= ks[-1]]
+            if pts:
+                ax.plot(*zip(*pts), "o" + ("-" if j == 0 else "--" if j == 1 else ":"), color=colours[label], ms=3,
+                        label=f"{label}, box {box:g}")
         ax.set_xscale("log")
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel("apexes k")
@@ -221,7 +217,6 @@ def survival(spec: dict, fig) -> None:
         ax.legend(fontsize=6, loc="best", handlelength=3.5)  # long enough to tell solid, dashed and dotted apart
     for ax in axes[::cols]:
         ax.set_ylabel("P(fall within k apexes)")
-    missing = [f"{c['agent']} x{float(c['strength']):g}" for c, mc in cases if not falls_within_of(mc)]
     notes = ([f"No rollout fell within its cap in: {'; '.join(quiet)}"] if quiet else []) + (
         [f"No survival counts in the Monte Carlo of: {'; '.join(missing)}"] if missing else [])
     if notes:
@@ -516,16 +511,17 @@ FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "
 
 
 CASE_FIGURES = ("mfpt", "convergence", "survival", "convergence_survival")  # a panel per MFPT case
+SWEEP_FIGURES = ("robustness", "fall_within")  # a panel per robustness agent
 
 
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "robustness", "fall_within", "table_one") or (
+    wide = which in ("learning_curves", "table_one", *SWEEP_FIGURES) or (
         which in CASE_FIGURES and len(spec.get("cases", [])) > 1)
     panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in CASE_FIGURES \
-        else len(spec.get("agents", {})) if which in ("robustness", "fall_within") else 1
-    height = 3.2 * -(-panels // 4) + 0.6 if which in ("robustness", "fall_within", *CASE_FIGURES) else 4.5
+        else len(spec.get("agents", {})) if which in SWEEP_FIGURES else 1
+    height = 3.2 * -(-panels // 4) + 0.6 if which in (*SWEEP_FIGURES, *CASE_FIGURES) else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:
         AXES[which](spec, fig.add_subplot())

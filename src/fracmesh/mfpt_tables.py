@@ -56,18 +56,15 @@ def mc_text(mc: dict) -> str:
 FALL_WITHIN = "P(fall within k): mesh · MC [95 %] (k)"
 
 
-def fall_horizon(mc: dict) -> int:
+def fall_horizon(mc: dict, counts: dict | None) -> int:
     """The horizon k a table compares the chance of a fall at: the largest of the Monte Carlo's counted horizons
-    (``montecarlo.falls_within_of``) not above its mean apexes (at least the first), by which up to 1 - 1/e
-    (63 %) of constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where the summary kept
-    no counts (there the share fallen is known only at the cap)."""
-    from fracmesh.montecarlo import falls_within_of
-
-    fw = falls_within_of(mc)
-    if not fw:
+    (``counts``, its ``montecarlo.falls_within_of``) not above its mean apexes (at least the first), by which up to
+    1 - 1/e (63 %) of constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where
+    the summary kept no counts (there the share fallen is known only at the cap)."""
+    if not counts:
         return int(mc["cap"])
-    below = [k for k in fw["apexes"] if k <= mc["mean"]]
-    return int(below[-1] if below else fw["apexes"][0])
+    below = [k for k in counts["apexes"] if k <= mc["mean"]]
+    return int(below[-1] if below else counts["apexes"][0])
 
 
 def fall_within_cells(r: dict, mc: dict) -> dict:
@@ -78,8 +75,8 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
 
     if mc.get("status") != "ok" or not mc.get("n"):
         return {}
-    k = fall_horizon(mc) if mc.get("cap") else None
-    counts = falls_within_of(mc) if k else None
+    counts = falls_within_of(mc) if mc.get("cap") else None
+    k = fall_horizon(mc, counts) if mc.get("cap") else None
     fell = dict(zip(counts["apexes"], counts["falls"])).get(k) if counts else None
     fell = mc["n"] - mc.get("censored", 0) if fell is None else fell
     p, lo, hi = share_fallen(mc["n"], mc["n"] - fell)
@@ -235,17 +232,31 @@ NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, w
         "prior's failure weight pulls the interval below the point, and the point then says little.")
 
 
+def case_survival(case: dict) -> tuple[dict, dict | None, list[tuple[str, int, float, dict]]]:
+    """An MFPT case's Monte Carlo summary, its survival counts (``montecarlo.falls_within_of``; None where it kept
+    none), and each estimator's chain at each box, coarse to fine: (label, the box's rank within the estimator,
+    box, {k: chance of a fall within k}; empty where the analysis has no ``fall_within``)."""
+    from fracmesh.montecarlo import falls_within_of
+
+    mc = atomic.read_json(case["montecarlo"])
+    chains = []
+    for label, per_box in case["estimators"].items():
+        for j, (box, path) in enumerate(sorted(per_box.items(), key=lambda kv: -float(kv[0]))):
+            own = atomic.read_json(path).get("fall_within") or {}
+            chains.append((label, j, float(box), dict(zip(own.get("apexes", []), own.get("p", [])))))
+    return mc, falls_within_of(mc), chains
+
+
 def survival_sentences(cases: list[dict]) -> str:
     """Per case whose rollouts fell within their cap and whose Monte Carlo kept its survival counts: for each
     estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) where some but not
     all rollouts had fallen the chain's chance of a fall lies inside the rollouts' pointwise exact 95 % interval,
     below it (later than the robot: optimistic) or above it (sooner: pessimistic)."""
-    from fracmesh.montecarlo import share_fallen, falls_within_of
+    from fracmesh.montecarlo import share_fallen
 
     out = []
     for case in cases:
-        mc = atomic.read_json(case["montecarlo"])
-        fw = falls_within_of(mc)
+        mc, fw, chains = case_survival(case)
         if not fw or not any(fw["falls"]):
             continue
         # pointwise, at the horizons where some but not all rollouts had fallen (a 0 or a 1 asks little of a chain)
@@ -253,17 +264,14 @@ def survival_sentences(cases: list[dict]) -> str:
         if not ci:
             continue
         cells = []
-        for label, per_box in case["estimators"].items():
-            for box, path in sorted(per_box.items(), key=lambda kv: -float(kv[0])):
-                own = atomic.read_json(path).get("fall_within") or {}
-                chain = dict(zip(own.get("apexes", []), own.get("p", [])))
-                ks = [k for k in ci if k in chain]
-                if not ks:
-                    continue
-                above = sum(chain[k] > ci[k][2] for k in ks)
-                below = sum(chain[k] < ci[k][1] for k in ks)
-                cells.append(f"{label} box {float(box):g}: inside at {len(ks) - above - below} of {len(ks)}, below "
-                             f"(optimistic) at {below}, above (pessimistic) at {above}")
+        for label, _, box, chain in chains:
+            ks = [k for k in ci if k in chain]
+            if not ks:
+                continue
+            above = sum(chain[k] > ci[k][2] for k in ks)
+            below = sum(chain[k] < ci[k][1] for k in ks)
+            cells.append(f"{label} box {box:g}: inside at {len(ks) - above - below} of {len(ks)}, below "
+                         f"(optimistic) at {below}, above (pessimistic) at {above}")
         if cells:
             out.append(f"- **Survival**, {case['agent']} x{float(case['strength']):g} (the chance of a fall within k "
                        f"apexes at k = {', '.join(f'{k:g}' for k in ci)}, where some but not all rollouts had fallen, "
