@@ -95,6 +95,7 @@ robustness:
   agents: [best_standard, best_standard_noise, best_fractal, best_fractal_noise, sb3]
   profile: random100
   box: 0.2
+  estimators: [paper, sampled]   # each strength's box also meshed by the sampled cell map, beside Algorithm 1
   strengths: [1, 5, 10, 15, 20, 30, 40]
   rollouts: 200
   cap: 1000

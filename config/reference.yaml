@@ -67,6 +67,7 @@ robustness:
   profile: random25
   box: 1.0
   strengths: [1, 5, 10, 20, 30]
+  estimators: [paper, sampled]   # the sampled cell map beside Algorithm 1 at the same box (100 transitions a box)
   mesh_draws: 3        # each mesh also on 3 other draws of its 25 pushes: is a never-failing mesh so on its own draw only?
   rollouts: 100
   cap: 100

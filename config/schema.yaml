@@ -289,6 +289,9 @@ properties:
       # each strength's mesh also built on other draws of a random profile's push set (as mfpt.mesh_draws):
       # whether a mesh that never fails, or one far from Monte Carlo, is so only on its own draw of pushes
       mesh_draws: {type: integer, minimum: 0, default: 0}
+      # the estimators of each strength's mesh: paper (Algorithm 1 on the profile's push set, the sweep's main
+      # columns) and any of config `estimators` beside it, at the same box
+      estimators: {$ref: "#/definitions/estimator_list"}
   results_page:
     type: object
     additionalProperties: false

@@ -40,6 +40,7 @@ estimators:
   sampled: {samples_per_box: 4, pushes_per_sample: 10, push_seed: 0}
 montecarlo: {rollouts: 20, cap: 60, pushset_draws: 1}
 robustness:
+  estimators: [paper, sampled]
   agents: [fixture]   # an SB3 agent goes through the sweep in the analyse-policy test (rl-zoo's PPO)
   box: 1.0
   strengths: [1, 15, 30]   # x30: the fixture falls within the cap, so its MFPT error is split (with another push-set draw)

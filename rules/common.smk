@@ -83,7 +83,10 @@ if config["apex"]["min_steps"] >= config["apex"]["max_steps"]:
 ESTIMATORS = config.get("estimators", {})
 if "paper" in ESTIMATORS:
     raise ValueError("config: estimators.paper: `paper` is Algorithm 1 itself, not a configurable estimator")
+if "paper" not in config["robustness"].get("estimators", ["paper"]):
+    raise ValueError("config: robustness.estimators must include paper: the sweep's mesh columns and draws are Algorithm 1's")
 for _key, _names in [("mfpt.estimators", config["mfpt"].get("estimators", ["paper"])),
+                     ("robustness.estimators", config["robustness"].get("estimators", ["paper"])),
                      ("convergence.estimators", config.get("convergence", {}).get("estimators", ["paper"]))] + [
         (f"convergence.cases[{_i}].estimators", _c["estimators"])
         for _i, _c in enumerate(config.get("convergence", {}).get("cases", [])) if "estimators" in _c]:
@@ -429,13 +432,17 @@ def spec_dims_per_seed(ps):
 
 
 def spec_robustness(agents=None):
+    """The robustness sweep (agent -> strength -> its paper analysis, Monte Carlo, other draws' analyses and the
+    other estimators' analyses of robustness.estimators at the same box)."""
     return {
         "env": ENV,
         "profile": config["profiles"][RB["profile"]],  # for the pushes in newtons
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s),
-                         "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0))}
+                         "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0)),
+                         "estimates": {e: estimate_path(e, a, RB["profile"], s, RB["box"])
+                                       for e in RB.get("estimators", ["paper"]) if e != "paper"}}
                 for s in RB["strengths"]
             }
             for a in (ROBUST_AGENTS if agents is None else agents)

@@ -37,6 +37,8 @@ def dry(tmp_path, overlay):
     ({"larger_meshes": {"per_seed": {"regimes": ["fractal"], "profile": "linear25", "boxes": [0.4]}},
       "ars": {"regimes": ["standard"]}}, "larger_meshes.per_seed.regimes"),
     ({"table_mesh_sizes": {"pooled_scale": "yes"}}, "pooled_scale"),
+    ({"robustness": {"estimators": ["sampled"]}}, "robustness.estimators must include paper"),
+    ({"robustness": {"estimators": ["paper", "nosuch"]}}, "robustness.estimators names estimator 'nosuch'"),
     ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
 def test_bad_config_fails_before_any_job(tmp_path, overlay, named):

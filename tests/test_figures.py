@@ -187,3 +187,44 @@ def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fal
     ax = next(ax for ax in fig.axes if ax.axison)
     assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
     plt.close(fig)
+
+
+def test_the_sweep_figures_draw_another_estimators_mesh_beside_the_papers_in_its_fixed_colour(tmp_path):
+    # x10: the paper mesh never fails, the sampled one gives 20 [15, 28] apexes and P(fall within 10) 0.4 while
+    # 45 of 100 rollouts fell within 10; x30: the sampled mesh never fails where every rollout falls (FALSE-SAFE)
+    mc10 = write(tmp_path, "m10.json", {"status": "ok", "mean": 18.0, "stderr": 1.8, "censored": 0, "n": 100, "cap": 100,
+                                        "falls_within": {"apexes": [10, 100], "falls": [45, 100]}})
+    mc30 = write(tmp_path, "m30.json", {"status": "ok", "mean": 5.0, "stderr": 0.5, "censored": 0, "n": 100, "cap": 100,
+                                        "falls_within": {"apexes": [10, 100], "falls": [90, 100]}})
+    never = {"status": "ok", "complete": True, "mfpt_exact_seeds": None, "mfpt_exact_ci": [300.0, 5000.0], "never_fail": 2,
+             "fall_within": {"apexes": [10, 100], "p": [0.0, 0.0]}}
+    fails = {"status": "ok", "complete": True, "mfpt_exact_seeds": 20.0, "mfpt_exact_ci": [15.0, 28.0], "never_fail": 0,
+             "fall_within": {"apexes": [10, 100], "p": [0.4, 0.99]}}
+    spec = {"agents": {"a": {
+        "10": {"analysis": write(tmp_path, "p10.json", never), "montecarlo": mc10,
+               "estimates": {"sampled": write(tmp_path, "s10.json", fails)}},
+        "30": {"analysis": write(tmp_path, "p30.json", fails), "montecarlo": mc30,
+               "estimates": {"sampled": write(tmp_path, "s30.json", never)}}}}}
+    fig = plt.figure()
+    figures.robustness(spec, fig)
+    ax = next(ax for ax in fig.axes if ax.axison)
+    bars = next(c for c in ax.containers if c.get_label() == "sampled mesh exact MFPT [95 %]")
+    assert np.allclose(bars.lines[0].get_xdata(), [13.5]) and list(bars.lines[0].get_ydata()) == [20.0]
+    assert bars.lines[0].get_color() == "C4"
+    assert {t.get_text() for t in ax.texts if "FALSE" in t.get_text()} == {"∞\nFALSE-\nSAFE"}
+    assert np.allclose(sorted(t.get_position()[0] for t in ax.texts if "FALSE" in t.get_text()), [10.0 * 1.08, 30.0 * 1.35])
+    plt.close(fig)
+    fig = plt.figure()
+    figures.fall_within(spec, fig)
+    ax = next(ax for ax in fig.axes if ax.axison)
+    tri = next(ln for ln in ax.lines if ln.get_label() == "sampled mesh")
+    assert list(tri.get_ydata()) == [0.4, 0.0] and tri.get_color() == "C4"
+    assert len([t for t in ax.texts if "FALSE" in t.get_text()]) == 2  # the paper's at x10, the sampled one's at x30
+    plt.close(fig)
+
+
+def test_each_estimator_keeps_its_colour_in_every_figure():
+    assert figures.estimator_colours(["paper", "sampled", "paper, 4 draws"]) == {
+        "paper": "C0", "sampled": "C4", "paper, 4 draws": "C1"}
+    assert figures.estimator_colours(["sampled"]) == {"sampled": "C4"}
+    assert figures.estimator_colours(["paper random100", "paper random25"]) == {"paper random100": "C0", "paper random25": "C1"}

@@ -375,6 +375,42 @@ def test_robustness_shows_each_mesh_on_other_push_set_draws_and_whether_a_false_
     assert "other draws" not in md
 
 
+def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judges_it_the_same_way(tmp_path):
+    # 100 rollouts, mean 18 +- 1.8, 40 fell within 10 apexes (k = 10, the largest horizon not above the mean):
+    # exact 95 % [0.30, 0.50]. The paper mesh never fails (FALSE-SAFE, P = 0); the sampled one has MFPT 21
+    # [15, 29], meeting 18 +- 3.6, and P(fall within 10) = 0.38, inside
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 18.0, "stderr": 1.8, "n": 100, "censored": 0, "cap": 100,
+                                     "falls_within": {"apexes": [10, 20, 50, 100], "falls": [40, 63, 92, 100]}})
+    fw = lambda p: {"apexes": [10, 20, 50, 100], "p": [p, p, p, p]}  # noqa: E731
+    paper = analysis(4, mfpt_exact_seeds=None, mfpt_exact_ci=[30.0, 900.0], never_fail=4, failure_fraction=0.0,
+                     fall_within=fw(0.0))
+    sampled = analysis(30, mfpt_exact_seeds=21.0, mfpt_exact_ci=[15.0, 29.0], never_fail=0, fall_within=fw(0.38))
+    row = {"analysis": write(tmp_path, "p.json", paper), "montecarlo": mc,
+           "estimates": {"sampled": write(tmp_path, "s.json", sampled)}}
+    df, md = tables.robustness({"agents": {"a": {"10": row}}})
+    assert df["sampled_mfpt"].tolist() == [21.0] and df["sampled_p_fall"].tolist() == [0.38]
+    assert "| sampled n_states | sampled mfpt_exact [95 %] | sampled P(fall within k) | sampled verdict |" in md
+    assert "| 30 | 21 [15, 29] | 0.38 | - |" in md and "| FALSE-SAFE, interval misses MC |" in md
+    assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at none." in md
+    assert ("the sampled mesh against rollouts (k per row, in the table; 1 rows, none left out for censoring or a "
+            "never-failing mesh). Where some but not all rollouts fell within k (1 rows), the mesh's lies inside the "
+            "rollouts' exact 95 % interval in 1, below it (optimistic) in 0") in md
+    assert "a x10 within 10: the sampled mesh 0.38, rollouts 0.4 [0.3, 0.5], inside" in md
+    assert "a x10 within 10: mesh 0, rollouts 0.4 [0.3, 0.5], optimistic" in md
+    assert ("- The sampled mesh's exact MFPT against Monte Carlo, where both are finite and the rollouts last 2 apexes or "
+            "more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
+            "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 rows)") in md
+    assert "sampled ÷ MC ranges 1.17–1.17." in md
+    # the sampled mesh never failing where rollouts fall is FALSE-SAFE too, in its own verdict and sentence
+    row["estimates"]["sampled"] = write(tmp_path, "s2.json", paper)
+    df, md = tables.robustness({"agents": {"a": {"10": row}}})
+    assert df["sampled verdict"].tolist() == ["FALSE-SAFE, interval misses MC"]
+    assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at a x10." in md
+    # without other estimators: no such column
+    del row["estimates"]
+    assert "sampled" not in tables.robustness({"agents": {"a": {"10": row}}})[1]
+
+
 def test_mesh_cell_flags_incomplete_meshes():
     assert tables.mesh_cell(analysis(2500, complete=False)) == ">= 2500"
     assert tables.mesh_cell(analysis(12)) == "12"
@@ -416,9 +452,13 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df["mfpt_exact_seeds"] = [None, 18.0, None, None, None]
     df["mc_cap"], df["mc_stderr"] = 60, 2.0
     text = tables.onset_findings(tables.failure_onset(df), df)
-    assert ("- Mesh against Monte Carlo, where both are finite and the rollouts last 2 apexes or more (1 rows): the mesh's "
-            "exact MFPT on its own push set is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
+    assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
+            "apexes or more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
             "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2. No row") in text
+    df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
+    assert ("within them in 0; its 95 % interval (1 rows) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
+            "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(
+        tables.failure_onset(df), df)
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
     assert "in 0 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 1;" in tables.onset_findings(
         tables.failure_onset(df), df)
@@ -436,7 +476,7 @@ def test_the_sweep_counts_agents_that_fall_at_once_apart_flags_bounded_ratios_an
                        "draws_over_hi": [32.0, 12.5, 1.55, nan]})
     text = "\n".join(tables.mesh_against_mc(df))
     # own draw: 27 > 22.1 + 3.8 and 11.7 > 7.8 + 1.2: both optimistic
-    assert "(2 rows): the mesh's exact MFPT on its own push set is above Monte Carlo's mean + 2 standard errors in 2" in text
+    assert "(2 rows): it is above Monte Carlo's mean + 2 standard errors in 2" in text
     # over the draws: 25 within 22.1 ± 3.8, 10.1 above 9.0; the intervals: [19.5, 32] meets, [8.6, 12.5] meets 7.8 ± 1.2
     assert ("Over the draws of its push set (the geometric mean, 2 rows with a finite one) the estimate is above Monte "
             "Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them "

@@ -97,7 +97,26 @@ def table_one(spec: dict, fig) -> None:
     fig.supxlabel("box size (training σ units), finer →", fontsize=9, y=0.13)
 
 
-ESTIMATOR_COLOURS = ("C0", "C1", "C3", "C4", "C5", "C6")  # not green: the ±15 % band is green
+# One colour per estimator in every figure: Algorithm 1 blue, the sampled cell map purple; an estimator's further
+# labels in one figure (another push set, the estimate over draws) orange, brown, pink, ... in order. Not green
+# (Monte Carlo, the ±15 % band) and not red (FALSE-SAFE).
+ESTIMATOR_COLOURS = {"paper": "C0", "sampled": "C4"}
+VARIANT_COLOURS = ("C1", "C5", "C6", "C8", "C9")
+
+
+def estimator_colours(labels) -> dict[str, str]:
+    """A colour for each estimator label of a figure (``ESTIMATOR_COLOURS``): an estimator's first label its own
+    colour, every other label (``paper random25``, ``paper, 4 draws``) the next variant colour."""
+    out, seen, k = {}, set(), 0
+    for label in labels:
+        base = label.split()[0].rstrip(",")
+        if base in ESTIMATOR_COLOURS and base not in seen:
+            out[label] = ESTIMATOR_COLOURS[base]
+            seen.add(base)
+        else:
+            out[label] = VARIANT_COLOURS[k % len(VARIANT_COLOURS)]
+            k += 1
+    return out
 
 
 def mfpt(spec: dict, fig) -> None:
@@ -118,6 +137,7 @@ def mfpt(spec: dict, fig) -> None:
     for ax in axes[len(shown):]:
         ax.axis("off")
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
+    colours = estimator_colours(estimators)
     for ax, case in zip(axes, shown):
         sub = [r for r in rows if (r["agent"], r["strength"]) == case]
         mc = sub[0]
@@ -125,7 +145,7 @@ def mfpt(spec: dict, fig) -> None:
         top = 10.0
         for i, est in enumerate(estimators):
             pts = [r for r in sub if r["estimator"] == est]
-            color = ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)]
+            color = colours[est]
             drawn = "draws" in est  # the paper estimate over draws of its push set: its interval is between draws
             dodge = 1.03 ** (i - (len(estimators) - 1) / 2)  # estimators side by side at a shared box
             fin = [r for r in pts if r["mfpt_exact_seeds"] is not None]
@@ -190,7 +210,7 @@ def survival(spec: dict, fig) -> None:
     quiet = [name(c) for c, _, fw, _ in cases if fw and not any(fw["falls"])]
     missing = [name(c) for c, _, fw, _ in cases if not fw]
     labels = dict.fromkeys(label for _, _, _, chains in shown for label, *_ in chains)  # one colour per estimator, every panel
-    colours = {label: ESTIMATOR_COLOURS[i % len(ESTIMATOR_COLOURS)] for i, label in enumerate(labels)}
+    colours = estimator_colours(labels)
     cols = min(4, max(len(shown), 1))
     axes = np.atleast_1d(fig.subplots(-(-max(len(shown), 1) // cols), cols, squeeze=False, sharey=True)).ravel()
     for ax in axes[len(shown):]:
@@ -336,7 +356,7 @@ def robustness(spec: dict, fig) -> None:
     draws (red where the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
-    for ax, (agent, x, an, mc, drawn) in zip(axes, data):
+    for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
         ok = [i for i, r in enumerate(mc) if r.get("status") == "ok"]
         exact_mc = [i for i in ok if not mc[i].get("censored")]
         cens = [i for i in ok if mc[i].get("censored")]
@@ -349,13 +369,15 @@ def robustness(spec: dict, fig) -> None:
             ax.plot(x[i], mc[i]["mean"], "_", color="tab:green", ms=8, mew=2,
                     label="Monte Carlo, censored: ≥ (arrow)" if k == 0 else None)
         own = mfpt_tables.draw_mfpts(an)
-        fin = [i for i, r in enumerate(an) if r.get("mfpt_exact_seeds") is not None and r.get("mfpt_exact_ci")]
-        if fin:
-            y = np.array([an[i]["mfpt_exact_seeds"] for i in fin])
-            lo = np.array([an[i]["mfpt_exact_ci"][0] for i in fin])
-            hi = np.array([an[i]["mfpt_exact_ci"][1] for i in fin])
-            ax.errorbar([x[i] * 1.08 for i in fin], y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)],
-                        fmt="o", color="tab:blue", capsize=2, label="mesh exact MFPT [95 %], own push set")
+        _exact_bars(ax, x, an, 1.08, "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
+        for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
+            colour = estimator_colours(["paper", *est])[name]
+            _exact_bars(ax, x, rs, 1.35 * 1.09 ** j, "^", colour, f"{name} mesh exact MFPT [95 %]")
+            for i, r in enumerate(rs):
+                if r.get("status") == "ok" and r.get("complete") and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):
+                    unsafe = verdict.mc_falls(mc[i])
+                    ax.text(x[i] * 1.35 * 1.09 ** j, top * 3.5, "∞" + ("\nFALSE-\nSAFE" if unsafe else ""), ha="center",
+                            va="center", color="red" if unsafe else colour, fontsize=6)
         over = [(i, mfpt_tables.over_draws_of([an[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
         over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
         if over:
@@ -386,17 +408,34 @@ def robustness(spec: dict, fig) -> None:
     _finish_panels(spec, fig, data, axes, "apexes to failure", "lower left")
 
 
+def _exact_bars(ax, x: list[float], an: list[dict], dodge: float, marker: str, colour: str, label: str) -> None:
+    """The finite exact MFPTs of one estimator's analyses (one per strength ``x``) with their 95 % intervals,
+    ``dodge`` times right of their strength."""
+    fin = [i for i, r in enumerate(an) if r.get("mfpt_exact_seeds") is not None and r.get("mfpt_exact_ci")]
+    if not fin:
+        return
+    y = np.array([an[i]["mfpt_exact_seeds"] for i in fin])
+    lo = np.array([an[i]["mfpt_exact_ci"][0] for i in fin])
+    hi = np.array([an[i]["mfpt_exact_ci"][1] for i in fin])
+    ax.errorbar([x[i] * dodge for i in fin], y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)],
+                fmt=marker, color=colour, ms=4 if marker != "o" else None, capsize=2, label=label)
+
+
 def _sweep_panels(spec: dict, fig) -> tuple[list[tuple], np.ndarray]:
     """The robustness sweep's agents with a Monte Carlo, each as (agent, strengths, analyses, Monte Carlos, other
-    draws' analyses per strength), and one panel each (4 columns, shared axes)."""
+    draws' analyses per strength, {other estimator: its analysis per strength}), and one panel each (4 columns,
+    shared axes)."""
     data = []
     for agent, per in spec["agents"].items():
         s_vals = sorted(per, key=float)
         an = [atomic.read_json(per[s]["analysis"]) for s in s_vals]
         mc = [atomic.read_json(per[s]["montecarlo"]) for s in s_vals]
         drawn = [[atomic.read_json(p) for p in per[s].get("draws", [])] for s in s_vals]  # other draws' analyses
+        names = dict.fromkeys(e for s in s_vals for e in per[s].get("estimates", {}))
+        est = {e: [atomic.read_json(per[s]["estimates"][e]) if e in per[s].get("estimates", {}) else {} for s in s_vals]
+               for e in names}
         if any(r.get("status") == "ok" for r in mc):
-            data.append((agent, [float(s) for s in s_vals], an, mc, drawn))
+            data.append((agent, [float(s) for s in s_vals], an, mc, drawn, est))
     cols = min(4, max(len(data), 1))
     rows = max(1, -(-len(data) // cols))
     return data, np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
@@ -436,7 +475,7 @@ def fall_within(spec: dict, fig) -> None:
     own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), and each other draw's. A probability, so
     censored rollouts and never-failing meshes are points like the others."""
     data, axes = _sweep_panels(spec, fig)
-    for ax, (agent, x, an, mc, drawn) in zip(axes, data):
+    for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
         cells = [mfpt_tables.fall_within_cells(r if r.get("complete") else {}, m) for r, m in zip(an, mc)]
         ok = [i for i, c in enumerate(cells) if c]
         p = np.array([cells[i]["p_fall_mc"] for i in ok])
@@ -445,12 +484,24 @@ def fall_within(spec: dict, fig) -> None:
                     fmt="s", color="tab:green", capsize=2, label="Monte Carlo, share fallen [95 %]")
         own = [(x[i] * 1.08, cells[i]["p_fall_mesh"]) for i in ok if cells[i]["p_fall_mesh"] is not None]
         if own:
-            ax.plot(*zip(*own), "o", color="tab:blue", label="mesh, own push set")
+            ax.plot(*zip(*own), "o", color=ESTIMATOR_COLOURS["paper"], label="mesh, own push set")
         other = [(x[i] * 1.17, c["p_fall_mesh"]) for i in ok for d in drawn[i]
                  for c in [mfpt_tables.fall_within_cells(d if d.get("complete") else {}, mc[i])]
                  if c.get("p_fall_mesh") is not None]
         if other:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
+        for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
+            pts = {i: c["p_fall_mesh"] for i in ok
+                   for c in [mfpt_tables.fall_within_cells(rs[i] if rs[i].get("complete") else {}, mc[i])]
+                   if c.get("p_fall_mesh") is not None}
+            dodge = 1.26 * 1.08 ** j
+            if pts:
+                ax.plot([x[i] * dodge for i in pts], list(pts.values()), "^", ms=5,
+                        color=estimator_colours(["paper", *est])[name], label=f"{name} mesh")
+            for i, p_mesh in pts.items():
+                if p_mesh == 0.0 and cells[i]["p_fall_mc"] > 0:
+                    ax.annotate("FALSE-\nSAFE", (x[i] * dodge, 0.0), xytext=(x[i] * dodge, 0.4), ha="center",
+                                fontsize=6, color="red", arrowprops={"arrowstyle": "->", "color": "red"})
         ks = sorted({cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")})
         if ks:
             ax.text(0.03, 0.5, "within " + "/".join(f"{k:g}" for k in ks) + " apexes", va="center", fontsize=6,

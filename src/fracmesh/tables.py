@@ -557,16 +557,24 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                              "false_safe": verdict.false_safe(r, mc),
                              "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                              "complete": r.get("complete", True) if hops else True}), draws_false_safe(r, drawn, mc))
-                             if v and v != "-") or "-"})
+                             if v and v != "-") or "-",
+                         **{k: v for e, path in paths.get("estimates", {}).items()
+                            for k, v in estimate_cells(e, atomic.read_json(path), mc).items()}})
     df = pd.DataFrame(rows)
     first = failure_onset(df)
     onset = _markdown(first, "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
+    others = estimators_of(df)
     hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
                "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi"]
+              + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
+    beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
+              "sampled cell map draws fresh pushes for each box's arrival states, `fracmesh.cellmap`), its size, exact "
+              "MFPT with its 95 % interval, chance of a fall within the row's k and verdict, read as the paper mesh's. "
+              if others else "")
     drawn = ("mfpt_exact, other draws: the exact MFPT of the same mesh built on each other draw of the profile's push "
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
@@ -574,7 +582,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
                        f"one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
-                       f"so there is no mesh. {drawn}∞ with never_fail > 0: some states never fail under this "
+                       f"so there is no mesh. {drawn}{beside}∞ with never_fail > 0: some states never fail under this "
                        "disturbance set; the interval's lower end (≥) is what the transition counts support. "
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
@@ -591,6 +599,34 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
     return df, onset + "\n#" + detail
+
+
+ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall")  # an estimate's hidden numeric columns, after its name
+
+
+def estimate_cells(name: str, r: dict, mc: dict) -> dict:
+    """Another estimator's analysis of a sweep row's mesh (``name``: one of robustness.estimators), beside the paper
+    mesh's columns: its size, exact MFPT at the seed boxes with its 95 % interval, never-failing states and chance
+    of a fall within the row's k (``mfpt_tables.fall_within_cells``), as numbers (``name_mfpt``, ...) and cells, and
+    its verdict against the row's Monte Carlo (FALSE-SAFE, interval misses MC, incomplete mesh)."""
+    hops = r.get("status") == "ok"
+    ok = hops and r.get("complete")
+    ci = r.get("mfpt_exact_ci") if ok else None
+    p = mfpt_tables.fall_within_cells(r if ok else {}, mc).get("p_fall_mesh")
+    return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
+            f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
+            f"{name} n_states": r.get("n_states") if hops else None,
+            f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
+                                         if ok else "n/a",
+            f"{name} P(fall within k)": mfpt_tables.prob_text(p),
+            f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
+                                                  "covers_mc": verdict.covers(ci, mc) if ok else None,
+                                                  "complete": r.get("complete", True) if hops else True})}
+
+
+def estimators_of(df: pd.DataFrame) -> list[str]:
+    """The estimators beside the paper's in a sweep table (``estimate_cells``' columns), in column order."""
+    return [c[: -len(" verdict")] for c in df if c.endswith(" verdict")]
 
 
 def push_newtons(profile: dict, strength: float) -> str:
@@ -613,30 +649,30 @@ def fall_rate_cells(mc: dict) -> dict:
             "MC falls per apex [95 %]": f"{rate:.2g} [{lo:.2g}, {hi:.2g}]" if rate else f"0 (< {hi:.3g})"}
 
 
-def fall_within_findings(df: pd.DataFrame) -> list[str]:
+def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     """The mesh's chance of a fall within k apexes against the rollouts' (exact 95 %), over every row with both (no
     censoring: never-failing meshes and censored Monte Carlo compare as the others do), led by the rows where some
     but not all rollouts fell within k (the informative ones, named with both values); the rows where none or all
     fell are counted after (a 0 or a 1 asks little of a chain, and a never-failing mesh at a push nothing falls
-    under is no evidence of safety)."""
-    if "p_fall_mesh" not in df:
+    under is no evidence of safety). ``est``: another estimator's mesh (``estimate_cells``), else the paper's."""
+    col, who = (f"{est}_p_fall", f"the {est} mesh") if est else ("p_fall_mesh", "mesh")
+    if col not in df:
         return []
-    both = df[df.p_fall_mesh.notna() & df.p_fall_mc.notna()]
+    both = df[df[col].notna() & df.p_fall_mc.notna()]
     if not len(both):
         return []
     pt = mfpt_tables.prob_text
 
-    def side(r) -> str:
-        return ("optimistic" if r.p_fall_mesh < r.p_fall_mc_lo else "pessimistic" if r.p_fall_mesh > r.p_fall_mc_hi
-                else "inside")
+    def side(r: dict) -> str:
+        return "optimistic" if r[col] < r["p_fall_mc_lo"] else "pessimistic" if r[col] > r["p_fall_mc_hi"] else "inside"
 
     mid = both[(both.p_fall_mc > 0) & (both.p_fall_mc < 1)]
     ends = both[~both.index.isin(mid.index)]
-    sides = [side(r) for r in mid.itertuples()]
-    cells = [f"{r.agent} x{r.strength:g} within {r.p_fall_k:g}: mesh {pt(r.p_fall_mesh)}, rollouts {pt(r.p_fall_mc)} "
-             f"[{pt(r.p_fall_mc_lo)}, {pt(r.p_fall_mc_hi)}], {sd}" for r, sd in zip(mid.itertuples(), sides)]
-    agree = sum(side(r) == "inside" for r in ends.itertuples())
-    return [f"- The chance of a fall within k apexes, mesh against rollouts (k per row, in the table; {len(both)} rows, "
+    sides = [side(r) for r in mid.to_dict("records")]
+    cells = [f"{r['agent']} x{r['strength']:g} within {r['p_fall_k']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_fall_mc'])} "
+             f"[{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}], {sd}" for r, sd in zip(mid.to_dict("records"), sides)]
+    agree = sum(side(r) == "inside" for r in ends.to_dict("records"))
+    return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
             f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
             f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
@@ -695,6 +731,11 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     out += fall_rate_findings(df)
     out += fall_within_findings(df)
     out += mesh_against_mc(df)
+    for est in estimators_of(df):
+        unsafe = df[df[f"{est} verdict"].str.contains("FALSE-SAFE", na=False)]
+        out.append(f"- The {est} mesh at the same box (the columns after the paper's): FALSE-SAFE at "
+                   + ("; ".join(_labels(unsafe)) or "none") + ".")
+        out += fall_within_findings(df, est) + mesh_against_mc(df, est)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
@@ -715,25 +756,32 @@ def _sides(est: pd.Series, lo: pd.Series | None, hi: pd.Series | None, rows: pd.
             f"{'meeting' if lo is not None else 'within'} them in {int((~above & ~below).sum())}")
 
 
-def mesh_against_mc(df: pd.DataFrame) -> list[str]:
+def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
     """The sweep's mesh MFPTs against Monte Carlo, from its rows: where both are finite, the rows whose
-    rollouts last ``mfpt_tables.DEGENERATE_MC`` apexes or more apart from those that fall at once, the own
-    draw's estimate and (where the mesh was built on other draws) the estimate over the draws with its
-    interval between draws; and the rows whose finite mesh faces a censored Monte Carlo (a bounded ratio)."""
+    rollouts last ``mfpt_tables.DEGENERATE_MC`` apexes or more apart from those that fall at once, the
+    estimate and its 95 % interval, and (the paper mesh built on other draws) the estimate over the draws with
+    its interval between draws; and the rows whose finite mesh faces a censored Monte Carlo (a bounded ratio).
+    ``est``: another estimator's mesh (``estimate_cells``), else the paper's, on its own push set."""
     from fracmesh.montecarlo import exponential_fit
 
-    if "mc_cap" not in df:
+    col, lo, hi = (f"{est}_mfpt", f"{est}_lo", f"{est}_hi") if est else ("mfpt_exact_seeds", "exact_lo", "exact_hi")
+    if "mc_cap" not in df or col not in df:
         return []
-    both = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored == 0)]
+    who, mesh = (f"the {est} mesh's exact MFPT", f"the {est} mesh") if est else (
+        "the mesh's exact MFPT on its own push set", "the mesh")
+    both = df[df[col].notna() & df.mc_mean.notna() & (df.mc_censored == 0)]
     slow = both[both.mc_mean >= mfpt_tables.DEGENERATE_MC]
     fast = both[both.mc_mean < mfpt_tables.DEGENERATE_MC]
     out = []
     if len(slow):
-        ratio = slow.mfpt_exact_seeds / slow.mc_mean
-        text = (f"- Mesh against Monte Carlo, where both are finite and the rollouts last {mfpt_tables.DEGENERATE_MC:g} "
-                f"apexes or more ({len(slow)} rows): the mesh's exact MFPT on its own push set is "
-                + _sides(slow.mfpt_exact_seeds, None, None, slow) + f"; mesh ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}")
-        if "draws_over" in slow:
+        ratio = slow[col] / slow.mc_mean
+        ci = slow[slow[lo].notna() & slow[hi].notna()] if {lo, hi} <= set(slow) else slow.iloc[:0]
+        text = (f"- {who[0].upper()}{who[1:]} against Monte Carlo, where both are finite and the rollouts last "
+                f"{mfpt_tables.DEGENERATE_MC:g} apexes or more ({len(slow)} rows): it is "
+                + _sides(slow[col], None, None, slow)
+                + (f"; its 95 % interval ({len(ci)} rows) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
+                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}")
+        if "draws_over" in slow and not est:
             over = slow[slow.draws_over.notna()]
             fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
             if len(fin):
@@ -744,21 +792,22 @@ def mesh_against_mc(df: pd.DataFrame) -> list[str]:
                          + f"; ÷ MC ranges {r.min():.3g}–{r.max():.3g}")
             if len(over) > len(fin):
                 text += f"; infinite over the draws (some draw never fails): {', '.join(_labels(over[~over.index.isin(fin.index)]))}"
-        out.append(text + ". No row of this sweep passes the trust rule of the MFPT convergence table: each is one "
-                   "coarse box, with no convergence shown.")
+        out.append(text + (". No row of this sweep passes the trust rule of the MFPT convergence table: each is one "
+                           "coarse box, with no convergence shown." if not est else "."))
     if len(fast):
         out.append(f"- The {len(fast)} rows whose rollouts fall within {mfpt_tables.DEGENERATE_MC:g} apexes on average "
-                   f"({', '.join(_labels(fast))}): the mesh is " + _sides(fast.mfpt_exact_seeds, None, None, fast)
+                   f"({', '.join(_labels(fast))}): {mesh} is " + _sides(fast[col], None, None, fast)
                    + "; there the chain has little to estimate.")
-    bounded = df[df.mfpt_exact_seeds.notna() & df.mc_mean.notna() & (df.mc_censored > 0)]
-    for r in bounded.itertuples():
-        fit = exponential_fit(r.mc_mean, int(r.mc_n), int(r.mc_censored))
-        out.append(f"- A bounded ratio, not counted above: {r.agent} x{r.strength:g}, mesh {r.mfpt_exact_seeds:.4g} against "
-                   f"Monte Carlo ≥ {r.mc_mean:.3g} ({int(r.mc_censored)} of {int(r.mc_n)} rollouts censored), so "
-                   f"mesh ÷ MC ≤ {r.mfpt_exact_seeds / r.mc_mean:.3g}"
-                   + (f"; against the constant-rate fit of its falls ({fit[0]:.3g} [{fit[1]:.3g}, {fit[2]:.3g}]) the mesh "
-                      + ("is above the fit's interval (optimistic, if the rate is constant)" if r.mfpt_exact_seeds > fit[2]
-                         else "is below the fit's interval" if r.mfpt_exact_seeds < fit[1] else "lies in the fit's interval")
+    bounded = df[df[col].notna() & df.mc_mean.notna() & (df.mc_censored > 0)]
+    for r in bounded.to_dict("records"):
+        fit = exponential_fit(r["mc_mean"], int(r["mc_n"]), int(r["mc_censored"]))
+        m = r[col]
+        out.append(f"- A bounded ratio, not counted above: {r['agent']} x{r['strength']:g}, {est or 'mesh'} {m:.4g} against "
+                   f"Monte Carlo ≥ {r['mc_mean']:.3g} ({int(r['mc_censored'])} of {int(r['mc_n'])} rollouts censored), so "
+                   f"{'mesh' if not est else est} ÷ MC ≤ {m / r['mc_mean']:.3g}"
+                   + (f"; against the constant-rate fit of its falls ({fit[0]:.3g} [{fit[1]:.3g}, {fit[2]:.3g}]) {mesh} "
+                      + ("is above the fit's interval (optimistic, if the rate is constant)" if m > fit[2]
+                         else "is below the fit's interval" if m < fit[1] else "lies in the fit's interval")
                       if fit else "") + ".")
     return out
 
