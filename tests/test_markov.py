@@ -265,3 +265,20 @@ def test_a_summary_without_survival_counts_has_them_only_where_nothing_fell():
         "apexes": [10, 20, 50, 100], "falls": [0, 0, 0, 0]}
     assert falls_within_of({"status": "ok", "n": 10, "censored": 3, "cap": 100}) is None  # some fell: unknown when
     assert falls_within_of({"status": "no_hop"}) is None
+
+
+def test_the_simultaneous_band_covers_a_whole_known_survival_curve_at_its_level():
+    from fracmesh.montecarlo import FALL_HORIZONS, dkw_halfwidth
+
+    # Massart's closed form: sqrt(ln 40 / 2n), 0.0429 for 1000 rollouts
+    assert dkw_halfwidth(1000) == pytest.approx(0.04295, abs=1e-5)
+    # 2000 runs of 200 rollouts falling at 5 % per apex: the curve 1 - 0.95^k lies within the band at every counted
+    # horizon at once in at least 95 % of runs, where the pointwise interval's width alone would fail more often
+    rng = np.random.default_rng(0)
+    ks = np.array(FALL_HORIZONS[:5])
+    truth = 1 - 0.95 ** ks
+    falls = rng.geometric(0.05, size=(2000, 200))
+    share = (falls[:, :, None] <= ks).mean(axis=1)
+    dev = np.abs(share - truth).max(axis=1)
+    assert (dev <= dkw_halfwidth(200)).mean() >= 0.95
+    assert (dev <= dkw_halfwidth(200) / 2).mean() < 0.9

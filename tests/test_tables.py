@@ -172,10 +172,15 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     per_box["0.7"]["fall_within"] = {"apexes": [10, 100], "p": [0.35, 0.9]}
     md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
     # k = 500 (all 100 fell) is left out: a 1 asks little of a chain
+    # the simultaneous band of 100 rollouts: ± sqrt(ln 40 / 200) = 0.136: the box-0.9 chain is 0.4 above the share at
+    # 10 apexes and 0.099 above it at 100 (inside); the box-0.7 chain at most 0.05 off
     assert ("- **Survival**, a x30 (the chance of a fall within k apexes at k = 10, 100, where some but not all rollouts "
-            "had fallen, against the rollouts' pointwise exact 95 % interval; the horizons are nested, so the counts are "
-            "not independent evidence): paper box 0.9: inside at 0 of 2, below (optimistic) at 0, above (pessimistic) at "
-            "2; paper box 0.7: inside at 2 of 2, below (optimistic) at 0, above (pessimistic) at 0.") in md
+            "had fallen, against the rollouts' pointwise exact 95 % interval: the horizons are nested, so these counts are "
+            "not independent evidence; and at every counted horizon up to the cap (10, 100, 500) against the simultaneous "
+            "95 % band of the rollouts' curve, ± 0.14 (DKW), one test of the whole curve): paper box 0.9: inside at 0 of "
+            "2, below (optimistic) at 0, above (pessimistic) at 2; outside the band at k = 10 (pessimistic); paper box "
+            "0.7: inside at 2 of 2, below (optimistic) at 0, above (pessimistic) at 0; inside the band at every "
+            "horizon.") in md
 
 
 def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interval_between_draws(tmp_path):

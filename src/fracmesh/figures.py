@@ -197,12 +197,12 @@ def mfpt(spec: dict, fig) -> None:
 
 def survival(spec: dict, fig) -> None:
     """The chance of a fall within k apexes against k, one panel per MFPT case (agent, push strength): the
-    share of Monte Carlo rollouts fallen within k (``falls_within`` of its summary) with its exact 95 %
-    interval, each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
+    share of Monte Carlo rollouts fallen within k (``falls_within`` of its summary) with its exact pointwise 95 %
+    interval and its simultaneous 95 % band (grey, ``montecarlo.dkw_halfwidth``), each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
     finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
     rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
     sentence."""
-    from fracmesh.montecarlo import fall_rate, share_fallen
+    from fracmesh.montecarlo import dkw_halfwidth, fall_rate, share_fallen
 
     cases = [(c, *mfpt_tables.case_survival(c)) for c in spec["cases"]]
     shown = [t for t in cases if t[2] and any(t[2]["falls"])]
@@ -220,6 +220,9 @@ def survival(spec: dict, fig) -> None:
         ci = np.array([share_fallen(mc["n"], mc["n"] - f) for f in fw["falls"]])
         ax.errorbar(ks, ci[:, 0], yerr=[ci[:, 0] - ci[:, 1], ci[:, 2] - ci[:, 0]], fmt="s", color="k", capsize=2,
                     label="Monte Carlo, share fallen [95 %]", zorder=5)
+        band = dkw_halfwidth(mc["n"])
+        ax.fill_between(ks, np.clip(ci[:, 0] - band, 0, 1), np.clip(ci[:, 0] + band, 0, 1), color="0.85", zorder=0,
+                        label=f"its simultaneous 95 % band (±{band:.2g})")
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
         if rate:
             k = np.geomspace(ks[0], ks[-1], 50)

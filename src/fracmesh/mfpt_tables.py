@@ -251,8 +251,9 @@ def survival_sentences(cases: list[dict]) -> str:
     """Per case whose rollouts fell within their cap and whose Monte Carlo kept its survival counts: for each
     estimator and box, at how many of the horizons up to the cap (``montecarlo.FALL_HORIZONS``) where some but not
     all rollouts had fallen the chain's chance of a fall lies inside the rollouts' pointwise exact 95 % interval,
-    below it (later than the robot: optimistic) or above it (sooner: pessimistic)."""
-    from fracmesh.montecarlo import share_fallen
+    below it (later than the robot: optimistic) or above it (sooner: pessimistic); and whether the whole curve lies
+    in the simultaneous 95 % band (``montecarlo.dkw_halfwidth``) at every counted horizon, one test per chain."""
+    from fracmesh.montecarlo import dkw_halfwidth, share_fallen
 
     out = []
     for case in cases:
@@ -263,6 +264,7 @@ def survival_sentences(cases: list[dict]) -> str:
         ci = {k: share_fallen(mc["n"], mc["n"] - f) for k, f in zip(fw["apexes"], fw["falls"]) if 0 < f < mc["n"]}
         if not ci:
             continue
+        band, share = dkw_halfwidth(mc["n"]), {k: f / mc["n"] for k, f in zip(fw["apexes"], fw["falls"])}
         cells = []
         for label, _, box, chain in chains:
             ks = [k for k in ci if k in chain]
@@ -270,13 +272,18 @@ def survival_sentences(cases: list[dict]) -> str:
                 continue
             above = sum(chain[k] > ci[k][2] for k in ks)
             below = sum(chain[k] < ci[k][1] for k in ks)
+            off = [f"{k:g} ({'pessimistic' if chain[k] > share[k] else 'optimistic'})" for k in share
+                   if k in chain and abs(chain[k] - share[k]) > band]
             cells.append(f"{label} box {box:g}: inside at {len(ks) - above - below} of {len(ks)}, below "
-                         f"(optimistic) at {below}, above (pessimistic) at {above}")
+                         f"(optimistic) at {below}, above (pessimistic) at {above}; "
+                         + (f"outside the band at k = {', '.join(off)}" if off else "inside the band at every horizon"))
         if cells:
             out.append(f"- **Survival**, {case['agent']} x{float(case['strength']):g} (the chance of a fall within k "
                        f"apexes at k = {', '.join(f'{k:g}' for k in ci)}, where some but not all rollouts had fallen, "
-                       "against the rollouts' pointwise exact 95 % interval; the horizons are nested, so the counts are "
-                       "not independent evidence): " + "; ".join(cells) + ".")
+                       "against the rollouts' pointwise exact 95 % interval: the horizons are nested, so these counts are "
+                       f"not independent evidence; and at every counted horizon up to the cap ({', '.join(f'{k:g}' for k in share)}) "
+                       f"against the simultaneous 95 % band of the rollouts' curve, ± {band:.2g} (DKW), one test of the "
+                       "whole curve): " + "; ".join(cells) + ".")
     return "\n".join(out)
 
 

@@ -7,6 +7,7 @@ not failures: with any censored, the mean is reported as a lower bound.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -104,6 +105,14 @@ def share_fallen(n: int, standing: int, level: float = 0.95) -> tuple[float, flo
     lo = float(beta.ppf(a / 2, falls, standing + 1)) if falls else 0.0
     hi = float(beta.ppf(1 - a / 2, falls + 1, standing)) if standing else 1.0
     return falls / n, lo, hi
+
+
+def dkw_halfwidth(n: int, level: float = 0.95) -> float:
+    """Half-width of the simultaneous ``level`` band around the share of ``n`` rollouts fallen within k, at every
+    k up to the cap at once: the Dvoretzky-Kiefer-Wolfowitz inequality with Massart's constant, P(sup_k |F_n(k) -
+    F(k)| > e) <= 2 exp(-2 n e^2), so e = sqrt(ln(2 / (1 - level)) / 2n) (0.043 for 1000 rollouts). Wider than
+    each pointwise interval, but one statement about the whole survival curve, not one per horizon."""
+    return math.sqrt(math.log(2 / (1 - level)) / (2 * n))
 
 
 def exponential_fit(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[float, float, float] | None:
