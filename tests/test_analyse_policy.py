@@ -20,7 +20,7 @@ def test_analyse_policy_runs_the_zoo_ppo_through_the_same_rules(tmp_path):
     tiny.write_text("profiles: {random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}}\n"
                     "table_mesh_sizes: {boxes: [0.6]}\nbest: {box: 0.6}\n"
                     "mfpt: {profile: random25, boxes: [0.6], estimators: [paper]}\nmontecarlo: {rollouts: 20, cap: 50}\n"
-                    "robustness: {profile: random25, box: 0.6, strengths: [1, 2], rollouts: 20, cap: 50}\n")
+                    "robustness: {profile: random25, box: 0.6, strengths: [1, 2], rollouts: 20, cap: 50, estimators: [paper]}\n")
     out, wf = tmp_path / "report", tmp_path / "wf"
     wf.mkdir()
     p = subprocess.run([os.path.join(BIN, "fracmesh"), "analyse-policy", zoo_ppo, "--name", "zoo-ppo", "--strengths", "2",

@@ -110,6 +110,9 @@ def test_smoke_produces_every_table_and_figure(smoke):
     assert fixture.loc[15.0, "failure_fraction"] > 0 and fixture.loc[15.0, "mfpt_exact_seeds"] > 1
     assert fixture.loc[15.0, "mc_mean"] > 1
     assert 1 <= fixture.loc[15.0, "exact_lo"] < fixture.loc[15.0, "exact_hi"]  # the interval, as numbers
+    # the sampled cell map beside it at the same box (robustness.estimators): its own chain, fall chance and verdict
+    assert fixture.loc[15.0, "sampled n_states"] > 0 and fixture["sampled_p_fall"].notna().all()
+    assert "incomplete" not in fixture.loc[15.0, "sampled verdict"]
     # every mesh MFPT on the page has its interval and verdict; the decomposition splits what it can
     for t in ("mfpt_validation", "mfpt_decomposition"):
         md = open(os.path.join(smoke, f"results/tables/{t}.md")).read()

@@ -356,7 +356,8 @@ def robustness(spec: dict, fig) -> None:
     interval, the estimate over draws of the push set with its interval between draws (where the mesh
     was built on other draws), each other draw as a cross, and in a grey strip above the axis: a draw
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
-    draws (red where the rollouts fall: FALSE-SAFE). Agents without a gait are named in a sentence below."""
+    draws (red where the rollouts fall: FALSE-SAFE); each other estimator's mesh at the same box (robustness.estimators)
+    as triangles right of the draws, its ∞ in the strip. Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
@@ -475,7 +476,8 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
 def fall_within(spec: dict, fig) -> None:
     """The chance of a fall within k apexes (``mfpt_tables.fall_horizon``) against push strength, one panel per agent
     (the robustness sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its
-    own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), and each other draw's. A probability, so
+    own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), each other draw's, and each other
+    estimator's at the same box (triangles; FALSE-SAFE marked the same way). A probability, so
     censored rollouts and never-failing meshes are points like the others."""
     data, axes = _sweep_panels(spec, fig)
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):

@@ -57,8 +57,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
             "estimators side by side at a shared box; ∞ arrows: meshes that never fail; the band is ±15 %. A case in which nothing falls is named in a sentence, not drawn.",
     "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
-                "cap), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
-                "solid, finer dashed, then dotted), and the constant-rate reading of the rollouts' falls, "
+                "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
+                "solid, finer dashed, then dotted; Algorithm 1 blue, the sampled cell map purple, in every figure), and the constant-rate reading of the rollouts' falls, "
                 "1 − exp(−k r) (grey dots); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
                 "rollouts' curve shifted sideways; the counts in the table's findings are pointwise at nested horizons.",
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
@@ -73,11 +73,13 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "each other draw (orange crosses); the markers stand right of their strength, side by side. Grey strip "
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
-                  "where the rollouts fall there.",
+                  "where the rollouts fall there. Purple triangles, rightmost (robustness.estimators): the sampled cell "
+                  "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails.",
     "fall_within": "The chance of a fall within k apexes (k named in each panel: the table's) against push strength, "
                    "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
                    "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "
-                   "FALSE-SAFE where rollouts fall) and on each other draw of the push set (orange crosses); the marks "
+                   "FALSE-SAFE where rollouts fall), on each other draw of the push set (orange crosses) and by the "
+                   "sampled cell map at the same box (purple triangles, where the run built it); the marks "
                    "stand right of their strength, side by side. A probability needs no censoring: every row of the "
                    "robustness table is a point here. Chain points, not posterior intervals.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
