@@ -234,7 +234,7 @@ CODE = {
     "markov": [f"{SRC}{x}" for x in ("markov.py", "mesh.py", "cellmap.py", "experiments.py", "cli.py")],
     "sampled": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "cellmap.py", "fingerprint.py")],
     "montecarlo": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "montecarlo.py")],
-    "tables": [f"{SRC}{x}" for x in ("tables.py", "dimension.py", "cli.py")],
+    "tables": [f"{SRC}{x}" for x in ("tables.py", "high_res.py", "dimension.py", "cli.py")],
     "figures": [f"{SRC}{x}" for x in ("figures.py", "markov.py", "cli.py")],
     "summary": [f"{SRC}{x}" for x in ("summary.py", "cli.py")],
     "dims": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "dimension.py")],
@@ -325,7 +325,7 @@ if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
     raise ValueError(f"config: mfpt.caps has {len(MF['caps'])} values for {len(MF['strengths'])} mfpt.strengths")
 MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
 
-TABLE_NAMES = ("mesh_sizes", "mesh_dims", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
+TABLE_NAMES = ("mesh_sizes", "mesh_dims", "high_res", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
     ("mesh_sizes_pooled",) if TM.get("pooled_scale") else ())
 TABLE_TARGETS = [f"{RES}/tables/{t}.{ext}" for t in TABLE_NAMES for ext in ("csv", "md")]
 FIGURE_NAMES = ("table_one", "mesh_sizes", "mfpt", "survival", "transition_matrix", "mass", "pca", "robustness",
@@ -553,7 +553,7 @@ def page_texts(wildcards=None):
 
 
 def spec_results_page():
-    """The results page: every table and figure, the high-resolution mesh and the notes on it."""
+    """The results page: every table (the high-resolution mesh's numbers among them) and figure, and the notes."""
     ars = ", ".join(f"{r} seeds {', '.join(map(str, SEEDS_OF[r]))}" for r in REGIMES)
     others = ", ".join(SB3_AGENTS + [f"{k} ({v})" for k, v in EXTERNAL.items()])
     return {
@@ -564,9 +564,6 @@ def spec_results_page():
         "agents": f"ARS {ars}; agents read from {TRAINED}/" + (f"; also {others}" if others else ""),
         "tables": {t: f"{RES}/tables/{t}.md" for t in TABLE_NAMES + (("convergence",) if CV.get("cases") else ())},
         "figures": {f: f"{RES}/figures/{f}.png" for f in FIGURE_NAMES + (CONVERGENCE_FIGURES if CV.get("cases") else ())},
-        "high_res": {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"]),
-                     "label": mesh_label(HR)},
-        "pca": {**spec_pca(), "label": mesh_label(config.get("pca", HR))},
         "cost": res("cost.md"),
     }
 
@@ -649,7 +646,13 @@ def spec_learning():
                                           for r in REGIMES}}
 
 
-TABLE_SPECS = {"mesh_sizes": spec_mesh_sizes, "mesh_sizes_pooled": spec_mesh_sizes_pooled, "mesh_dims": spec_larger, "robustness": spec_robustness,
+def spec_high_res_numbers():
+    """The high-resolution mesh's numbers (fracmesh.high_res): its mesh and analysis, and the failure-state PCA's mesh."""
+    return {**spec_high_res(), "analysis": analysis_path(HR["agent"], HR["profile"], HR["strength"], HR["box"]),
+            "label": mesh_label(HR), "pca": {**spec_pca(), "label": mesh_label(config.get("pca", HR))}}
+
+
+TABLE_SPECS = {"high_res": spec_high_res_numbers, "mesh_sizes": spec_mesh_sizes, "mesh_sizes_pooled": spec_mesh_sizes_pooled, "mesh_dims": spec_larger, "robustness": spec_robustness,
                "baselines": spec_baselines, "mfpt_validation": spec_mfpt, "mfpt_decomposition": spec_decomposition,
                "convergence": spec_convergence}
 FIGURE_SPECS = {

@@ -17,10 +17,11 @@ def tree(root, files):
 def test_publish_copies_the_small_artefacts_only(tmp_path):
     src, dst = str(tmp_path / "results"), str(tmp_path / "ref")
     tree(src, {"tables/a.csv": "x\n1\n", "tables/a.md": "# A\n", "analysis/s/p/x1/box0.1.json": "{}",
-               "mesh/s/p/x1/box0.1.npz": "big", "RESULTS.md": "# R\n"})
+               "mesh/s/p/x1/box0.1.npz": "big", "RESULTS.md": "# R\n", "seeds/s.npz": "small"})
     files = publish.publish_results(src, dst)
     assert "mesh/s/p/x1/box0.1.npz" not in files and not os.path.exists(os.path.join(dst, "mesh"))
-    assert set(files) == {"tables/a.csv", "tables/a.md", "analysis/s/p/x1/box0.1.json", "RESULTS.md"}
+    # the seed states too: the baselines table reads them, so a redraw on a fresh clone needs them
+    assert set(files) == {"tables/a.csv", "tables/a.md", "analysis/s/p/x1/box0.1.json", "RESULTS.md", "seeds/s.npz"}
     assert publish.compare(src, dst) == []
     tree(src, {"tables/a.csv": "x\n2\n"})
     assert publish.compare(src, dst) == [f"tables/a.csv: differs from {dst}/tables/a.csv"]
@@ -72,12 +73,19 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
         f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
         f"fracmesh table --which mesh_sizes --spec {shlex.quote(spec)} --out-csv results/tables/m.csv --out-md results/tables/m.md 2> l",
         "fracmesh figure --which pca --spec '{\"mesh\": \"results/mesh/b.npz\"}' --out-png results/figures/p.png 2> l",
+        # a table reading meshes (the high-resolution numbers), one of them nested, is skipped without them too
+        "fracmesh table --which high_res --spec '{\"mesh\": \"results/mesh/c.npz\", \"pca\": {\"mesh\": "
+        "\"results/mesh/b.npz\"}}' --out-csv results/tables/h.csv --out-md results/tables/h.md 2> l",
         "fracmesh figure --which new --spec '{}' --out-png results/figures/new.png 2> l",
         "fracmesh results-page --spec '{\"figures\": [\"results/figures/new.png\", \"results/figures/p.png\"]}' "
         "--out results/RESULTS.md --front results/report/front.rst 2> l",
     ])
     cmds = redraw.redraw_commands(plan, exists=lambda p: p in published)
     assert [c[1] for c in cmds] == ["table", "figure", "results-page"]  # the mesh is not redrawn; pca has no mesh
+    names = lambda here: [c[3] for c in redraw.redraw_commands(plan, exists=lambda p: p in published | here)  # noqa: E731
+                          if c[1] != "results-page"]
+    assert names({"results/mesh/c.npz"}) == ["mesh_sizes", "new"]  # the high_res table's pca mesh b.npz is absent
+    assert names({"results/mesh/b.npz", "results/mesh/c.npz"}) == ["mesh_sizes", "pca", "high_res", "new"]
     table = cmds[0]
     s = json.loads(table[table.index("--spec") + 1])
     assert s["regimes"]["s"]["0"]["0.4"] == "reference/analysis/a.json" and s["x"] == "results/analysis/missing.json"
@@ -100,6 +108,7 @@ def test_high_res_numbers_name_each_figures_mesh_and_measure_how_clustered_the_f
 
     import numpy as np
 
+    from fracmesh import high_res
     from fracmesh.experiments import key_points
     from fracmesh.mesh import Mesh, box_keys
 
@@ -116,8 +125,9 @@ def test_high_res_numbers_name_each_figures_mesh_and_measure_how_clustered_the_f
     analysis = tmp_path / "a.json"
     analysis.write_text(json.dumps({"status": "ok", "n_states": 6, "box_size": 0.01, "n_disturbances": 2,
                                     "complete": True, "failure_fraction": 2 / 12, "states_for_90pct_mass": 0.5}))
-    text = results_page.high_res_numbers({"mesh": path, "analysis": str(analysis), "label": "A's mesh"},
-                                         {"mesh": path, "label": "B's mesh"})
+    df, text = high_res.table({"mesh": path, "analysis": str(analysis), "label": "A's mesh",
+                               "pca": {"mesh": path, "label": "B's mesh"}})
+    assert df.failure_states.tolist() == [2] and df.n_states.tolist() == [6] and text.startswith("# The high-res")
     assert ("- transition matrix and mass figures: A's mesh, 6 states at box 0.01, 2 pushes, complete, failing "
             "transitions 16.67 %") in text
     assert "- mass concentration: 50.0 % of the states carry 90 % of the transition mass (the paper: 20 %)" in text

@@ -1,8 +1,8 @@
 """Publish a run's agents and results (reference/), and check a regenerated run against them.
 
 ``publish`` copies the small, citable artefacts of a results folder: tables (CSV +
-Markdown), figures (PNG), the results page, summary and every analysis, Monte Carlo,
-dimension and selection JSON; never meshes. ``compare`` says which published tables a
+Markdown), figures (PNG), the results page, summary, every analysis, Monte Carlo,
+dimension and selection JSON and the seed states (a few kB an agent); never meshes. ``compare`` says which published tables a
 regenerated run reproduces byte for byte.
 """
 
@@ -15,7 +15,7 @@ import shutil
 
 PATTERNS = ("tables/*.csv", "tables/*.md", "figures/*.png", "RESULTS.md", "summary.md", "cost.md", "cost.csv",
             "analysis/**/*.json", "sampled_analysis/**/*.json", "montecarlo/**/*.json", "montecarlo_pushset/**/*.json",
-            "dims/*.json", "select/*.json", "scale/*.json")
+            "dims/*.json", "select/*.json", "scale/*.json", "seeds/*.npz")  # seeds: ~5 kB each, read by the baselines table
 AGENT_PATTERNS = ("ars/*/seed*/policy.npz", "ars/*/seed*/metrics.csv", "sb3/*/seed*/model.zip",
                   "sb3/*/seed*/model_norm.npz", "sb3/*/seed*/summary.json")
 

@@ -4,8 +4,9 @@ Input: the text of a forced Snakemake dry run with ``--printshellcmds`` of the s
 ``fracmesh table``, ``figure`` and ``results-page`` commands are re-run with every ``results/``
 path that has a published copy (``reference/...``) read from it, and their outputs written under
 the published folder. Nothing else of the plan runs: a command is parsed with ``shlex`` and run
-without a shell, and only those three subcommands are accepted. A figure whose mesh was never
-published (meshes are not) is drawn only where the mesh exists under ``results/``, else skipped.
+without a shell, and only those three subcommands are accepted. A figure or table that reads a mesh
+(meshes are never published) is redrawn only where its meshes exist under ``results/``, else skipped:
+its published copy stays.
 """
 
 from __future__ import annotations
@@ -34,6 +35,15 @@ def _published(x, results: str, published: str, exists: Callable[[str], bool]):
     return x
 
 
+def _meshes(spec) -> list[str]:
+    """The mesh files a spec reads (its ``mesh`` keys, at any depth)."""
+    if isinstance(spec, dict):
+        return [m for k, v in spec.items() for m in ([v] if k == "mesh" and isinstance(v, str) else _meshes(v))]
+    if isinstance(spec, list):
+        return [m for v in spec for m in _meshes(v)]
+    return []
+
+
 def redraw_commands(plan: str, results: str = "results", published: str = "reference",
                     exists: Callable[[str], bool] = os.path.exists) -> list[list[str]]:
     """The argv lists that redraw ``published`` from a dry-run ``plan`` (each command once, in plan order). A
@@ -42,9 +52,11 @@ def redraw_commands(plan: str, results: str = "results", published: str = "refer
     commands = []
     for text in dict.fromkeys(m.group(0) for m in _COMMAND.finditer(plan)):
         argv = shlex.split(text)  # ["fracmesh", one of SUBCOMMANDS, ...]: the pattern admits no other
-        if argv[1] == "figure" and "mesh" in (spec := json.loads(argv[argv.index("--spec") + 1])) \
-                and not exists(mesh := _published(spec["mesh"], results, published, exists)):
-            print(f"redraw: skipping figure {argv[argv.index('--which') + 1]}: mesh {mesh} is not here", file=sys.stderr)
+        spec = json.loads(argv[argv.index("--spec") + 1])
+        missing = [m for m in _meshes(spec) if not exists(_published(m, results, published, exists))]
+        if argv[1] != "results-page" and missing:
+            print(f"redraw: skipping {argv[1]} {argv[argv.index('--which') + 1]}: mesh {missing[0]} is not here",
+                  file=sys.stderr)
             continue
         commands.append(argv)
     written = {published + arg[len(results):] for argv in commands for prev, arg in zip(argv[1:], argv[2:])

@@ -10,10 +10,7 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
-
 from fracmesh import atomic, findings
-from fracmesh.mesh import Mesh
 
 SECTIONS = [  # (table or figure name, heading), in the paper's order, then fracmesh's own
     ("mesh_sizes", "Table I: mesh sizes across seeds and regimes"),
@@ -97,46 +94,6 @@ def _demote(md: str) -> str:
     return "\n".join("#" + line if line.startswith("#") else line for line in lines).strip()
 
 
-PAPER_MASS = 20.0  # % of the states that carry ~90 % of the transitions (the paper's mass figure)
-PAPER_PCA = 97.0   # % of the variance on the top 3 principal components (the paper: "more than 97 %")
-
-
-def high_res_numbers(high_res: dict, pca: dict | None = None) -> str:
-    """The paper's high-resolution figures in numbers, each naming the mesh it is of, the paper's value
-    beside ours: the transition matrix's and mass figure's mesh (``high_res``: mesh, analysis, label),
-    and the PCA figure's (``pca``: mesh, label; the high-resolution mesh when absent): variance on the top
-    3 components, the states carrying 99 % of the failures and how clustered they are."""
-    from fracmesh.figures import failure_states, principal_components
-
-    r = atomic.read_json(high_res["analysis"])
-    if r.get("status") != "ok" or not r.get("n_states"):
-        return "The high-resolution agent does not hop: no mesh."
-    label = high_res.get("label", "the high-resolution mesh")
-    lines = [f"- transition matrix and mass figures: {label}, {r['n_states']} states at box {r['box_size']:g}, "
-             f"{r['n_disturbances']} pushes, " + ("complete" if r["complete"] else "**incomplete** (stopped by a limit)")
-             + (f", failing transitions {100 * r['failure_fraction']:.2f} %" if r.get("failure_fraction") is not None else "")]
-    if r.get("states_for_90pct_mass") is not None:
-        lines.append(f"- mass concentration: {100 * r['states_for_90pct_mass']:.1f} % of the states carry 90 % of "
-                     f"the transition mass (the paper: {PAPER_MASS:g} %)")
-    pca = pca or {"mesh": high_res["mesh"], "label": label}
-    m = Mesh.load(pca["mesh"])
-    if m.n_states >= 3:
-        pc, var, _ = principal_components(m)
-        text = (f"- PCA figure: {pca['label']}, {m.n_states} states at box {m.box_size:g}; the top 3 principal "
-                f"components carry {100 * var:.1f} % of the variance (the paper: more than {PAPER_PCA:g} %)")
-        red = failure_states(m)
-        if red.any():
-            spread = float(np.sqrt(((pc[red] - pc[red].mean(axis=0)) ** 2).sum(axis=1).mean())
-                           / np.sqrt(((pc - pc.mean(axis=0)) ** 2).sum(axis=1).mean()))
-            text += (f"; {red.sum()} states ({100 * red.mean():.0f} %) carry 99 % of the failures, spread over "
-                     f"{100 * spread:.0f} % of the whole mesh's RMS radius on those components (the paper: \"all the "
-                     "trouble states are clustered in one spot\")")
-        else:
-            text += "; it has no failing transition"
-        lines.append(text)
-    return "\n".join(lines)
-
-
 def summary_of_findings(spec: dict) -> str:
     """Every table's generated findings (``fracmesh.findings``), under its section's name: the page's
     comparative claims, each computed from its table by code."""
@@ -153,7 +110,7 @@ def summary_of_findings(spec: dict) -> str:
 
 def render(spec: dict, page_dir: str) -> str:
     """The page's Markdown. ``spec``: title, config, agents (text), tables {name: md}, figures {name: png},
-    high_res {mesh, analysis, label}, pca {mesh, label} (optional), intro and notes (Markdown files, optional)."""
+    intro and notes (Markdown files, optional)."""
     out = [f"# {spec.get('title', 'fracmesh results')}", ""]
     if spec.get("intro") and os.path.exists(spec["intro"]):
         out += [open(spec["intro"]).read().strip(), ""]
@@ -163,9 +120,7 @@ def render(spec: dict, page_dir: str) -> str:
         out += ["## Findings", "", summary, ""]
     for name, heading in SECTIONS:
         body = []
-        if name == "high_res" and spec.get("high_res"):
-            body.append(high_res_numbers(spec["high_res"], spec.get("pca")))
-        elif name in spec["tables"]:
+        if name in spec["tables"]:
             body.append(_demote(open(spec["tables"][name]).read()))
         elif name == "cost" and spec.get("cost"):
             body.append(_demote(open(spec["cost"]).read()))

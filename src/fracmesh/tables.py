@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, findings, mfpt_tables, robots, stats, verdict
+from fracmesh import atomic, findings, high_res, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
 from fracmesh.robots import HOPPER, Robot
 
@@ -893,7 +893,7 @@ def mesh_cell(r: dict) -> str:
     return str(r["n_states"]) if r["complete"] else f">= {r['n_states']}"
 
 
-TABLES = {"mesh_sizes": mesh_sizes, "mesh_sizes_pooled": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
+TABLES = {"high_res": high_res.table, "mesh_sizes": mesh_sizes, "mesh_sizes_pooled": mesh_sizes, "mesh_dims": mesh_dims, "robustness": robustness, "baselines": baselines,
           "mfpt_validation": mfpt_tables.validation, "mfpt_decomposition": mfpt_tables.decomposition,
           "convergence": mfpt_tables.convergence}
 
