@@ -134,9 +134,19 @@ def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_fail
     assert list(lines["mesh on another push-set draw"].get_ydata()) == [0.5]
     mc = shown[0].containers[0]  # the Monte Carlo error bars: 0 of 100 fell at x1, all at x30 and x40
     assert list(mc.lines[0].get_ydata()) == [0.0, 1.0, 1.0]
-    assert any(t.get_text() == "within 100 apexes" for t in shown[0].texts)
     assert not [t for t in shown[0].texts if "FALSE" in t.get_text()]  # x1's never-failing mesh: no rollout fell
-    assert [t.get_text() for t in shown[0].get_xticklabels()] == ["1", "30", "40"]
+    # each strength's k under its tick (no survival counts: the cap)
+    assert [t.get_text() for t in shown[0].get_xticklabels()] == ["1\nk 100", "30\nk 100", "40\nk 100"]
+    plt.close(fig)
+    # two agents whose rollouts last differently long: each panel's ticks name its own k
+    short = write(tmp_path, "short.json", {"status": "ok", "mean": 12.0, "stderr": 1.0, "censored": 0, "n": 100, "cap": 100,
+                                           "falls_within": {"apexes": [10, 100], "falls": [40, 100]}})
+    spec["agents"]["fast"] = {"30": {"analysis": write(tmp_path, "f30.json", fw(0.9)), "montecarlo": short}}
+    fig = plt.figure()
+    figures.fall_within(spec, fig)
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert [t.get_text() for t in shown[1].get_xticklabels()] == ["30\nk 10"]
+    assert [t.get_text() for t in shown[0].get_xticklabels()][0] == "1\nk 100"
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
 
@@ -213,8 +223,9 @@ def test_the_sweep_figures_draw_another_estimators_mesh_beside_the_papers_in_its
     bars = next(c for c in ax.containers if c.get_label() == "sampled mesh exact MFPT [95 %]")
     assert np.allclose(bars.lines[0].get_xdata(), [13.5]) and list(bars.lines[0].get_ydata()) == [20.0]
     assert bars.lines[0].get_color() == "C4"
-    assert {t.get_text() for t in ax.texts if "FALSE" in t.get_text()} == {"∞\nFALSE-\nSAFE"}
-    assert np.allclose(sorted(t.get_position()[0] for t in ax.texts if "FALSE" in t.get_text()), [10.0 * 1.08, 30.0 * 1.35])
+    assert [t.get_position()[0] for t in ax.texts if "FALSE" in t.get_text()] == [10.0 * 1.08]  # the paper mesh's
+    sampled_inf = [t for t in ax.texts if t.get_text() == "∞"]  # the sampled one's, low in the strip, red: false-safe
+    assert [(t.get_position()[0], t.get_color()) for t in sampled_inf] == [(30.0 * 1.35, "red")]
     plt.close(fig)
     fig = plt.figure()
     figures.fall_within(spec, fig)

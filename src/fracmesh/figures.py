@@ -377,11 +377,10 @@ def robustness(spec: dict, fig) -> None:
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             colour = estimator_colours(["paper", *est])[name]
             _exact_bars(ax, x, rs, 1.35 * 1.09 ** j, "^", colour, f"{name} mesh exact MFPT [95 %]")
-            for i, r in enumerate(rs):
+            for i, r in enumerate(rs):  # never fails: ∞ low in the strip, below the paper mesh's label; red: FALSE-SAFE
                 if r.get("status") == "ok" and r.get("complete") and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):
-                    unsafe = verdict.mc_falls(mc[i])
-                    ax.text(x[i] * 1.35 * 1.09 ** j, top * 3.5, "∞" + ("\nFALSE-\nSAFE" if unsafe else ""), ha="center",
-                            va="center", color="red" if unsafe else colour, fontsize=6)
+                    ax.text(x[i] * 1.35 * 1.09 ** j, top * 1.4, "∞", ha="center", va="center", fontsize=7,
+                            color="red" if verdict.mc_falls(mc[i]) else colour, fontweight="bold")
         over = [(i, mfpt_tables.over_draws_of([an[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
         over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
         if over:
@@ -425,10 +424,10 @@ def _exact_bars(ax, x: list[float], an: list[dict], dodge: float, marker: str, c
                 fmt=marker, color=colour, ms=4 if marker != "o" else None, capsize=2, label=label)
 
 
-def _sweep_panels(spec: dict, fig) -> tuple[list[tuple], np.ndarray]:
+def _sweep_panels(spec: dict, fig, sharex: bool = True) -> tuple[list[tuple], np.ndarray]:
     """The robustness sweep's agents with a Monte Carlo, each as (agent, strengths, analyses, Monte Carlos, other
     draws' analyses per strength, {other estimator: its analysis per strength}), and one panel each (4 columns,
-    shared axes)."""
+    shared axes; ``sharex`` False: each panel its own tick labels)."""
     data = []
     for agent, per in spec["agents"].items():
         s_vals = sorted(per, key=float)
@@ -442,7 +441,7 @@ def _sweep_panels(spec: dict, fig) -> tuple[list[tuple], np.ndarray]:
             data.append((agent, [float(s) for s in s_vals], an, mc, drawn, est))
     cols = min(4, max(len(data), 1))
     rows = max(1, -(-len(data) // cols))
-    return data, np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)).ravel()
+    return data, np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharex=sharex, sharey=True)).ravel()
 
 
 def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel: str, legend_at: str) -> None:
@@ -479,7 +478,8 @@ def fall_within(spec: dict, fig) -> None:
     own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), each other draw's, and each other
     estimator's at the same box (triangles; FALSE-SAFE marked the same way). A probability, so
     censored rollouts and never-failing meshes are points like the others."""
-    data, axes = _sweep_panels(spec, fig)
+    data, axes = _sweep_panels(spec, fig, sharex=False)  # each panel's ticks name its own k
+    horizons = {}  # agent -> {strength: the k its chance is compared at}
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
         cells = [mfpt_tables.fall_within_cells(r if r.get("complete") else {}, m) for r, m in zip(an, mc)]
         ok = [i for i, c in enumerate(cells) if c]
@@ -507,16 +507,16 @@ def fall_within(spec: dict, fig) -> None:
                 if p_mesh == 0.0 and cells[i]["p_fall_mc"] > 0:
                     ax.annotate("FALSE-\nSAFE", (x[i] * dodge, 0.0), xytext=(x[i] * dodge, 0.4), ha="center",
                                 fontsize=6, color="red", arrowprops={"arrowstyle": "->", "color": "red"})
-        ks = sorted({cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")})
-        if ks:
-            ax.text(0.03, 0.5, "within " + "/".join(f"{k:g}" for k in ks) + " apexes", va="center", fontsize=6,
-                    color="0.4", transform=ax.transAxes)  # mid-height, left: the points sit near 0 and 1
+        horizons[agent] = {x[i]: cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")}
         for i in ok:  # the mesh never fails within k while rollouts fall: FALSE-SAFE, marked as in the robustness figure
             if cells[i]["p_fall_mesh"] == 0.0 and cells[i]["p_fall_mc"] > 0:
                 ax.annotate("FALSE-\nSAFE", (x[i] * 1.08, 0.0), xytext=(x[i] * 1.08, 0.22), ha="center", fontsize=6,
                             color="red", arrowprops={"arrowstyle": "->", "color": "red"})
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")
+    for ax, (agent, x, *_) in zip(axes, data):  # each strength's k under its tick
+        ax.set_xticks(x, [f"{v:g}" + (f"\nk {horizons[agent][v]:g}" if v in horizons[agent] else "") for v in x])
+        ax.tick_params(axis="x", labelsize=7)
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:
