@@ -72,7 +72,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
                   "where the rollouts fall there. Purple triangles, rightmost (robustness.estimators): the sampled cell "
                   "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails.",
-    "fall_within": "The chance of a fall within k apexes (k named in each panel: the table's) against push strength, "
+    "fall_within": "The chance of a fall within k apexes (k under each strength's tick: the table's) against push strength, "
                    "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
                    "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "
                    "FALSE-SAFE where rollouts fall), on each other draw of the push set (orange crosses) and by the "
