@@ -45,6 +45,7 @@ mfpt:
 montecarlo: {rollouts: 20, cap: 100}
 robustness:
   agents: [fixture, best_standard]   # the SB3 baseline is in the baselines table; its torch policy steps slowly
+  estimators: [paper]   # as the MFPT validation's: the Hopper's smoke grid runs the sampled sweep
   profile: random25
   box: 1.0
   strengths: [1, 15]
