@@ -54,7 +54,7 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     a0, a2 = [ax for ax in fig.axes if ax.axison][0], [ax for ax in fig.axes if ax.axison][2]
     assert [t.get_text() for t in a2.texts if t.get_text()] == ["∞ 2/3\nFALSE-\nSAFE"]
     line = next(ln for ln in a2.lines if ln.get_label() == "mesh on another push-set draw")
-    assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [1.26])
+    assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [figures.DODGE["draws"]])
     crosses = next(ln for ln in a0.lines if ln.get_label() == "mesh on another push-set draw")
     assert list(crosses.get_ydata()) == [10.0, 1.5e4] and "2e+04" in [t.get_text() for t in a0.texts]
     diamond = next(c for c in a0.containers if c.get_label() == "mesh over the push-set draws [95 %]")
@@ -193,9 +193,18 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
 
 def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fall(tmp_path):
     fell = write(tmp_path, "fell.json", {"status": "ok", "mean": 98.0, "stderr": 1.0, "censored": 98, "n": 100, "cap": 100})
-    never = write(tmp_path, "never.json", {"status": "ok", "complete": True, "fall_within": {"apexes": [100], "p": [0.0]}})
+    never = write(tmp_path, "never.json", {"status": "ok", "complete": True, "never_fail": 3, "mfpt_exact_seeds": None,
+                                           "fall_within": {"apexes": [100], "p": [0.0]}})
     fig = plt.figure()
     figures.fall_within({"agents": {"a": {"10": {"analysis": never, "montecarlo": fell}}}}, fig)
+    ax = next(ax for ax in fig.axes if ax.axison)
+    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
+    plt.close(fig)
+    # its rollouts fell only after k = 50 (none within it): still FALSE-SAFE, as the table's verdict says
+    late = write(tmp_path, "late.json", {"status": "ok", "mean": 99.3, "stderr": 0.5, "censored": 98, "n": 100, "cap": 100,
+                                         "falls_within": {"apexes": [10, 50, 100], "falls": [0, 0, 2]}})
+    fig = plt.figure()
+    figures.fall_within({"agents": {"a": {"5": {"analysis": never, "montecarlo": late}}}}, fig)
     ax = next(ax for ax in fig.axes if ax.axison)
     assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
     plt.close(fig)
@@ -221,11 +230,11 @@ def test_the_sweep_figures_draw_another_estimators_mesh_beside_the_papers_in_its
     figures.robustness(spec, fig)
     ax = next(ax for ax in fig.axes if ax.axison)
     bars = next(c for c in ax.containers if c.get_label() == "sampled mesh exact MFPT [95 %]")
-    assert np.allclose(bars.lines[0].get_xdata(), [13.5]) and list(bars.lines[0].get_ydata()) == [20.0]
+    assert np.allclose(bars.lines[0].get_xdata(), [10 * figures.DODGE["other"]]) and list(bars.lines[0].get_ydata()) == [20.0]
     assert bars.lines[0].get_color() == "C4"
-    assert [t.get_position()[0] for t in ax.texts if "FALSE" in t.get_text()] == [10.0 * 1.08]  # the paper mesh's
+    assert [t.get_position()[0] for t in ax.texts if "FALSE" in t.get_text()] == [10.0 * figures.DODGE["own"]]  # paper's
     sampled_inf = [t for t in ax.texts if t.get_text() == "∞"]  # the sampled one's, low in the strip, red: false-safe
-    assert [(t.get_position()[0], t.get_color()) for t in sampled_inf] == [(30.0 * 1.35, "red")]
+    assert [(t.get_position()[0], t.get_color()) for t in sampled_inf] == [(30.0 * figures.DODGE["other"], "red")]
     plt.close(fig)
     fig = plt.figure()
     figures.fall_within(spec, fig)

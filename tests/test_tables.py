@@ -177,7 +177,9 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert ("- **Survival**, a x30 (the chance of a fall within k apexes at k = 10, 100, where some but not all rollouts "
             "had fallen, against the rollouts' pointwise exact 95 % interval: the horizons are nested, so these counts are "
             "not independent evidence; and at every counted horizon up to the cap (10, 100, 500) against the simultaneous "
-            "95 % band of the rollouts' curve, ± 0.14 (DKW), one test of the whole curve): paper box 0.9: inside at 0 of "
+            "95 % band of the rollouts' curve, ± 0.14 (DKW), one test of the whole curve; with 100 rollouts the band is "
+            "wide: a chain passes wherever it is within 0.14 of the share fallen, a never-failing one wherever fewer than "
+            "14 fell, so it tests little): paper box 0.9: inside at 0 of "
             "2, below (optimistic) at 0, above (pessimistic) at 2; outside the band at k = 10 (pessimistic); paper box "
             "0.7: inside at 2 of 2, below (optimistic) at 0, above (pessimistic) at 0; inside the band at every "
             "horizon.") in md
@@ -405,7 +407,7 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     assert ("- The sampled mesh's exact MFPT against Monte Carlo, where both are finite and the rollouts last 2 apexes or "
             "more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
             "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 rows)") in md
-    assert "sampled ÷ MC ranges 1.17–1.17." in md
+    assert "sampled ÷ MC ranges 1.17–1.17, above it in 1 of 1 rows (sign test, two-sided p = 1)." in md
     # the sampled mesh never failing where rollouts fall is FALSE-SAFE too, in its own verdict and sentence
     row["estimates"]["sampled"] = write(tmp_path, "s2.json", paper)
     df, md = tables.robustness({"agents": {"a": {"10": row}}})
@@ -414,6 +416,23 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     # without other estimators: no such column
     del row["estimates"]
     assert "sampled" not in tables.robustness({"agents": {"a": {"10": row}}})[1]
+
+
+def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_safe_agreement(tmp_path):
+    # 100 rollouts, mean 99.3: k = 50, by which none had fallen; 2 fell before the cap of 100. The mesh never fails
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 99.3, "stderr": 0.5, "n": 100, "censored": 98, "cap": 100,
+                                     "falls_within": {"apexes": [10, 20, 50, 100], "falls": [0, 0, 0, 2]}})
+    never = analysis(4, mfpt_exact_seeds=None, mfpt_exact_ci=[30.0, 900.0], never_fail=4, failure_fraction=0.0,
+                     fall_within={"apexes": [10, 20, 50, 100], "p": [0.0, 0.0, 0.0, 0.0]})
+    md = tables.robustness({"agents": {"a": {"5": {"analysis": write(tmp_path, "n.json", never), "montecarlo": mc}}}})[1]
+    assert ("Where none or all fell (1 rows), the mesh agrees in 1, 1 of them FALSE-SAFE rows whose rollouts fell only "
+            "after k (a x5): agreement at k, not safety:") in md
+
+
+def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():
+    # 7 of 7 above: two-sided p = 2 / 2^7 = 0.0156; rows exactly at 1 are left out
+    assert tables.sign_text(pd.Series([1.2] * 7)) == "above it in 7 of 7 rows (sign test, two-sided p = 0.016)"
+    assert tables.sign_text(pd.Series([1.2, 0.8, 1.0])) == "above it in 1 of 2 rows (sign test, two-sided p = 1)"
 
 
 def test_mesh_cell_flags_incomplete_meshes():
@@ -459,7 +478,8 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
             "apexes or more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
-            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2. No row") in text
+            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2, above it in 1 of 1 rows (sign test, "
+            "two-sided p = 1). No row") in text
     df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
     assert ("within them in 0; its 95 % interval (1 rows) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(

@@ -357,7 +357,7 @@ def robustness(spec: dict, fig) -> None:
     was built on other draws), each other draw as a cross, and in a grey strip above the axis: a draw
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
     draws (red where the rollouts fall: FALSE-SAFE); each other estimator's mesh at the same box (robustness.estimators)
-    as triangles right of the draws, its ∞ in the strip. Agents without a gait are named in a sentence below."""
+    as hexagons right of the draws, its ∞ in the strip. Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
@@ -372,22 +372,25 @@ def robustness(spec: dict, fig) -> None:
                         arrowprops={"arrowstyle": "->", "color": "tab:green"})
             ax.plot(x[i], mc[i]["mean"], "_", color="tab:green", ms=8, mew=2,
                     label="Monte Carlo, censored: ≥ (arrow)" if k == 0 else None)
+            if verdict.mc_falls(mc[i]):  # some fell before the cap: how many, beside the bound
+                ax.text(x[i] / 1.04, mc[i]["mean"], f"{mc[i]['n'] - mc[i]['censored']}/{mc[i]['n']}\nfell", ha="right",
+                        va="center", fontsize=5, color="tab:green")
         own = mfpt_tables.draw_mfpts(an)
-        _exact_bars(ax, x, an, 1.08, "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
+        _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             colour = estimator_colours(["paper", *est])[name]
-            _exact_bars(ax, x, rs, 1.35 * 1.09 ** j, "^", colour, f"{name} mesh exact MFPT [95 %]")
+            _exact_bars(ax, x, rs, DODGE["other"] * OTHER_STEP ** j, "h", colour, f"{name} mesh exact MFPT [95 %]")
             for i, r in enumerate(rs):  # never fails: ∞ low in the strip, below the paper mesh's label; red: FALSE-SAFE
                 if r.get("status") == "ok" and r.get("complete") and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):
-                    ax.text(x[i] * 1.35 * 1.09 ** j, top * 1.4, "∞", ha="center", va="center", fontsize=7,
+                    ax.text(x[i] * DODGE["other"] * OTHER_STEP ** j, top * 1.4, "∞", ha="center", va="center", fontsize=7,
                             color="red" if verdict.mc_falls(mc[i]) else colour, fontweight="bold")
         over = [(i, mfpt_tables.over_draws_of([an[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
         over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
         if over:
             y = np.array([o[0] for _, o in over])
-            ax.errorbar([x[i] * 1.17 for i, _ in over], y, yerr=[y - [o[1] for _, o in over], [o[2] for _, o in over] - y],
+            ax.errorbar([x[i] * DODGE["over"] for i, _ in over], y, yerr=[y - [o[1] for _, o in over], [o[2] for _, o in over] - y],
                         fmt="D", color="tab:orange", ms=4, capsize=2, label="mesh over the push-set draws [95 %]")
-        other = [(x[i] * 1.26, m) for i, ds in enumerate(drawn) for m in mfpt_tables.draw_mfpts(ds)
+        other = [(x[i] * DODGE["draws"], m) for i, ds in enumerate(drawn) for m in mfpt_tables.draw_mfpts(ds)
                  if m is not None and math.isfinite(m)]
         if other:  # the same mesh on other draws of its push set; one above the axis sits in the strip, labelled
             ax.plot(*zip(*[(b, min(m, top * 1.5)) for b, m in other]), "x", color="tab:orange", ms=4, alpha=0.8,
@@ -405,10 +408,17 @@ def robustness(spec: dict, fig) -> None:
             mine = math.isinf(own[i] or 0)  # the own mesh never fails (blue), or only other draws (orange)
             color = "red" if unsafe else "tab:blue" if mine else "tab:orange"
             label = "∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
-            ax.text(x[i] * (1.08 if mine else 1.26), top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
+            ax.text(x[i] * DODGE["own" if mine else "draws"], top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
         ax.set_yscale("log")
         ax.set_ylim(0.8, top * 12)
     _finish_panels(spec, fig, data, axes, "apexes to failure", "lower left")
+
+
+# Where a sweep figure's marks stand, times their strength on the log axis: the paper mesh on its own push set, its
+# estimate over the push-set draws, each other draw, then each other estimator's mesh (hexagons, times OTHER_STEP per
+# further estimator); all within x1.25, nearer their own strength than the next (the sweep's strengths are >= 1.5x apart)
+DODGE = {"own": 1.05, "over": 1.10, "draws": 1.15, "other": 1.21}
+OTHER_STEP = 1.03
 
 
 def _exact_bars(ax, x: list[float], an: list[dict], dodge: float, marker: str, colour: str, label: str) -> None:
@@ -476,7 +486,7 @@ def fall_within(spec: dict, fig) -> None:
     """The chance of a fall within k apexes (``mfpt_tables.fall_horizon``) against push strength, one panel per agent
     (the robustness sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its
     own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), each other draw's, and each other
-    estimator's at the same box (triangles; FALSE-SAFE marked the same way). A probability, so
+    estimator's at the same box (hexagons; FALSE-SAFE wherever it never fails and rollouts fall, within k or later). A probability, so
     censored rollouts and never-failing meshes are points like the others."""
     data, axes = _sweep_panels(spec, fig, sharex=False)  # each panel's ticks name its own k
     horizons = {}  # agent -> {strength: the k its chance is compared at}
@@ -487,10 +497,10 @@ def fall_within(spec: dict, fig) -> None:
         ax.errorbar([x[i] for i in ok], p, yerr=[p - [cells[i]["p_fall_mc_lo"] for i in ok],
                                                  [cells[i]["p_fall_mc_hi"] for i in ok] - p],
                     fmt="s", color="tab:green", capsize=2, label="Monte Carlo, share fallen [95 %]")
-        own = [(x[i] * 1.08, cells[i]["p_fall_mesh"]) for i in ok if cells[i]["p_fall_mesh"] is not None]
+        own = [(x[i] * DODGE["own"], cells[i]["p_fall_mesh"]) for i in ok if cells[i]["p_fall_mesh"] is not None]
         if own:
             ax.plot(*zip(*own), "o", color=ESTIMATOR_COLOURS["paper"], label="mesh, own push set")
-        other = [(x[i] * 1.17, c["p_fall_mesh"]) for i in ok for d in drawn[i]
+        other = [(x[i] * DODGE["draws"], c["p_fall_mesh"]) for i in ok for d in drawn[i]
                  for c in [mfpt_tables.fall_within_cells(d if d.get("complete") else {}, mc[i])]
                  if c.get("p_fall_mesh") is not None]
         if other:
@@ -499,18 +509,18 @@ def fall_within(spec: dict, fig) -> None:
             pts = {i: c["p_fall_mesh"] for i in ok
                    for c in [mfpt_tables.fall_within_cells(rs[i] if rs[i].get("complete") else {}, mc[i])]
                    if c.get("p_fall_mesh") is not None}
-            dodge = 1.26 * 1.08 ** j
+            dodge = DODGE["other"] * OTHER_STEP ** j
             if pts:
-                ax.plot([x[i] * dodge for i in pts], list(pts.values()), "^", ms=5,
+                ax.plot([x[i] * dodge for i in pts], list(pts.values()), "h", ms=5,
                         color=estimator_colours(["paper", *est])[name], label=f"{name} mesh")
-            for i, p_mesh in pts.items():
-                if p_mesh == 0.0 and cells[i]["p_fall_mc"] > 0:
+            for i in pts:  # never fails while rollouts fall (at any apex, not only within k): FALSE-SAFE
+                if verdict.false_safe(rs[i], mc[i]):
                     ax.annotate("FALSE-\nSAFE", (x[i] * dodge, 0.0), xytext=(x[i] * dodge, 0.4), ha="center",
                                 fontsize=6, color="red", arrowprops={"arrowstyle": "->", "color": "red"})
         horizons[agent] = {x[i]: cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")}
-        for i in ok:  # the mesh never fails within k while rollouts fall: FALSE-SAFE, marked as in the robustness figure
-            if cells[i]["p_fall_mesh"] == 0.0 and cells[i]["p_fall_mc"] > 0:
-                ax.annotate("FALSE-\nSAFE", (x[i] * 1.08, 0.0), xytext=(x[i] * 1.08, 0.22), ha="center", fontsize=6,
+        for i in ok:  # the mesh never fails while rollouts fall (at any apex): FALSE-SAFE, as in the robustness figure
+            if verdict.false_safe(an[i], mc[i]):
+                ax.annotate("FALSE-\nSAFE", (x[i] * DODGE["own"], 0.0), xytext=(x[i] * DODGE["own"], 0.22), ha="center", fontsize=6,
                             color="red", arrowprops={"arrowstyle": "->", "color": "red"})
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")

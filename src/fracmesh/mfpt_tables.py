@@ -283,7 +283,10 @@ def survival_sentences(cases: list[dict]) -> str:
                        "against the rollouts' pointwise exact 95 % interval: the horizons are nested, so these counts are "
                        f"not independent evidence; and at every counted horizon up to the cap ({', '.join(f'{k:g}' for k in share)}) "
                        f"against the simultaneous 95 % band of the rollouts' curve, ± {band:.2g} (DKW), one test of the "
-                       "whole curve): " + "; ".join(cells) + ".")
+                       "whole curve" + (f"; with {mc['n']} rollouts the band is wide: a chain passes wherever it is "
+                                        f"within {band:.2g} of the share fallen, a never-failing one wherever fewer than "
+                                        f"{math.ceil(band * mc['n'])} fell, so it tests little" if band > 0.1 else "")
+                       + "): " + "; ".join(cells) + ".")
     return "\n".join(out)
 
 

@@ -64,19 +64,19 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
                    "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
-                  "squares; a bar with an up-arrow: censored, a lower bound), the mesh's exact MFPT on its own push "
+                  "squares; a bar with an up-arrow: censored, a lower bound, with how many of the rollouts fell before the cap where some did), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "
                   "the estimate over the draws of the push set with its interval between draws (orange diamonds) and "
                   "each other draw (orange crosses); the markers stand right of their strength, side by side. Grey strip "
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
-                  "where the rollouts fall there. Purple triangles, rightmost (robustness.estimators): the sampled cell "
+                  "where the rollouts fall there. Purple hexagons, rightmost (robustness.estimators): the sampled cell "
                   "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails.",
     "fall_within": "The chance of a fall within k apexes (k under each strength's tick: the table's) against push strength, "
                    "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
                    "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "
                    "FALSE-SAFE where rollouts fall), on each other draw of the push set (orange crosses) and by the "
-                   "sampled cell map at the same box (purple triangles, where the run built it); the marks "
+                   "sampled cell map at the same box (purple hexagons, where the run built it; FALSE-SAFE marks a never-failing chain whose rollouts fall, within k or after it); the marks "
                    "stand right of their strength, side by side. A probability needs no censoring: every row of the "
                    "robustness table is a point here. Chain points, not posterior intervals.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "

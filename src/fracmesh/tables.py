@@ -671,13 +671,19 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     sides = [side(r) for r in mid.to_dict("records")]
     cells = [f"{r['agent']} x{r['strength']:g} within {r['p_fall_k']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_fall_mc'])} "
              f"[{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}], {sd}" for r, sd in zip(mid.to_dict("records"), sides)]
-    agree = sum(side(r) == "inside" for r in ends.to_dict("records"))
+    agree = [r for r in ends.to_dict("records") if side(r) == "inside"]
+    verdicts = f"{est} verdict" if est else "verdict"
+    unsafe = [r for r in agree if verdicts in r and "FALSE-SAFE" in str(r[verdicts]) and "FALSE-SAFE on" not in str(r[verdicts])]
     return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
             f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
             f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
             + (f": {'; '.join(cells)}" if cells else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
-            f"agrees in {agree}: a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
+            f"agrees in {len(agree)}"
+            + (f", {len(unsafe)} of them FALSE-SAFE rows whose rollouts fell only after k ("
+               + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + "): agreement at k, not safety"
+               if unsafe else "")
+            + ": a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
             "no evidence of safety. The point of the chain is compared, not its posterior."]
 
 
@@ -780,7 +786,8 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                 f"{mfpt_tables.DEGENERATE_MC:g} apexes or more ({len(slow)} rows): it is "
                 + _sides(slow[col], None, None, slow)
                 + (f"; its 95 % interval ({len(ci)} rows) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
-                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}")
+                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}, "
+                + sign_text(ratio))
         if "draws_over" in slow and not est:
             over = slow[slow.draws_over.notna()]
             fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
@@ -810,6 +817,17 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                          else "is below the fit's interval" if m < fit[1] else "lies in the fit's interval")
                       if fit else "") + ".")
     return out
+
+
+def sign_text(ratio: pd.Series) -> str:
+    """Which side of Monte Carlo the estimates fall on, whatever their noise: 'above it in a of n rows (sign test,
+    two-sided p = ...)', the exact binomial test of a and n against 1/2 (rows exactly at 1 left out)."""
+    from scipy.stats import binomtest
+
+    above, n = int((ratio > 1).sum()), int((ratio != 1).sum())
+    if not n:
+        return "every row exactly at Monte Carlo's mean"
+    return f"above it in {above} of {n} rows (sign test, two-sided p = {binomtest(above, n).pvalue:.2g})"
 
 
 def _labels(rows: pd.DataFrame) -> list[str]:
