@@ -372,7 +372,12 @@ def test_robustness_shows_each_mesh_on_other_push_set_draws_and_whether_a_false_
     assert "| mfpt_exact, other draws |" in md and "| 40, ∞, 90 |" in md and "FALSE-SAFE" in md
     assert ("- The false-safe meshes built on other draws of their push set (the same seeds, strength and box): a x10 "
             "fails on 2 of 3 (40, ∞, 90 apexes against Monte Carlo's ≥ 98.7). 1 of 1 fail on some other draw: for those, "
-            "the mesh's own finite push set missed the pushes that fell the rollouts.") in md
+            "some draw of the pushes finds a failure the own draw does not.") in md
+    # with the push count known: 10 states x 25 pushes at 2 falls over 9870 apexes expect 0.051 failing transitions
+    md = tables.robustness({"profile": {"kind": "random_xz", "n": 25, "low": 5.0, "high": 15.0},
+                            "agents": {"a": {"10": row}}})[1]
+    assert "≥ 98.7; at the rollouts' 0.0002 falls per apex its 250 transitions expect 0.051 failing ones)" in md
+    assert "cannot resolve that rate on any draw: it needs a finer box or more pushes, not another draw." in md
     # never failing on any draw either: said so; without draws, no column and no sentence
     row["draws"] = [write(tmp_path, f"n{d}.json", draws[1]) for d in (1, 2, 3)]
     assert "0 of 1 fail on some other draw: at this box no draw of the push set finds" in tables.robustness(

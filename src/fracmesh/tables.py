@@ -550,6 +550,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          **fall_rate_cells(mc),
                          **mfpt_tables.fall_within_cells(r if ok else {}, mc),
+                         "mesh_transitions": r["n_states"] * spec["profile"]["n"] if hops and spec.get("profile") else None,
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"), "mc_lost_apex": mc.get("lost_apex"),
@@ -568,7 +569,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     others = estimators_of(df)
     hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
-               "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi"]
+               "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions"]
               + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
     beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
@@ -845,13 +846,18 @@ def false_safe_draws(fs: pd.DataFrame) -> list[str]:
         ms = [None if pd.isna(r[c]) else r[c] for c in cols]
         fails = [m for m in ms if m is not None and math.isfinite(m)]
         failing += bool(fails)
+        seen = r.get("mesh_transitions")
+        expect = (f"; at the rollouts' {r['fall_rate']:.2g} falls per apex its {seen:g} transitions expect "
+                  f"{seen * r['fall_rate']:.2g} failing ones" if seen and r.get("fall_rate") else "")
         parts.append(f"{r['agent']} x{r['strength']:g} fails on {len(fails)} of {len(ms)} ("
                      + mfpt_tables.draws_text(ms, mfpt_tables._g) + " apexes against Monte Carlo's "
-                     + ("≥ " if r["mc_censored"] else "") + f"{r['mc_mean']:.3g})")
+                     + ("≥ " if r["mc_censored"] else "") + f"{r['mc_mean']:.3g}{expect})")
     return ["- The false-safe meshes built on other draws of their push set (the same seeds, strength and box): "
             + "; ".join(parts) + f". {failing} of {len(parts)} fail on some other draw"
-            + (": for those, the mesh's own finite push set missed the pushes that fell the rollouts." if failing else
-               ": at this box no draw of the push set finds what fells the rollouts.")]
+            + (": for those, some draw of the pushes finds a failure the own draw does not." if failing else
+               ": at this box no draw of the push set finds what fells the rollouts.")
+            + " A mesh whose transitions expect well under one failing transition at the rollouts' rate cannot resolve "
+            "that rate on any draw: it needs a finer box or more pushes, not another draw."]
 
 
 def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
