@@ -373,6 +373,7 @@ def test_robustness_shows_each_mesh_on_other_push_set_draws_and_whether_a_false_
     assert ("- The false-safe meshes built on other draws of their push set (the same seeds, strength and box): a x10 "
             "fails on 2 of 3 (40, ∞, 90 apexes against Monte Carlo's ≥ 98.7). 1 of 1 fail on some other draw: for those, "
             "some draw of the pushes finds a failure the own draw does not.") in md
+    assert "cannot resolve" not in md  # without the push count, no expectation and no such sentence
     # with the push count known: 10 states x 25 pushes at 2 falls over 9870 apexes expect 0.051 failing transitions
     md = tables.robustness({"profile": {"kind": "random_xz", "n": 25, "low": 5.0, "high": 15.0},
                             "agents": {"a": {"10": row}}})[1]

@@ -521,6 +521,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
     robot, rows = spec_robot(spec), []
+    pushes = (spec.get("profile") or {}).get("n")  # the paper mesh's pushes per state
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
@@ -550,7 +551,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          **fall_rate_cells(mc),
                          **mfpt_tables.fall_within_cells(r if ok else {}, mc),
-                         "mesh_transitions": r["n_states"] * spec["profile"]["n"] if hops and spec.get("profile") else None,
+                         "mesh_transitions": r["n_states"] * pushes if hops and pushes else None,
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"), "mc_lost_apex": mc.get("lost_apex"),
@@ -841,7 +842,7 @@ def false_safe_draws(fs: pd.DataFrame) -> list[str]:
     cols = sorted((c for c in fs if re.fullmatch(r"draws_mfpt\d+", c)), key=lambda c: int(c[len("draws_mfpt"):]))
     if not cols or fs.empty:
         return []
-    parts, failing = [], 0
+    parts, failing, resolved = [], 0, False
     for r in fs.to_dict("records"):
         ms = [None if pd.isna(r[c]) else r[c] for c in cols]
         fails = [m for m in ms if m is not None and math.isfinite(m)]
@@ -849,6 +850,7 @@ def false_safe_draws(fs: pd.DataFrame) -> list[str]:
         seen = r.get("mesh_transitions")
         expect = (f"; at the rollouts' {r['fall_rate']:.2g} falls per apex its {seen:g} transitions expect "
                   f"{seen * r['fall_rate']:.2g} failing ones" if seen and r.get("fall_rate") else "")
+        resolved |= bool(expect)
         parts.append(f"{r['agent']} x{r['strength']:g} fails on {len(fails)} of {len(ms)} ("
                      + mfpt_tables.draws_text(ms, mfpt_tables._g) + " apexes against Monte Carlo's "
                      + ("≥ " if r["mc_censored"] else "") + f"{r['mc_mean']:.3g}{expect})")
@@ -856,8 +858,8 @@ def false_safe_draws(fs: pd.DataFrame) -> list[str]:
             + "; ".join(parts) + f". {failing} of {len(parts)} fail on some other draw"
             + (": for those, some draw of the pushes finds a failure the own draw does not." if failing else
                ": at this box no draw of the push set finds what fells the rollouts.")
-            + " A mesh whose transitions expect well under one failing transition at the rollouts' rate cannot resolve "
-            "that rate on any draw: it needs a finer box or more pushes, not another draw."]
+            + (" A mesh whose transitions expect well under one failing transition at the rollouts' rate cannot resolve "
+               "that rate on any draw: it needs a finer box or more pushes, not another draw." if resolved else "")]
 
 
 def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
