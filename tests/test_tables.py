@@ -397,7 +397,8 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     fw = lambda p: {"apexes": [10, 20, 50, 100], "p": [p, p, p, p]}  # noqa: E731
     paper = analysis(4, mfpt_exact_seeds=None, mfpt_exact_ci=[30.0, 900.0], never_fail=4, failure_fraction=0.0,
                      fall_within=fw(0.0))
-    sampled = analysis(30, mfpt_exact_seeds=21.0, mfpt_exact_ci=[15.0, 29.0], never_fail=0, fall_within=fw(0.38))
+    sampled = analysis(30, mfpt_exact_seeds=21.0, mfpt_exact_ci=[15.0, 29.0], never_fail=0, fall_within=fw(0.38),
+                       failure_fraction=0.04)
     row = {"analysis": write(tmp_path, "p.json", paper), "montecarlo": mc,
            "estimates": {"sampled": write(tmp_path, "s.json", sampled)}}
     df, md = tables.robustness({"agents": {"a": {"10": row}}})
@@ -405,6 +406,9 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     assert "| sampled n_states | sampled mfpt_exact [95 %] | sampled P(fall within k) | sampled verdict |" in md
     assert "| 30 | 21 [15, 29] | 0.38 | - |" in md and "| FALSE-SAFE, interval misses MC |" in md
     assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at none." in md
+    # where each starts to fail: the paper mesh never at x10, the sampled one (a failing transition) there
+    assert "| agent | hops | mesh_fails_from | sampled mesh_fails_from | rollouts_fall_from |" in md
+    assert "| a | yes | n/a | 10 | 10 |" in md
     assert ("the sampled mesh against rollouts (k per row, in the table; 1 rows, none left out for censoring or a "
             "never-failing mesh). Where some but not all rollouts fell within k (1 rows), the mesh's lies inside the "
             "rollouts' exact 95 % interval in 1, below it (optimistic) in 0") in md

@@ -565,7 +565,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     df = pd.DataFrame(rows)
     first = failure_onset(df)
     onset = _markdown(first, "Robustness versus push strength",
-                      "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition, "
+                      "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition "
+                      "(the paper mesh's; each other estimator's in its own column), "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     others = estimators_of(df)
@@ -603,7 +604,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, onset + "\n#" + detail
 
 
-ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall")  # an estimate's hidden numeric columns, after its name
+ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction")  # an estimate's hidden numeric columns, after its name
 
 
 def estimate_cells(name: str, r: dict, mc: dict) -> dict:
@@ -617,6 +618,7 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
     p = mfpt_tables.fall_within_cells(r if ok else {}, mc).get("p_fall_mesh")
     return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
             f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
+            f"{name}_failure_fraction": r.get("failure_fraction") if hops else None,
             f"{name} n_states": r.get("n_states") if hops else None,
             f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
                                          if ok else "n/a",
@@ -863,15 +865,17 @@ def false_safe_draws(fs: pd.DataFrame) -> list[str]:
 
 
 def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
-    """Per agent: the weakest strength with a failing mesh transition, and with a Monte Carlo rollout that fell."""
+    """Per agent: the weakest strength with a failing mesh transition (the paper mesh's, and each other estimator's,
+    ``estimate_cells``), and with a Monte Carlo rollout that fell."""
     rows = []
     for agent, g in df.groupby("agent", sort=False):
         g = g.sort_values("strength")
-        mesh_fails = g[g.failure_fraction.fillna(0) > 0].strength
+        first = lambda col: g[g[col].fillna(0) > 0].strength.min() if (g[col].fillna(0) > 0).any() else None  # noqa: E731
         mc = g[g.mc_mean.notna()]
         mc_fails = mc[mc.mc_censored < mc.mc_n].strength
         rows.append({"agent": agent, "hops": bool(g.n_states.notna().any()),
-                     "mesh_fails_from": mesh_fails.min() if len(mesh_fails) else None,
+                     "mesh_fails_from": first("failure_fraction"),
+                     **{f"{e} mesh_fails_from": first(f"{e}_failure_fraction") for e in estimators_of(df)},
                      "rollouts_fall_from": mc_fails.min() if len(mc_fails) else None,
                      "strongest_tried": g.strength.max()})
     return pd.DataFrame(rows)
