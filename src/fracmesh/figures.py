@@ -377,13 +377,13 @@ def robustness(spec: dict, fig) -> None:
                         va="center", fontsize=5, color="tab:green")
         own = mfpt_tables.draw_mfpts(an)
         _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
+        colours = estimator_colours(["paper", *est])
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
-            colour = estimator_colours(["paper", *est])[name]
-            _exact_bars(ax, x, rs, DODGE["other"] * OTHER_STEP ** j, "h", colour, f"{name} mesh exact MFPT [95 %]")
-            for i, r in enumerate(rs):  # never fails: ∞ low in the strip, below the paper mesh's label; red: FALSE-SAFE
-                if r.get("status") == "ok" and r.get("complete") and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):
+            _exact_bars(ax, x, rs, DODGE["other"] * OTHER_STEP ** j, "h", colours[name], f"{name} mesh exact MFPT [95 %]")
+            for i, m in enumerate(mfpt_tables.draw_mfpts(rs)):  # never fails: ∞ low in the strip; red: FALSE-SAFE
+                if m is not None and math.isinf(m):
                     ax.text(x[i] * DODGE["other"] * OTHER_STEP ** j, top * 1.4, "∞", ha="center", va="center", fontsize=7,
-                            color="red" if verdict.mc_falls(mc[i]) else colour, fontweight="bold")
+                            color="red" if verdict.mc_falls(mc[i]) else colours[name], fontweight="bold")
         over = [(i, mfpt_tables.over_draws_of([an[i], *drawn[i]])) for i in range(len(x)) if drawn[i]]
         over = [(i, o) for i, o in over if o and math.isfinite(o[0]) and o[1] is not None]
         if over:
@@ -505,28 +505,31 @@ def fall_within(spec: dict, fig) -> None:
                  if c.get("p_fall_mesh") is not None]
         if other:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
+        colours = estimator_colours(["paper", *est])
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             pts = {i: c["p_fall_mesh"] for i in ok
                    for c in [mfpt_tables.fall_within_cells(rs[i] if rs[i].get("complete") else {}, mc[i])]
                    if c.get("p_fall_mesh") is not None}
             dodge = DODGE["other"] * OTHER_STEP ** j
             if pts:
-                ax.plot([x[i] * dodge for i in pts], list(pts.values()), "h", ms=5,
-                        color=estimator_colours(["paper", *est])[name], label=f"{name} mesh")
-            for i in pts:  # never fails while rollouts fall (at any apex, not only within k): FALSE-SAFE
-                if verdict.false_safe(rs[i], mc[i]):
-                    ax.annotate("FALSE-\nSAFE", (x[i] * dodge, 0.0), xytext=(x[i] * dodge, 0.4), ha="center",
-                                fontsize=6, color="red", arrowprops={"arrowstyle": "->", "color": "red"})
+                ax.plot([x[i] * dodge for i in pts], list(pts.values()), "h", ms=5, color=colours[name], label=f"{name} mesh")
+            _false_safe_marks(ax, [(x[i] * dodge, rs[i], mc[i]) for i in pts], 0.4)
         horizons[agent] = {x[i]: cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")}
-        for i in ok:  # the mesh never fails while rollouts fall (at any apex): FALSE-SAFE, as in the robustness figure
-            if verdict.false_safe(an[i], mc[i]):
-                ax.annotate("FALSE-\nSAFE", (x[i] * DODGE["own"], 0.0), xytext=(x[i] * DODGE["own"], 0.22), ha="center", fontsize=6,
-                            color="red", arrowprops={"arrowstyle": "->", "color": "red"})
+        _false_safe_marks(ax, [(x[i] * DODGE["own"], an[i], mc[i]) for i in ok], 0.22)
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")
     for ax, (agent, x, *_) in zip(axes, data):  # each strength's k under its tick
         ax.set_xticks(x, [f"{v:g}" + (f"\nk {horizons[agent][v]:g}" if v in horizons[agent] else "") for v in x])
         ax.tick_params(axis="x", labelsize=7)
+
+
+def _false_safe_marks(ax, marks: list[tuple[float, dict, dict]], height: float) -> None:
+    """A red FALSE-SAFE arrow down to 0 at each (x, analysis, Monte Carlo) whose chain never fails while rollouts
+    fall, at any apex, not only within k (``verdict.false_safe``, the table's verdict); its text at ``height``."""
+    for xi, r, m in marks:
+        if verdict.false_safe(r, m):
+            ax.annotate("FALSE-\nSAFE", (xi, 0.0), xytext=(xi, height), ha="center", fontsize=6, color="red",
+                        arrowprops={"arrowstyle": "->", "color": "red"})
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:

@@ -675,9 +675,8 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     sides = [side(r) for r in mid.to_dict("records")]
     cells = [f"{r['agent']} x{r['strength']:g} within {r['p_fall_k']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_fall_mc'])} "
              f"[{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}], {sd}" for r, sd in zip(mid.to_dict("records"), sides)]
-    agree = [r for r in ends.to_dict("records") if side(r) == "inside"]
-    verdicts = f"{est} verdict" if est else "verdict"
-    unsafe = [r for r in agree if verdicts in r and "FALSE-SAFE" in str(r[verdicts]) and "FALSE-SAFE on" not in str(r[verdicts])]
+    agree = ends[[side(r) == "inside" for r in ends.to_dict("records")]]
+    unsafe = agree[false_safe_mask(agree, est)].to_dict("records")
     return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
             f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
@@ -710,6 +709,16 @@ def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
     return out
 
 
+def false_safe_mask(df: pd.DataFrame, est: str = "") -> pd.Series:
+    """The sweep rows whose own mesh (``est``: that estimator's, ``estimate_cells``; else the paper's) is FALSE-SAFE:
+    it never fails while rollouts fall (not the paper mesh's 'FALSE-SAFE on k of n draws', another draw's)."""
+    col = f"{est} verdict" if est else "verdict"
+    if col not in df:
+        return pd.Series(False, index=df.index)
+    v = df[col].astype(str)
+    return v.str.contains("FALSE-SAFE") & ~v.str.contains("FALSE-SAFE on")
+
+
 def draws_false_safe(own: dict, drawn: list[dict], mc: dict) -> str:
     """A verdict clause for a mesh that fails on its own push set while some other draw's mesh never does and
     the rollouts fall: 'FALSE-SAFE on k of n draws' (empty otherwise; a false-safe own mesh says so itself)."""
@@ -728,8 +737,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                             or "no strength tried") + "."]
     if never:
         out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
-    fs = (df[df.verdict.str.contains("FALSE-SAFE", na=False) & ~df.verdict.str.contains("FALSE-SAFE on", na=False)]
-          if "verdict" in df else df.iloc[:0])
+    fs = df[false_safe_mask(df)]
     out.append("- FALSE-SAFE (the mesh never fails, rollouts fall): "
                + ("; ".join(f"{r.agent} x{r.strength:g}" for r in fs.itertuples()) or "none") + ".")
     on_draws = df[df.verdict.str.contains("FALSE-SAFE on", na=False)] if "verdict" in df else df.iloc[:0]
@@ -742,7 +750,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     out += fall_within_findings(df)
     out += mesh_against_mc(df)
     for est in estimators_of(df):
-        unsafe = df[df[f"{est} verdict"].str.contains("FALSE-SAFE", na=False)]
+        unsafe = df[false_safe_mask(df, est)]
         out.append(f"- The {est} mesh at the same box (the columns after the paper's): FALSE-SAFE at "
                    + ("; ".join(_labels(unsafe)) or "none") + ".")
         out += fall_within_findings(df, est) + mesh_against_mc(df, est)
