@@ -70,6 +70,7 @@ robustness:
   estimators: [paper, sampled]   # the sampled cell map beside Algorithm 1 at the same box (100 transitions a box)
   mesh_draws: 3        # each mesh also on 3 other draws of its 25 pushes: is a never-failing mesh so on its own draw only?
   rollouts: 100
+  max_rollouts: 1000   # a second stage where the first 100 fell early: up to 1000 rollouts, at most 100 x 100 apexes
   cap: 100
 results_page:
   title: "fracmesh reference results: Gillen & Byl on Hopper-v5"

@@ -285,6 +285,9 @@ properties:
       box: {$ref: "#/definitions/box"}
       strengths: {type: array, items: {$ref: "#/definitions/strength"}, minItems: 1, uniqueItems: true}
       rollouts: {type: integer, minimum: 2, default: 200}
+      # with it, each strength's fresh-push Monte Carlo adds rollouts where the first `rollouts` fell early, up to
+      # max_rollouts in all and rollouts x cap apexes (a safe strength's cost): fracmesh.montecarlo.second_stage
+      max_rollouts: {type: integer, minimum: 2}
       cap: {type: integer, minimum: 1, default: 1000}
       # each strength's mesh also built on other draws of a random profile's push set (as mfpt.mesh_draws):
       # whether a mesh that never fails, or one far from Monte Carlo, is so only on its own draw of pushes

@@ -45,4 +45,5 @@ robustness:
   box: 1.0
   strengths: [1, 15, 30]   # x30: the fixture falls within the cap, so its MFPT error is split (with another push-set draw)
   rollouts: 20
+  max_rollouts: 60   # a second stage where the first 20 fell early (at most 20 x 60 apexes in all)
   cap: 60

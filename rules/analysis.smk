@@ -45,6 +45,7 @@ rule montecarlo:
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
         mc=mc_settings,
+        stage_two=mc_stage_two,
         seed=config["montecarlo"]["seed"],
     threads: config["threads"]
     conda:
@@ -56,8 +57,8 @@ rule montecarlo:
     shell:
         "fracmesh montecarlo --env {params.env:q} --agent {input.policy:q} {params.agent} --seeds {input.seeds:q} --profile {params.profile:q} "
         "--strength {wildcards.strength:q} --apex {params.apex:q} --rollouts {params.mc[rollouts]} "
-        "--cap {params.mc[cap]} --seed {params.seed} --out {output.summary:q} --out-dist {output.dist:q} "
-        "--threads {threads} 2> {log:q}"
+        "--cap {params.mc[cap]} {params.stage_two} --seed {params.seed} --out {output.summary:q} "
+        "--out-dist {output.dist:q} --threads {threads} 2> {log:q}"
 
 
 rule analyse_sampled:

@@ -80,6 +80,8 @@ if config["ars"]["hyper"]["top_b"] > config["ars"]["hyper"]["n_directions"]:
     raise ValueError("config: ars.hyper.top_b must not exceed ars.hyper.n_directions")
 if config["apex"]["min_steps"] >= config["apex"]["max_steps"]:
     raise ValueError("config: apex.min_steps must be below apex.max_steps")
+if config["robustness"].get("max_rollouts", config["robustness"]["rollouts"]) < config["robustness"]["rollouts"]:
+    raise ValueError("config: robustness.max_rollouts must not be below robustness.rollouts")
 ESTIMATORS = config.get("estimators", {})
 if "paper" in ESTIMATORS:
     raise ValueError("config: estimators.paper: `paper` is Algorithm 1 itself, not a configurable estimator")
@@ -375,6 +377,16 @@ def mc_settings(w):
     if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"]):
         return {"rollouts": RB["rollouts"], "cap": RB["cap"]}
     return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
+
+
+def mc_stage_two(w):
+    """``--max-rollouts N`` for a robustness-sweep Monte Carlo with `robustness.max_rollouts` (a second stage
+    where the first fell early), else nothing: the sweep's settings only, where mc_settings gives them."""
+    s = float(w.strength)
+    mine = w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"])
+    if "max_rollouts" not in RB or not mine or mc_settings(w) != {"rollouts": RB["rollouts"], "cap": RB["cap"]}:
+        return ""
+    return f"--max-rollouts {RB['max_rollouts']}"
 
 
 def paths_in(obj):

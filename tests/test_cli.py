@@ -54,6 +54,15 @@ def test_seeds_mesh_analyse_chain(tmp_path):
         atomic.write_json(tmp_path / "fresh.json", {"status": "ok", "n": 20, "censored": censored, "mean": 9.0})
         main([*mc, "--unless-censored", str(tmp_path / "fresh.json"), "--out", str(tmp_path / "p.json")])
         assert json.load(open(tmp_path / "p.json"))["status"] == status, censored
+    # a second stage where hard pushes fell the rollouts early: its first rollouts are the one-stage run's
+    fresh = ["montecarlo", "--agent", pol, "--seeds", seeds, "--profile", profile, "--strength", "60", "--rollouts", "4",
+             "--cap", "20", "--out-dist", str(tmp_path / "d.npz")]
+    main([*fresh, "--out", str(tmp_path / "one.json")])
+    one = np.load(tmp_path / "d.npz")["steps"]
+    main([*fresh, "--max-rollouts", "30", "--out", str(tmp_path / "two.json")])
+    two, summary = np.load(tmp_path / "d.npz")["steps"], json.load(open(tmp_path / "two.json"))
+    assert one.mean() < 20 and len(two) > 4 and summary["stages"] == [4, len(two) - 4] and summary["n"] == len(two)
+    assert (two[:4] == one).all() and two.sum() <= 4 * 20 + two.max()
 
 
 def test_every_subcommand_has_a_help_line():

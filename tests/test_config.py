@@ -39,6 +39,7 @@ def dry(tmp_path, overlay):
     ({"table_mesh_sizes": {"pooled_scale": "yes"}}, "pooled_scale"),
     ({"robustness": {"estimators": ["sampled"]}}, "robustness.estimators must include paper"),
     ({"robustness": {"estimators": ["paper", "nosuch"]}}, "robustness.estimators names estimator 'nosuch'"),
+    ({"robustness": {"rollouts": 100, "max_rollouts": 50}}, "robustness.max_rollouts must not be below"),
     ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
 def test_bad_config_fails_before_any_job(tmp_path, overlay, named):

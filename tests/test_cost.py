@@ -78,6 +78,16 @@ def test_plan_prices_a_push_set_monte_carlo_by_the_chance_its_fresh_one_was_not_
                                         "unless-censored": "f.json"})[2] == pytest.approx(plan.JOB_OVERHEAD_S["montecarlo"], rel=1e-3)
 
 
+def test_plan_prices_a_second_stage_up_to_a_safe_cases_apexes():
+    mc = {"strength": "30", "cap": "100", "rollouts": "100", "seeds": "results/seeds/ppo_s0.npz"}
+    m = plan.capped_apexes(30, 100, "ppo")  # a few apexes: the second stage tops up to max-rollouts
+    assert plan.job_cost("montecarlo", {**mc, "max-rollouts": "1000"})[1] == pytest.approx(1000 * m * plan.STEPS_PER_HOP)
+    assert plan.job_cost("montecarlo", mc)[1] == pytest.approx(100 * m * plan.STEPS_PER_HOP)
+    safe = {**mc, "strength": "1", "seeds": "results/seeds/fractal_s0.npz"}  # outlasts the cap: (almost) no second stage
+    two = plan.job_cost("montecarlo", {**safe, "max-rollouts": "1000"})[1]
+    assert two == pytest.approx(plan.job_cost("montecarlo", safe)[1], rel=0.01) and two <= 100 * 100 * plan.STEPS_PER_HOP
+
+
 def test_plan_model_fit_recovers_known_constants():
     """benchmarks/fit_plan_model.py on meshes drawn from known exponents and group factors (no noise)."""
     import importlib.util

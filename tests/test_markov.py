@@ -255,6 +255,30 @@ def test_a_monte_carlo_counts_its_falls_within_each_horizon_up_to_its_cap():
     assert mc.summary()["falls_within"] == {"apexes": [10, 20, 50, 100, 200], "falls": [2, 2, 3, 3, 4]}
 
 
+def test_a_second_stage_spends_what_a_safe_case_would_and_pools_with_the_first():
+    from fracmesh.montecarlo import MonteCarlo, second_stage
+
+    safe = MonteCarlo(np.full(100, 100), np.ones(100, bool), 100)
+    assert second_stage(safe, 1000) == 0  # nothing fell: the budget of 100 x 100 apexes is spent
+    fast = MonteCarlo(np.full(100, 5), np.zeros(100, bool), 100)
+    assert second_stage(fast, 1000) == 900  # (10000 - 500) / 5 = 1900 more would fit: capped at 1000 in all
+    slow = MonteCarlo(np.full(100, 40), np.zeros(100, bool), 100)
+    assert second_stage(slow, 1000) == 150  # (10000 - 4000) / 40
+    assert second_stage(fast, 50) == 0  # already above max_rollouts
+    # a walk whose exact MFPT is 3 (2L + 1 - 3) = 30 from 3 on 0..L=6: the pooled two-stage mean agrees with it
+    sampler = lambda rng, n: rng.choice([-1.0, 1.0], size=(n, 1))
+    rng = np.random.default_rng(4)
+    first = steps_to_failure(walk(6), np.full((50, 1), 3.0), sampler, rng, cap=400)
+    more = second_stage(first, 2000)
+    both = first.then(steps_to_failure(walk(6), np.full((more, 1), 3.0), sampler, rng, cap=400))
+    assert 50 < both.n <= 2000 and both.stages == (50, more) and both.summary()["stages"] == [50, more]
+    assert both.steps.sum() <= 50 * 400 + both.steps.max()  # within the safe case's budget (one rollout over)
+    assert abs(both.mean - 30) < 4 * both.stderr and both.stderr < first.stderr
+    assert "stages" not in first.summary()
+    with pytest.raises(ValueError, match="cap"):
+        first.then(MonteCarlo(np.array([3]), np.array([False]), 10))
+
+
 def test_a_summary_without_survival_counts_has_them_only_where_nothing_fell():
     from fracmesh.montecarlo import falls_within_of
 

@@ -215,7 +215,8 @@ def cmd_montecarlo(a) -> None:
     profile, apex = _json(a.profile), apex_config(_json(a.apex))
     robot = _robot(a)
     mc = run_montecarlo(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), profile, a.strength, apex,
-                        a.rollouts, a.cap, a.seed, nthread=a.threads, robot=robot, push_set=a.push_set)
+                        a.rollouts, a.cap, a.seed, nthread=a.threads, robot=robot, push_set=a.push_set,
+                        max_rollouts=a.max_rollouts)
     if mc is None:
         atomic.write_json(a.out, {"status": "no_hop", "strength": a.strength})
         atomic.save_npz(a.out_dist, {"kind": "montecarlo"}, steps=np.zeros(0, np.int64), censored=np.zeros(0, bool))
@@ -391,6 +392,8 @@ OPTION_HELP = {
     "push_seed": "seed of the fresh pushes (sample q draws from default_rng([seed, q]))",
     "draws": "Dirichlet posterior draws for the MFPT's 95 %% interval",
     "rollouts": "Monte Carlo rollouts (started round robin from the seed states)",
+    "max_rollouts": "with it, a second stage of rollouts where the first fell early, up to this many in all, at "
+                    "most rollouts x cap apexes (a safe case's cost; fracmesh.montecarlo.second_stage)",
     "cap": "apexes after which a rollout is censored (its mean is then a lower bound)",
     "seed": "random seed",
     "push_set": "draw each apex's push from the profile's own finite set (the paper mesh's) instead of afresh",
@@ -512,7 +515,8 @@ def parser() -> argparse.ArgumentParser:
         max_seconds=opt(POSITIVE_REAL, None), checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)
     cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(POSITIVE, 200))
     cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0),
-        apex=opt(str, "{}"), rollouts=req(POSITIVE), cap=req(POSITIVE), seed=opt(NONNEG, 0), out=req(), out_dist=req(),
+        apex=opt(str, "{}"), rollouts=req(POSITIVE), max_rollouts=opt(POSITIVE, None), cap=req(POSITIVE), seed=opt(NONNEG, 0),
+        out=req(), out_dist=req(),
         threads=threads, push_set={"action": "store_true"}, unless_censored=opt(str, None))
     cmd("trajectory-dim", cmd_trajectory_dim, agent=req(), normalization=norm, env=env, steps=opt(POSITIVE, 10000), transient=opt(NONNEG, 200),
         seed=opt(NONNEG, 0), out=req(), threads=threads)

@@ -14,7 +14,7 @@ from fracmesh import disturbances, markov, robots
 from fracmesh.cellmap import SampledMesh, build_sampled_mesh
 from fracmesh.dimension import mesh_dimension_fit
 from fracmesh.mesh import Mesh, build_mesh
-from fracmesh.montecarlo import FALL_HORIZONS, MonteCarlo, steps_to_failure
+from fracmesh.montecarlo import FALL_HORIZONS, MonteCarlo, second_stage, steps_to_failure
 from fracmesh.policies import Policy
 from fracmesh.rollouts import ApexConfig, apex_map, run_episodes, seed_states
 from fracmesh.robots import HOPPER, Robot
@@ -212,18 +212,26 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
 
 def run_montecarlo(policy: Policy, seeds: Seeds, profile: dict, strength: float, apex: ApexConfig, rollouts: int,
                    cap: int, seed: int, nthread: int = 0, progress: bool = True,
-                   robot: Robot = HOPPER, push_set: bool = False) -> MonteCarlo | None:
+                   robot: Robot = HOPPER, push_set: bool = False, max_rollouts: int | None = None) -> MonteCarlo | None:
     """Steps to failure from the seed states (round robin), a fresh push at every apex: drawn from
     the profile's distribution, or with ``push_set`` from the profile's own finite set of pushes
-    (the paper mesh's), to measure what that set alone changes."""
+    (the paper mesh's), to measure what that set alone changes. With ``max_rollouts`` above ``rollouts``,
+    a second stage of ``montecarlo.second_stage`` rollouts follows where it has any (the round robin and the
+    generator go on), so the first ``rollouts`` are those of a one-stage run, and a run without one is it."""
     if len(seeds.states) == 0:
         return None
-    sim = RobotBatch(min(rollouts, 4096), nthread, robot)
-    starts = seeds.states[np.arange(rollouts) % len(seeds.states)]
-    step = apex_map(sim, policy, apex)
     sampler = (disturbances.set_sampler(profile_forces(profile, strength)) if push_set
                else profile_sampler(profile, strength))
-    return steps_to_failure(step, starts, sampler, np.random.default_rng(seed), cap, progress=progress)
+    rng = np.random.default_rng(seed)
+
+    def stage(first: int, n: int) -> MonteCarlo:  # rollouts first .. first + n - 1, on a simulator of their own
+        step = apex_map(RobotBatch(min(n, 4096), nthread, robot), policy, apex)
+        starts = seeds.states[np.arange(first, first + n) % len(seeds.states)]
+        return steps_to_failure(step, starts, sampler, rng, cap, progress=progress)
+
+    mc = stage(0, rollouts)
+    more = second_stage(mc, max_rollouts) if max_rollouts else 0
+    return mc.then(stage(rollouts, more)) if more else mc
 
 
 def trajectory_dimension(policy: Policy, steps: int, transient: int, seed: int, nthread: int = 0,

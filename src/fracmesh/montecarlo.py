@@ -2,7 +2,10 @@
 
 At every step each live rollout draws a fresh disturbance; a rollout ends when
 ``step`` reports failure, or is censored at ``cap`` steps. Censored rollouts are
-not failures: with any censored, the mean is reported as a lower bound.
+not failures: with any censored, the mean is reported as a lower bound. A run may
+have a second stage (``second_stage``): more rollouts where the first stage fell
+early, sized from the first stage alone, so that a case costs at most what one
+that never falls costs.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ class MonteCarlo:
     censored: np.ndarray
     cap: int
     lost_apex: int | None = None
+    stages: tuple[int, ...] | None = None  # rollouts per stage (``then``), None for one stage
 
     @property
     def n(self) -> int:
@@ -66,10 +70,29 @@ class MonteCarlo:
         fell = self.steps[~self.censored]
         return {"apexes": ks, "falls": [int(np.sum(fell <= k)) for k in ks]}
 
+    def then(self, more: MonteCarlo) -> MonteCarlo:
+        """This run followed by ``more`` (a later stage at the same cap): one sample of both stages' rollouts."""
+        if more.cap != self.cap:
+            raise ValueError(f"a later stage must keep the cap ({self.cap}), got {more.cap}")
+        lost = None if self.lost_apex is None or more.lost_apex is None else self.lost_apex + more.lost_apex
+        return MonteCarlo(np.concatenate([self.steps, more.steps]), np.concatenate([self.censored, more.censored]),
+                          self.cap, lost, (*(self.stages or (self.n,)), *(more.stages or (more.n,))))
+
     def summary(self) -> dict:
-        return {"n": self.n, "mean": self.mean, "std": self.std, "stderr": self.stderr, "cap": self.cap,
-                "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex,
-                "falls_within": self.falls_within()}
+        out = {"n": self.n, "mean": self.mean, "std": self.std, "stderr": self.stderr, "cap": self.cap,
+               "censored": self.n_censored, "lower_bound": self.lower_bound, "lost_apex": self.lost_apex,
+               "falls_within": self.falls_within()}
+        return {**out, "stages": list(self.stages)} if self.stages else out
+
+
+def second_stage(first: MonteCarlo, max_rollouts: int) -> int:
+    """Rollouts to add to ``first`` (n rollouts at cap C): the apexes a case that never falls would have
+    spent, n x C, less those spent, at ``first``'s mean apexes per rollout, and at most ``max_rollouts`` in
+    all (0 where nothing fell). Where rollouts fall early the interval around the chance of a fall within k
+    narrows at no more cost than a safe case. The size depends on the first stage only; given it, the added
+    rollouts are independent of the first, so both stages pool as one sample (a two-stage design)."""
+    spare = first.n * first.cap - int(first.steps.sum())
+    return int(max(0, min(max_rollouts - first.n, spare // max(first.mean, 1.0))))
 
 
 def falls_within_of(summary: dict) -> dict | None:

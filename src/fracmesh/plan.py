@@ -166,7 +166,9 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
         return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (bound * EFFICIENCY["mesh"])
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
-        steps = rollouts * capped_apexes(strength, cap, _group(o)) * STEPS_PER_HOP
+        apexes = capped_apexes(strength, cap, _group(o))
+        most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes
+        steps = max(rollouts * apexes, min(most * apexes, rollouts * cap)) * STEPS_PER_HOP
         if "unless-censored" in o:  # skipped where the fresh Monte Carlo (the same rollouts and cap) was censored
             steps *= 1.0 - censored_probability(strength, cap, rollouts, _group(o))
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
