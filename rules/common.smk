@@ -423,16 +423,18 @@ def spec_larger():
     """The larger meshes (random pushes, many box sizes) of the best agents."""
     return {
         "env": ENV,
+        "profile": LM["profile"],
         "agents": {
             a["agent"]: {
                 "regime": a["agent"][5:] if a["agent"].startswith("best_") else "",
                 "trajectory": f"{RES}/dims/{a['agent']}.json",
                 "analyses": {fmt(b): analysis_path(a["agent"], LM["profile"], LM["strength"], b) for b in a["boxes"]},
+                **({"choice": res(f"select/{a['agent']}.json")} if a["agent"] in BEST_AGENTS else {}),
             }
             for a in LM["agents"]
         },
-        **({"per_seed": spec_dims_per_seed(LM["per_seed"]), "per_seed_order": LM["per_seed"]["regimes"]}
-           if LM.get("per_seed") else {}),
+        **({"per_seed": spec_dims_per_seed(LM["per_seed"]), "per_seed_order": LM["per_seed"]["regimes"],
+            "per_seed_profile": LM["per_seed"]["profile"]} if LM.get("per_seed") else {}),
     }
 
 

@@ -250,3 +250,6 @@ def test_each_estimator_keeps_its_colour_in_every_figure():
         "paper": "C0", "sampled": "C4", "paper, 4 draws": "C1"}
     assert figures.estimator_colours(["sampled"]) == {"sampled": "C4"}
     assert figures.estimator_colours(["paper random100", "paper random25"]) == {"paper random100": "C0", "paper random25": "C1"}
+    # the bare name keeps the estimator's colour wherever it comes in the list (the convergence figure's order)
+    assert figures.estimator_colours(["paper random100", "paper random25", "sampled", "paper"]) == {
+        "paper random100": "C1", "paper random25": "C5", "sampled": "C4", "paper": "C0"}

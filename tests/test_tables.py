@@ -139,6 +139,18 @@ def _case(tmp_path, mc, per_box, estimator="paper"):
             "montecarlo_pushset": {"p": mc}}
 
 
+def test_a_censored_monte_carlo_cell_gives_its_bound_and_the_constant_rate_reading():
+    from fracmesh.mfpt_tables import mc_text
+
+    # no fall in 1000 x 100 apexes: the rate is below 3.689 / 1e5 (95 %, exact Poisson), so >= 2.71e4 if constant
+    assert mc_text({"status": "ok", "n": 1000, "censored": 1000, "mean": 100.0, "cap": 100}) == (
+        "≥ 100 (1000/1000 censored at 100; no fall in 1e+05 apexes: ≥ 2.71e+04 at a constant rate)")
+    # 86 falls in 4380 apexes: 4380 / 86 = 50.9 apexes a fall
+    assert mc_text({"status": "ok", "n": 100, "censored": 14, "mean": 43.8, "cap": 100}) == (
+        "≥ 43.8 (14/100 censored at 100; exp. fit 50.9 [41.2, 63.7])")
+    assert mc_text({"status": "ok", "n": 100, "censored": 0, "mean": 8.9, "stderr": 0.7, "cap": 100}) == "8.9 ± 0.7"
+
+
 def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path):
     from fracmesh import mfpt_tables
 
@@ -153,10 +165,13 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert df.converged.tolist()[1:] == ["not converged", "converged", "unresolved"]
     assert df.covers_mc.tolist() == [False, True, True, True]
     assert "| 51 [47, 55] |" in md and "interval misses MC" in md and "convergence unresolved" in md
-    # of the three within 15 % (0.7, 0.5 and 0.3), the cheapest converged one is named, with its interval and verdict
-    assert ("- **paper**: within 15% of Monte Carlo, interval covering it, in 1 of 1 cases (1 of them at a converged "
-            "box): a x30 (box 0.5, 90 states, cost not recorded: 51 [47, 55] against 50; converged).") in md
-    assert "n/a" not in md.split("\n")[4].split("|")[7]  # the exact cell is never bare
+    # three of the four estimates are within 15 % (0.7, 0.5 and 0.3), each box's ratio shown; the cheapest converged
+    # one is named, with its interval and verdict
+    assert ("- **paper**: within 15% of Monte Carlo, interval covering it, at 3 of its 4 estimates, in 1 of 1 cases "
+            "(1 of them at a converged box); estimate ÷ Monte Carlo per box: a x30: box 0.9: 0.40, box 0.7: 0.96 (hit), "
+            "box 0.5: 1.02 (hit), box 0.3: 1.00 (hit). The cheapest hit of each case: a x30 (box 0.5, 90 states, cost "
+            "not recorded: 51 [47, 55] against 50; converged).") in md
+    assert "n/a" not in md.split("\n")[4].split("|")[8]  # the exact cell is never bare
     # the chance of a fall within the Monte Carlo's cap of 500: all 100 rollouts fell, [0.964, 1]; a mesh that
     # computed it at 500 shows its own, one that did not shows n/a
     per_box["0.9"]["fall_within"] = {"apexes": [100, 500], "p": [0.7, 0.999]}
@@ -201,14 +216,15 @@ def test_the_paper_estimate_over_draws_of_its_push_set_is_a_row_with_the_interva
     assert row.mfpt_exact_seeds == pytest.approx(35.50, abs=0.01) and row.n_states == 203 and row.policy_steps == 4000
     assert (row.exact_lo, row.exact_hi) == (pytest.approx(12.8, abs=0.1), pytest.approx(98.4, abs=0.1))
     assert row.covers_mc and not row.false_safe and row.exact_over_mc == pytest.approx(0.709, abs=0.001)
-    assert "| paper, 4 draws | 0.9 | 203 | 4.00e+03 | 35.5 [12.8, 98.4] |" in md
-    assert "- **paper, 4 draws**: within 15% of Monte Carlo, interval covering it, in 0 of 1 cases." in md
+    assert "| paper, 4 draws | p | 0.9 | 203 | 4.00e+03 | 35.5 [12.8, 98.4] |" in md
+    assert ("- **paper, 4 draws**: within 15% of Monte Carlo, interval covering it, at 0 of its 1 estimates, in 0 of 1 "
+            "cases; estimate ÷ Monte Carlo per box: a x30: box 0.9: 0.71.") in md
     # one draw whose mesh never fails: the estimate over draws is infinite, and false-safe where rollouts fall
     case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
     df, md = mfpt_tables.validation({"cases": [case]})
     row = df[df.estimator == "paper, 4 draws"].iloc[0]
     assert pd.isna(row.mfpt_exact_seeds) and row.never_fail == 1 and row.false_safe
-    assert "| paper, 4 draws | 0.9 | 300 | 3.00e+03 | ∞ (never fails) |" in md
+    assert "| paper, 4 draws | p | 0.9 | 300 | 3.00e+03 | ∞ (never fails) |" in md
     # no draws: no row
     case["mesh_draws"]["0.9"] = []
     assert "paper, 1 draws" not in mfpt_tables.validation({"cases": [case]})[1]
@@ -612,6 +628,18 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     a = per_seed["fractal_noise"]["0"]["analyses"]
     a["0.4"], a["0.1"] = write(tmp_path, "one.json", analysis(1)), write(tmp_path, "cap.json", analysis(9999, complete=False))
     assert "| 2 of 4; left out: 0.4 (1 state), 0.1 (incomplete) |" in tables.mesh_dims(spec)[1]
+    # the best agent is seed 0 (its selection file): its dimension here (2.4, other pushes and boxes) against the
+    # same agent's 2 on every seed: moved 0.4, against 1 between the regimes' means; and against the paper's 3.16
+    spec["profile"], spec["per_seed_profile"] = "random100", "linear25"
+    spec["agents"]["best_fractal_noise"] = {**agent("best", 2.4), "regime": "fractal_noise",
+                                            "choice": write(tmp_path, "choice.json", {"best": "fractal_noise_s1"})}
+    md = tables.mesh_dims(spec)[1]
+    assert ("- One agent, two settings: fractal_noise_s1's reachable dim is 2.4 here and 2.5 in Table II on every seed "
+            "(linear25 pushes, boxes 0.4–0.1): the push set and box range move it by 0.1, against 1 between the regimes' "
+            "means there.") in md
+    assert ("- best_fractal_noise (it is fractal_noise_s1; random100 pushes, 4 boxes 0.4–0.1: Table II's setting, over "
+            "a narrower box range than the paper's): trajectory dim") in md
+    assert "trajectory dim 1.2 ± 0.01 against the paper's 1.16 (4 se above)" in md
     # a paper value equal to our range's end as printed is at its edge, not outside it
     assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"
 

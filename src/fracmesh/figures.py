@@ -105,14 +105,17 @@ VARIANT_COLOURS = ("C1", "C5", "C6", "C8", "C9")
 
 
 def estimator_colours(labels) -> dict[str, str]:
-    """A colour for each estimator label of a figure (``ESTIMATOR_COLOURS``): an estimator's first label its own
-    colour, every other label (``paper random25``, ``paper, 4 draws``) the next variant colour."""
-    out, seen, k = {}, set(), 0
+    """A colour for each estimator label of a figure (``ESTIMATOR_COLOURS``): an estimator's own colour to its bare
+    name (``paper``), else to its first label; every other label (``paper random25``, ``paper, 4 draws``) the next
+    variant colour, in order."""
+    labels = list(labels)
+    base = {label: label.split()[0].rstrip(",") for label in labels}
+    own = {b: b if b in labels else next(label for label in labels if base[label] == b)
+           for b in ESTIMATOR_COLOURS if b in base.values()}
+    out, k = {}, 0
     for label in labels:
-        base = label.split()[0].rstrip(",")
-        if base in ESTIMATOR_COLOURS and base not in seen:
-            out[label] = ESTIMATOR_COLOURS[base]
-            seen.add(base)
+        if own.get(base[label]) == label:
+            out[label] = ESTIMATOR_COLOURS[base[label]]
         else:
             out[label] = VARIANT_COLOURS[k % len(VARIANT_COLOURS)]
             k += 1

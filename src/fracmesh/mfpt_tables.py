@@ -40,15 +40,18 @@ def _g(x: float) -> str:
 
 
 def mc_text(mc: dict) -> str:
-    """A Monte Carlo mean for a table cell; where rollouts were censored, the lower bound, and (if some
-    fell) the constant-rate extrapolation with its interval (``montecarlo.exponential_fit``)."""
-    from fracmesh.montecarlo import exponential_fit
+    """A Monte Carlo mean for a table cell; where rollouts were censored, the lower bound, and the constant-rate
+    extrapolation: with its interval if some fell (``montecarlo.exponential_fit``), else the lower end the rate's
+    95 % upper bound gives (``montecarlo.fall_rate``)."""
+    from fracmesh.montecarlo import exponential_fit, fall_rate
 
     if mc.get("status") != "ok":
         return "n/a"
     if mc.get("censored"):
         fit = exponential_fit(mc["mean"], mc["n"], mc["censored"])
-        extra = f"; exp. fit {_g(fit[0])} [{_g(fit[1])}, {_g(fit[2])}]" if fit else ""
+        extra = (f"; exp. fit {_g(fit[0])} [{_g(fit[1])}, {_g(fit[2])}]" if fit else
+                 f"; no fall in {_g(mc['mean'] * mc['n'])} apexes: ≥ {_g(1 / fall_rate(mc['mean'], mc['n'], mc['n'])[2])} "
+                 "at a constant rate")
         return f"≥ {_g(mc['mean'])} ({mc['censored']}/{mc['n']} censored at {mc['cap']}{extra})"
     return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"
 
@@ -190,12 +193,13 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
 
 def _display(rows: list[dict]) -> pd.DataFrame:
     return pd.DataFrame([{
-        "agent": r["agent"], "strength": _g(r["strength"]), "estimator": r["estimator"], "box": _g(r["box"]),
+        "agent": r["agent"], "strength": _g(r["strength"]), "estimator": r["estimator"], "pushes": r["profile"],
+        "box": _g(r["box"]),
         "states": r["n_states"] if r["complete"] else f">= {r['n_states']}",
         "policy steps": f"{r['policy_steps']:.2e}" if r["policy_steps"] else "n/a",
         "exact MFPT [95 %]": mfpt_text(r["mfpt_exact_seeds"], r["_ci"], r["never_fail"]),
         "1/(1-λ₂) [95 %]": mfpt_text(r["mfpt_eigen"], r["_eigen_ci"], r["never_fail"]),
-        "Monte Carlo": r["_mc_text"],
+        "Monte Carlo mean ± SE": r["_mc_text"],
         "exact / MC": f"{r['exact_over_mc']:.2f}" if r["exact_over_mc"] else "n/a",
         FALL_WITHIN: r["_fall_within"],
         "verdict": flags(r)} for r in rows])
@@ -205,7 +209,8 @@ def _csv_frame(rows: list[dict]) -> pd.DataFrame:
     return pd.DataFrame([{k: v for k, v in r.items() if not k.startswith("_")} for r in rows])
 
 
-NOTE = ("Apexes to failure. exact: (I - Q) m = 1 averaged over the seed boxes, where the Monte Carlo rollouts "
+NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was built on; the Monte Carlo draws afresh "
+        "from its distribution. exact: (I - Q) m = 1 averaged over the seed boxes, where the Monte Carlo rollouts "
         "start; 1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
         "the Dirichlet posterior of its transition counts (Jeffreys-like prior of total weight 1 per row, spread "
         "over its observed targets and failure), so a mesh that never fails still gets a finite range: ∞ means the "
@@ -299,19 +304,40 @@ def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     return _csv_frame(rows), md
 
 
+def _hit(r: dict, tol: float) -> bool:
+    """The estimate is within ``tol`` of Monte Carlo's mean and its interval covers it."""
+    return r["exact_over_mc"] is not None and abs(r["exact_over_mc"] - 1) < tol and bool(r["covers_mc"])
+
+
+def _ratios_by_box(rs: list[dict], tol: float) -> str:
+    """'box 1 (random25): 0.63, box 0.9: 0.76 (hit), ...': each estimate of one case ÷ Monte Carlo, coarsest box
+    first (the profile named where the case has several), a never-failing one as ∞."""
+    several = len({r["profile"] for r in rs}) > 1
+    parts = []
+    for r in sorted(rs, key=lambda r: (r["profile"], -r["box"])):
+        ratio = "∞" if r["exact_over_mc"] is None and r["never_fail"] else (
+            "n/a" if r["exact_over_mc"] is None else f"{r['exact_over_mc']:.2f}")
+        parts.append(f"box {r['box']:g}" + (f" ({r['profile']})" if several else "") + f": {ratio}"
+                     + (" (hit)" if _hit(r, tol) else ""))
+    return ", ".join(parts)
+
+
 def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
-    """Per estimator, in words from the rows: in how many cases (agent, strength) with a finite Monte Carlo
-    mean some estimate came within ``tol`` with an interval covering it, at which box, states and cost;
-    and the false-safe estimates."""
+    """Per estimator, in words from the rows: of its estimates (one per box and push set) in cases (agent,
+    strength) with a finite Monte Carlo mean, how many came within ``tol`` with an interval covering it, each
+    case's ratios box by box (a case is not a hit because one box of several is), and for the cases with a hit
+    the cheapest one's box, states and cost; and the false-safe estimates."""
     out = []
     finite = {(r["agent"], r["strength"]) for r in rows if r["mc_mean"] is not None and not r["mc_censored"]}
     for est in dict.fromkeys(r["estimator"] for r in rows):
         cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows
                                    if r["estimator"] == est and (r["agent"], r["strength"]) in finite))
-        hits, n_conv = [], 0
+        hits, n_conv, per_case, n_est, n_hit = [], 0, [], 0, 0
         for case in cases:
-            good = [r for r in rows if (r["agent"], r["strength"]) == case and r["estimator"] == est
-                    and r["exact_over_mc"] is not None and abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
+            mine = [r for r in rows if (r["agent"], r["strength"]) == case and r["estimator"] == est]
+            good = [r for r in mine if _hit(r, tol)]
+            n_est, n_hit = n_est + len(mine), n_hit + len(good)
+            per_case.append(f"{case[0]} x{case[1]:g}: {_ratios_by_box(mine, tol)}")
             if good:
                 # the cheapest at a converged box, else the cheapest
                 r = min(good, key=lambda r: (r.get("converged") != "converged", r["policy_steps"] or math.inf))
@@ -323,9 +349,11 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
                             f"{r['mfpt_exact_seeds']:.3g}" + (f" [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else "")
                             + f" against {r['mc_mean']:.3g}; {conv})")
                 n_conv += r.get("converged") == "converged"
-        out.append(f"- **{est}**: within {tol:.0%} of Monte Carlo, interval covering it, in {len(hits)} of "
-                   f"{len(cases)} cases" + (f" ({n_conv} of them at a converged box)" if hits else "")
-                   + (": " + "; ".join(hits) if hits else "") + ".")
+        out.append(f"- **{est}**: within {tol:.0%} of Monte Carlo, interval covering it, at {n_hit} of its {n_est} "
+                   f"estimates, in {len(hits)} of {len(cases)} cases"
+                   + (f" ({n_conv} of them at a converged box)" if hits else "")
+                   + (f"; estimate ÷ Monte Carlo per box: {'; '.join(per_case)}" if cases else "")
+                   + (". The cheapest hit of each case: " + "; ".join(hits) if hits else "") + ".")
     fs = [r for r in rows if r["false_safe"]]
     if fs:
         out.append("- **False-safe** (never fails, rollouts fall): " + "; ".join(

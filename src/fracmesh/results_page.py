@@ -36,9 +36,11 @@ CAPTIONS = {  # what each figure shows, under it on the page
                  "spread slightly along x so equal sizes stay apart); ▲ with an arrow: a mesh stopped by the size cap, a "
                  "lower bound; solid line: our mean over seeds (large ▲: a mean that counts capped meshes, a lower "
                  "bound); dashed: the paper's mean (the same statistic); dotted: our geometric mean.",
-    "mesh_sizes": "Mesh size against box size for the agents of Table II (log–log, box in each agent's training σ "
-                  "units); minus the slope of a least-squares line through an agent's complete meshes of more than "
-                  "one state is its reachable mesh dimension (Table II gives it with its standard error; no line is drawn).",
+    "mesh_sizes": "Mesh size against box size for the best agents of Table II (log–log, box in each agent's training σ "
+                  "units; the lines join an agent's meshes, they are not fits); minus the slope of a least-squares line "
+                  "through an agent's complete meshes of more than one state is its reachable mesh dimension (Table II "
+                  "gives it with its standard error; the fit is not drawn). Over a box range this narrow a size can even "
+                  "fall as the box shrinks: the dimension is a slope through a few points, not a limit.",
     "mass": "Mass concentration of the high-resolution mesh (named above): the fraction of the transition mass "
             "(column sums of the transient block) carried by the heaviest fraction of the states; ×: the paper's point.",
     "pca": "The states of the mesh named above (config `pca`: one that has failures) on their top "
@@ -61,8 +63,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
                             "figure above: the rollouts' share with its exact 95 % interval, each estimator's chain at "
                             "each box and push set (the paper estimator also with 25 pushes where the case has them).",
-    "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (also "
-                   "with 25 pushes at the coarsest box) and the sampled cell map; as in the MFPT figure.",
+    "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (blue "
+                   "where a case has one push set; orange and brown for the 100 and 25 pushes where it has both) and the "
+                   "sampled cell map (purple); as in the MFPT figure. Each case's push set is the table's pushes column.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
                   "squares; a bar with an up-arrow: censored, a lower bound, with how many of the rollouts fell before the cap where some did), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "

@@ -409,6 +409,8 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     rows, paper = [], paper_values(spec, PAPER_MESH_DIMS)
     for label, a in spec["agents"].items():
         rows.append({"kind": "best", "agent": label, **_dims_row(a),
+                     "same_as": atomic.read_json(a["choice"]).get("best") if a.get("choice") else None,
+                     "boxes": sorted(map(float, a["analyses"]), reverse=True),
                      **dict(zip(("paper_trajectory_dim", "paper_reachable_dim"), paper.get(a.get("regime", ""), (None, None))))})
     per_seed = spec.get("per_seed") or {}
     for regime, seeds in per_seed.items():
@@ -418,7 +420,7 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
     best = df[df.kind == "best"].copy()
     best["meshes"] = [fitted_text(r) for r in best.itertuples()]
     best = best.rename(columns={"meshes": "meshes fitted"}).drop(
-        columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out") if c in df])
+        columns=[c for c in ("kind", "regime", "seed", "of_meshes", "left_out", "same_as", "boxes") if c in df])
     md = _markdown(best, "Table II: mesh dimensions of the best agents",
                    "Trajectory dimension: D_m of one long undisturbed rollout's observations; reachable "
                    "dimension: least-squares slope of log mesh size on log(1/box) over the complete meshes of more "
@@ -427,10 +429,46 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
                    "independent draws; one agent's meshes at nearby boxes are not (a size can even fall as the box "
                    "shrinks), so it understates: the spread between seeds (Table II on every seed) is the uncertainty "
                    "to read.")
+    facts = best_against_paper(df, spec)
     if per_seed:
-        df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"))
+        df, text = _dims_per_seed(df, per_seed, paper, spec.get("per_seed_order"), facts)
         md += "\n" + text
+    elif facts:
+        md += "\n" + findings.block("Findings (computed from this table):\n\n" + "\n".join(facts)) + "\n"
     return df, md
+
+
+def best_against_paper(df: pd.DataFrame, spec: dict) -> list[str]:
+    """Findings on the best agents' rows, the like-for-like comparison with the paper (its best seed, its push
+    kind): each dimension's distance from the paper's in its own standard errors; and where the same agent is
+    also in Table II on every seed (other pushes and boxes), how far its reachable dimension moves between the
+    two settings, beside the difference between the regimes' means there."""
+    out, seeds = [], df[df.kind == "seed"].set_index("agent") if "kind" in df else df.iloc[:0]
+    means = {r: g.reachable_dim.mean() for r, g in seeds.groupby("regime")} if len(seeds) else {}
+    for r in df[df.kind == "best"].itertuples():
+        where = ((f"it is {r.same_as}; " if r.same_as else "")
+                 + f"{spec.get('profile', 'its')} pushes, {len(r.boxes)} boxes {r.boxes[0]:g}–{r.boxes[-1]:g}")
+        parts = []
+        for col, name in (("trajectory_dim", "trajectory dim"), ("reachable_dim", "reachable dim")):
+            ours, se, p = getattr(r, col), getattr(r, f"{col}_se"), getattr(r, f"paper_{col}")
+            if ours is None or pd.isna(ours) or p is None or pd.isna(p):
+                continue
+            z = (ours - p) / se if se and not pd.isna(se) and se > 0 else None
+            parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {p:g}"
+                         + ("" if z is None else f" ({abs(z):.2g} se {'below' if z < 0 else 'above'})"))
+        if parts:
+            out.append(f"- {r.agent} ({where}: Table II's setting, over a narrower box range than the paper's): "
+                       + "; ".join(parts) + ".")
+        if r.same_as in seeds.index and not pd.isna(r.reachable_dim) and len(means) >= 2:
+            other = seeds.loc[r.same_as]
+            gap = max(means.values()) - min(means.values())
+            bs = sorted({float(b) for ss in spec["per_seed"].values() for a in ss.values() for b in a["analyses"]})
+            out.append(f"- One agent, two settings: {r.same_as}'s reachable dim is {_sig(r.reachable_dim)} here and "
+                       f"{_sig(other.reachable_dim)} in Table II on every seed ({spec.get('per_seed_profile', 'other')} "
+                       f"pushes, boxes {bs[-1]:g}–{bs[0]:g}): the push set and box range move it by "
+                       f"{abs(r.reachable_dim - other.reachable_dim):.2g}, against {gap:.2g} between the regimes' means "
+                       "there. A dimension is a property of agent, push set and box range together.")
+    return out
 
 
 def fitted_text(r: Any) -> str:
@@ -454,7 +492,8 @@ def _against(p: float, lo: float, hi: float) -> str:
     return "at the edge of" if _sig(p) in (_sig(lo), _sig(hi)) else "outside"
 
 
-def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[str] | None = None) -> tuple[pd.DataFrame, str]:
+def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[str] | None = None,
+                   first: list[str] | None = None) -> tuple[pd.DataFrame, str]:
     """Table II over every seed: the seeds' rows, each regime's mean [95 % t interval], and the Wilcoxon
     signed-rank test between the first two regimes, seed by seed (Holm over the two columns). The paper's
     values are its best seed's (the smallest mesh), so each is set against our seeds' range and our mean."""
@@ -514,7 +553,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                                  "seed): " + _against(p, lo, hi) + f" our seeds' range [{_sig(lo)}, "
                                  f"{_sig(hi)}], " + _against(p, m[1], m[2])
                                  + f" our mean's 95 % t interval [{_sig(m[1])}, {_sig(m[2])}].")
-        lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join(facts))]
+        lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join((first or []) + facts))]
     return out, "\n".join(lines) + "\n"
 
 
