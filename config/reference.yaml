@@ -4,7 +4,7 @@
 ars:
   # the paper's four regimes and the equal-training control (issue 20), its seeds as they are committed
   regimes: [standard, standard_noise, fractal, fractal_noise, standard_long]
-  regime_seeds: {standard_long: [0, 1, 2, 3]}
+  regime_seeds: {standard_long: [0, 1, 2, 3, 4]}
   seeds: [0, 1, 2, 3, 4]
   epochs: 200            # standard / standard_noise from zero weights
   fractal_epochs: 250    # fractal / fractal_noise: the paper's 250 more, from the same seed's standard agent
