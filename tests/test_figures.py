@@ -16,7 +16,7 @@ def write(tmp_path, name, obj):
 
 def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tmp_path):
     fell = write(tmp_path, "mc.json", {"status": "ok", "mean": 12.0, "stderr": 1.0, "censored": 0, "n": 100})
-    capped = write(tmp_path, "cap.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "censored": 100, "n": 100})
+    capped = write(tmp_path, "cap.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "censored": 100, "n": 100, "cap": 100})
     empty = write(tmp_path, "none.json", {"status": "no_hop: fell"})
     fails = write(tmp_path, "a.json", {"status": "ok", "complete": True, "mfpt_exact_seeds": 10.0,
                                        "mfpt_exact_ci": [8.0, 13.0], "never_fail": 0})
@@ -31,6 +31,9 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     assert [t.get_text() for t in shown[0].texts if t.get_text()] == ["∞"]  # the censored mean's arrow has no text
     labels = shown[0].get_legend_handles_labels()[1]
     assert "Monte Carlo, censored: ≥ (arrow)" in labels and "mesh exact MFPT [95 %], own push set" in labels
+    # no fall in 100 x 100 apexes: the Monte Carlo cannot tell an MFPT above 1e4 / 3 from never
+    res = next(ln for ln in shown[0].lines if ln.get_label().startswith("Monte Carlo's resolution"))
+    assert np.allclose(res.get_ydata(), [1e4 / 3])
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
     # five agents on a 4-wide grid, one of them false-safe (never fails at x1 while its rollouts fall): every
@@ -49,10 +52,12 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     far = write(tmp_path, "far.json", {"status": "ok", "complete": True, "mfpt_exact_seeds": 2e4, "mfpt_exact_ci": [1e4, 3e4],
                                        "never_fail": 0})
     spec["agents"]["a0"]["1"]["draws"] = [fails, far]
+    spec["agents"]["a1"]["1"]["draws"] = [safe, fails]  # the own mesh fails, another draw's never does
     fig = plt.figure()
     figures.robustness(spec, fig)
-    a0, a2 = [ax for ax in fig.axes if ax.axison][0], [ax for ax in fig.axes if ax.axison][2]
+    a0, a1, a2 = [ax for ax in fig.axes if ax.axison][:3]
     assert [t.get_text() for t in a2.texts if t.get_text()] == ["∞ 2/3\nFALSE-\nSAFE"]
+    assert [t.get_text() for t in a1.texts if t.get_text()] == ["∞ 1/3\nother\ndraws\nFALSE-\nSAFE"]
     line = next(ln for ln in a2.lines if ln.get_label() == "mesh on another push-set draw")
     assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [figures.DODGE["draws"]])
     crosses = next(ln for ln in a0.lines if ln.get_label() == "mesh on another push-set draw")

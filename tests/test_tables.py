@@ -97,6 +97,10 @@ def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_paper
     # 65 +- 12.7 x 7.07 / sqrt 2 and 120 +- 12.7 x 28.3 / sqrt 2 (two seeds: t(0.975, 1) = 12.7) both cover the paper's
     assert ("- standard against the paper's means: ours below at boxes 0.3; at or above at 0.4; the paper's mean lies "
             "outside our mean's 95 % t interval at none of 2 boxes.") in md
+    # 120 - 12.7 x 28.3 / sqrt 2 < 0 at 0.3 (65 - 63.5 > 0 at 0.4): that interval is named as reaching below 0
+    assert ("  - standard: that interval (mean ± t s / √n, not in the table) reaches below 0 at 0.3: a symmetric "
+            "interval on sizes this skewed is an order, not a test.") in md
+    assert "its meshes built with pushes along z" in md
     # 30 and 31 at 0.4: 30.5 +- 6.4 lies below 64.9
     low = {**spec, "regimes": {**spec["regimes"], "standard": {s: {**spec["regimes"]["standard"][s], "0.4": write(
         tmp_path, f"low{s}.json", analysis(30 + int(s)))} for s in ("0", "1")}}}

@@ -360,7 +360,8 @@ def robustness(spec: dict, fig) -> None:
     was built on other draws), each other draw as a cross, and in a grey strip above the axis: a draw
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
     draws (red where the rollouts fall: FALSE-SAFE); each other estimator's mesh at the same box (robustness.estimators)
-    as hexagons right of the draws, its ∞ in the strip. Agents without a gait are named in a sentence below."""
+    as hexagons right of the draws, its ∞ in the strip; dashed, where some strength saw no fall in n x cap apexes,
+    the Monte Carlo's resolution n cap / 3 (the rule of three). Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
@@ -378,6 +379,10 @@ def robustness(spec: dict, fig) -> None:
             if verdict.mc_falls(mc[i]):  # some fell before the cap: how many, beside the bound
                 ax.text(x[i] / 1.04, mc[i]["mean"], f"{mc[i]['n'] - mc[i]['censored']}/{mc[i]['n']}\nfell", ha="right",
                         va="center", fontsize=5, color="tab:green")
+        quiet = [mc[i]["n"] * mc[i]["cap"] for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
+        if quiet:  # no fall in n x cap apexes bounds the rate below ~3 / (n cap): MFPTs above n cap / 3 look like never
+            ax.axhline(max(quiet) / 3, color="0.4", ls="--", lw=0.8,
+                       label="Monte Carlo's resolution: above it, not told from never")
         own = mfpt_tables.draw_mfpts(an)
         _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
         colours = estimator_colours(["paper", *est])
@@ -410,7 +415,8 @@ def robustness(spec: dict, fig) -> None:
             unsafe = verdict.mc_falls(mc[i])  # rollouts fall where some draw's mesh says never: false-safe
             mine = math.isinf(own[i] or 0)  # the own mesh never fails (blue), or only other draws (orange)
             color = "red" if unsafe else "tab:blue" if mine else "tab:orange"
-            label = "∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
+            label = ("∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("" if mine else "\nother\ndraws")
+                     + ("\nFALSE-\nSAFE" if unsafe else ""))
             ax.text(x[i] * DODGE["own" if mine else "draws"], top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
         ax.set_yscale("log")
         ax.set_ylim(0.8, top * 12)
@@ -458,8 +464,8 @@ def _sweep_panels(spec: dict, fig, sharex: bool = True) -> tuple[list[tuple], np
 
 
 def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel: str, legend_at: str) -> None:
-    """Titles, log strength axes, labels on the outer panels, the legend, and a sentence naming the agents without
-    a gait (no Monte Carlo, no panel)."""
+    """Titles, log strength axes, labels on the outer panels, the legend (in the first free panel, else the first
+    panel's ``legend_at``), and a sentence naming the agents without a gait (no Monte Carlo, no panel)."""
     cols = min(4, max(len(data), 1))
     for ax, (agent, x, *_) in zip(axes, data):
         ax.set_title(agent, fontsize=8)
@@ -476,7 +482,13 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
             ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
     for ax in axes[::cols]:
         ax.set_ylabel(ylabel, fontsize=8)
-    if data:
+    if data and len(axes) > len(data):  # a free panel: the legend there, off the data, of every panel's marks
+        marks = {}
+        for ax in axes[:len(data)]:
+            for h, label in zip(*ax.get_legend_handles_labels()):
+                marks.setdefault(label, h)
+        axes[len(data)].legend(list(marks.values()), list(marks), fontsize=7, loc="center")
+    elif data:
         axes[0].legend(fontsize=6, loc=legend_at)
     missing = [a for a in spec["agents"] if a not in {d[0] for d in data}]
     if missing:

@@ -428,8 +428,9 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
-                   findings.block("\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t)
-                                  + "\n\n" + trust_guide(rows)) + "\n\n" + NOTE)
+                   findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
+                                  + "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t))
+                   + "\n\n" + NOTE)
     return _csv_frame(rows), md
 
 

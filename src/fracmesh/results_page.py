@@ -46,7 +46,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "pca": "The states of the mesh named above (config `pca`: one that has failures) on their top "
            "three principal components (normalised units, each axis with its share of the variance), coloured by their "
            "share of the failure flux of the chain started at the seeds (log scale; grey: no failing push); ringed in "
-           "red: the fewest states that carry 99 % of the failures.",
+           "red: the fewest states that carry 99 % of the failures. The flux is the mesh chain's: where that chain's "
+           "MFPT is far from the rollouts' (the MFPT tables give this mesh's), it ranks where the mesh fails, not "
+           "surely where the robot does.",
     "transition_matrix": "The high-resolution mesh's transition matrix: a dot where state i (row) reaches state j "
                          "(column) under some push, states in discovery order; column 0, marked, is the absorbing "
                          "failure state.",
@@ -65,7 +67,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
                             "each box and push set (the paper estimator also with 25 pushes where the case has them).",
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (blue "
                    "where a case has one push set; orange and brown for the 100 and 25 pushes where it has both) and the "
-                   "sampled cell map (purple); as in the MFPT figure. Each case's push set is the table's pushes column.",
+                   "sampled cell map (purple); as in the MFPT figure. Each case's push set is the table's pushes column; "
+                   "a case's further push sets (config convergence.cases) are meshed at its coarsest box only.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
                   "squares; a bar with an up-arrow: censored, a lower bound, with how many of the rollouts fell before the cap where some did), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "
@@ -74,7 +77,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
                   "where the rollouts fall there. Purple hexagons, rightmost (robustness.estimators): the sampled cell "
-                  "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails.",
+                  "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails. Dashed "
+                  "grey: the Monte Carlo's resolution where some strength saw no fall (rollouts × cap / 3 apexes, the rule "
+                  "of three): an estimate above it cannot be told from never by these rollouts.",
     "fall_within": "The chance of a fall within k apexes (k under each strength's tick: the table's) against push strength, "
                    "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
                    "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "

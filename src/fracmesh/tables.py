@@ -362,6 +362,14 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
                       "below the paper's)" if capped else "")
                    + f"; the paper's mean lies outside our mean's 95 % t interval at {_boxes(outside.box.tolist())}"
                    + (f" of {len(g) - len(capped)} boxes" if len(g) - len(capped) > 1 else "") + ".")
+        negative = g[g["mean"] - h < 0].box.tolist()
+        if negative:
+            out.append(f"  - {regime.replace('_', ' ')}: that interval (mean ± t s / √n, not in the table) reaches below 0 "
+                       f"at {_boxes(negative)}: a symmetric interval on sizes this skewed is an order, not a test.")
+    if len(vs):
+        out.append("- The paper's means are over its 10 seeds, its meshes built with pushes along z (its code's sine / "
+                   "cosine swap: report/differences.md), ours along x as its text says: the comparison is with the "
+                   "paper's text, not a rerun of its numbers.")
     ps = [t for t in tests if t["p_holm"] is not None]
     if ps:
         best = min(ps, key=lambda t: t["p_value"])
