@@ -511,7 +511,8 @@ def mfpt_case(agent, profile, strength, boxes, estimators, more_profiles=(), roo
             for p in more_profiles:
                 est[f"paper {p}"] = {fmt(boxes[0]): estimate_path(e, agent, p, strength, boxes[0], root)}
     case = {"agent": agent, "profile": profile, "strength": fmt(strength), "estimators": est,
-            "montecarlo": mc_path(agent, profile, strength, root=root)}
+            "montecarlo": mc_path(agent, profile, strength, root=root),
+            **({"estimator_profiles": {f"paper {p}": p for p in more_profiles}} if more_profiles else {})}
     if pushset:
         case["montecarlo_pushset"] = {profile: mc_path(agent, profile, strength, "montecarlo_pushset", root)}
     return case

@@ -31,9 +31,9 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     assert [t.get_text() for t in shown[0].texts if t.get_text()] == ["∞"]  # the censored mean's arrow has no text
     labels = shown[0].get_legend_handles_labels()[1]
     assert "Monte Carlo, censored: ≥ (arrow)" in labels and "mesh exact MFPT [95 %], own push set" in labels
-    # no fall in 100 x 100 apexes: the Monte Carlo cannot tell an MFPT above 1e4 / 3 from never
+    # no fall in 100 x 100 apexes: the rate is below 3.689e-4 (exact 95 %), so an MFPT above 2711 looks like never
     res = next(ln for ln in shown[0].lines if ln.get_label().startswith("Monte Carlo's resolution"))
-    assert np.allclose(res.get_ydata(), [1e4 / 3])
+    assert np.allclose(res.get_ydata(), [1e4 / 3.6889], rtol=1e-4)
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
     # five agents on a 4-wide grid, one of them false-safe (never fails at x1 while its rollouts fall): every

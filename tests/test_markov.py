@@ -265,6 +265,9 @@ def test_a_second_stage_spends_what_a_safe_case_would_and_pools_with_the_first()
     slow = MonteCarlo(np.full(100, 40), np.zeros(100, bool), 100)
     assert second_stage(slow, 1000) == 150  # (10000 - 4000) / 40
     assert second_stage(fast, 50) == 0  # already above max_rollouts
+    assert second_stage(fast, 150) == 0  # 50 more would not double the 100: a one-stage run
+    nearly = MonteCarlo(np.r_[np.full(98, 100), 3, 5], np.r_[np.ones(98, bool), False, False], 100)
+    assert second_stage(nearly, 1000) == 0  # 2 fell early, 98 reached the cap: (10000 - 9808) / 98 = 1 more only
     # a walk whose exact MFPT is 3 (2L + 1 - 3) = 30 from 3 on 0..L=6: the pooled two-stage mean agrees with it
     sampler = lambda rng, n: rng.choice([-1.0, 1.0], size=(n, 1))
     rng = np.random.default_rng(4)

@@ -509,7 +509,8 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
             "apexes or more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
             "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2, above it in 1 of 1 rows (sign test, "
-            "two-sided p = 1). No row") in text
+            "two-sided p = 1) (every row's mesh is built on the same draw of the profile's pushes, so its rows share "
+            "that draw's error: the sign test treats them as independent, the draws below do not). No row") in text
     df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
     assert ("within them in 0; its 95 % interval (1 rows) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(
@@ -517,7 +518,8 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
     assert "in 0 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 1;" in tables.onset_findings(
         tables.failure_onset(df), df)
-    assert "a sweep with no fall bounds the fall rate below about 3/600 per apex" in text and "above ~200 cannot" in text
+    # no fall in 600 apexes: below 3.689 / 600 = 0.0061 per apex (exact 95 %), an MFPT above ~163 looks like never
+    assert "a strength with no fall bounds the fall rate below 0.0061 per apex" in text and "above ~163 cannot" in text
 
 
 def test_the_sweep_counts_agents_that_fall_at_once_apart_flags_bounded_ratios_and_judges_the_draws():

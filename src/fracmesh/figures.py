@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 from fracmesh import atomic, markov, mfpt_tables, verdict  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
+from fracmesh.montecarlo import fall_rate  # noqa: E402
 
 
 def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
@@ -205,7 +206,7 @@ def survival(spec: dict, fig) -> None:
     finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
     rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
     sentence."""
-    from fracmesh.montecarlo import dkw_halfwidth, fall_rate, share_fallen
+    from fracmesh.montecarlo import dkw_halfwidth, share_fallen
 
     cases = [(c, *mfpt_tables.case_survival(c)) for c in spec["cases"]]
     shown = [t for t in cases if t[2] and any(t[2]["falls"])]
@@ -361,7 +362,7 @@ def robustness(spec: dict, fig) -> None:
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
     draws (red where the rollouts fall: FALSE-SAFE); each other estimator's mesh at the same box (robustness.estimators)
     as hexagons right of the draws, its ∞ in the strip; dashed, where some strength saw no fall in n x cap apexes,
-    the Monte Carlo's resolution n cap / 3 (the rule of three). Agents without a gait are named in a sentence below."""
+    the Monte Carlo's resolution, the inverse of the fall rate's exact 95 % bound (``montecarlo.fall_rate``). Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
@@ -379,9 +380,9 @@ def robustness(spec: dict, fig) -> None:
             if verdict.mc_falls(mc[i]):  # some fell before the cap: how many, beside the bound
                 ax.text(x[i] / 1.04, mc[i]["mean"], f"{mc[i]['n'] - mc[i]['censored']}/{mc[i]['n']}\nfell", ha="right",
                         va="center", fontsize=5, color="tab:green")
-        quiet = [mc[i]["n"] * mc[i]["cap"] for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
-        if quiet:  # no fall in n x cap apexes bounds the rate below ~3 / (n cap): MFPTs above n cap / 3 look like never
-            ax.axhline(max(quiet) / 3, color="0.4", ls="--", lw=0.8,
+        quiet = [(mc[i]["cap"], mc[i]["n"]) for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
+        if quiet:  # no fall in n x cap apexes: the rate's exact 95 % bound; MFPTs above its inverse look like never
+            ax.axhline(max(1 / fall_rate(c, n, n)[2] for c, n in quiet), color="0.4", ls="--", lw=0.8,
                        label="Monte Carlo's resolution: above it, not told from never")
         own = mfpt_tables.draw_mfpts(an)
         _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")

@@ -129,9 +129,9 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                 r = atomic.read_json(path)
                 ok = r.get("status") == "ok" and r.get("complete")
                 exact = _num(r.get("mfpt_exact_seeds")) if ok else None
-                block.append({
-                    "agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
-                    "estimator": label, "box": float(box), "n_states": r.get("n_states"), "complete": r.get("complete"),
+                block.append({  # the push set: the case's, or the further one an estimator label names
+                    "agent": case["agent"], "profile": case.get("estimator_profiles", {}).get(label, case["profile"]),
+                    "strength": float(case["strength"]), "estimator": label, "box": float(box), "n_states": r.get("n_states"), "complete": r.get("complete"),
                     "policy_steps": r.get("policy_steps"), "never_fail": r.get("never_fail"),
                     "mfpt_exact_seeds": exact, "exact_lo": (r.get("mfpt_exact_ci") or [None, None])[0] if ok else None,
                     "exact_hi": (r.get("mfpt_exact_ci") or [None, None])[1] if ok else None,

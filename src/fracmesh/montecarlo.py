@@ -88,11 +88,14 @@ class MonteCarlo:
 def second_stage(first: MonteCarlo, max_rollouts: int) -> int:
     """Rollouts to add to ``first`` (n rollouts at cap C): the apexes a case that never falls would have
     spent, n x C, less those spent, at ``first``'s mean apexes per rollout, and at most ``max_rollouts`` in
-    all (0 where nothing fell). Where rollouts fall early the interval around the chance of a fall within k
-    narrows at no more cost than a safe case. The size depends on the first stage only; given it, the added
-    rollouts are independent of the first, so both stages pool as one sample (a two-stage design)."""
+    all; 0 unless that at least doubles n (the rollouts "fell early": they spent under half the budget),
+    so a case where nearly every rollout reached the cap keeps its one-stage run. Where rollouts fall early
+    the interval around the chance of a fall within k narrows at no more cost than a safe case. The size
+    depends on the first stage only; given it, the added rollouts are independent of the first, so both
+    stages pool as one sample (a two-stage design: its intervals are exact given the final n)."""
     spare = first.n * first.cap - int(first.steps.sum())
-    return int(max(0, min(max_rollouts - first.n, spare // max(first.mean, 1.0))))
+    more = int(max(0, min(max_rollouts - first.n, spare // max(first.mean, 1.0))))
+    return more if more >= first.n else 0
 
 
 def falls_within_of(summary: dict) -> dict | None:

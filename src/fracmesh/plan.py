@@ -167,8 +167,9 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
         apexes = capped_apexes(strength, cap, _group(o))
-        most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes
-        steps = max(rollouts * apexes, min(most * apexes, rollouts * cap)) * STEPS_PER_HOP
+        most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes,
+        total = min(most, rollouts * cap / apexes)  # and only where it at least doubles the rollouts
+        steps = (total if total >= 2 * rollouts else rollouts) * apexes * STEPS_PER_HOP
         if "unless-censored" in o:  # skipped where the fresh Monte Carlo (the same rollouts and cap) was censored
             steps *= 1.0 - censored_probability(strength, cap, rollouts, _group(o))
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])

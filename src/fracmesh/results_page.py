@@ -78,8 +78,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
                   "where the rollouts fall there. Purple hexagons, rightmost (robustness.estimators): the sampled cell "
                   "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails. Dashed "
-                  "grey: the Monte Carlo's resolution where some strength saw no fall (rollouts × cap / 3 apexes, the rule "
-                  "of three): an estimate above it cannot be told from never by these rollouts.",
+                  "grey: the Monte Carlo's resolution where some strength saw no fall (the inverse of the fall rate's exact "
+                  "95 % bound, rollouts × cap / 3.69 apexes): an estimate above it cannot be told from never by these "
+                  "rollouts.",
     "fall_within": "The chance of a fall within k apexes (k under each strength's tick: the table's) against push strength, "
                    "one panel per agent: the share of rollouts that fell with its exact 95 % interval (green squares), "
                    "the mesh's chain from the seed boxes on its own push set (blue circles; 0: it never fails; red "

@@ -15,6 +15,7 @@ import pandas as pd
 
 from fracmesh import atomic, findings, high_res, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
+from fracmesh.montecarlo import fall_rate
 from fracmesh.robots import HOPPER, Robot
 
 PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
@@ -691,7 +692,6 @@ def push_newtons(profile: dict, strength: float) -> str:
 def fall_rate_cells(mc: dict) -> dict:
     """A Monte Carlo's falls per apex (``montecarlo.fall_rate``, exact 95 %) as numbers and a table cell:
     '0.045 [0.037, 0.055]', or '0 (< 3.69e-04)' where none fell; nothing without a Monte Carlo."""
-    from fracmesh.montecarlo import fall_rate
 
     if mc.get("status") != "ok" or not mc.get("n"):
         return {}
@@ -723,18 +723,22 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     cells = [f"{r['agent']} x{r['strength']:g} within {r['p_fall_k']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_fall_mc'])} "
              f"[{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}], {sd}" for r, sd in zip(mid.to_dict("records"), sides)]
     agree = ends[[side(r) == "inside" for r in ends.to_dict("records")]]
+    differ = [f"{r['agent']} x{r['strength']:g}, {pt(r[col])} against [{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}]"
+              for r in ends[~ends.index.isin(agree.index)].to_dict("records")]
     unsafe = agree[false_safe_mask(agree, est)].to_dict("records")
     return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
             f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
             f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
             + (f": {'; '.join(cells)}" if cells else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
-            f"agrees in {len(agree)}"
+            f"agrees in {len(agree)}" + (f" (not in {'; '.join(differ)})" if differ else "")
             + (f", {len(unsafe)} of them FALSE-SAFE rows whose rollouts fell only after k ("
                + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + "): agreement at k, not safety"
                if unsafe else "")
             + ": a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
-            "no evidence of safety. The point of the chain is compared, not its posterior."]
+            "no evidence of safety. The point of the chain is compared, not its posterior: with more rollouts the "
+            "interval narrows, so a chain can only lose 'inside' verdicts, and 'optimistic' says where the point lies, "
+            "not that its posterior misses."]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
@@ -804,9 +808,10 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
-        out.append(f"- Resolution: with {n} rollouts capped at {cap:g} apexes, a sweep with no fall bounds the fall "
-                   f"rate below about 3/{n * cap:g} per apex (95 %, the rule of three): an MFPT above ~{n * cap / 3:.3g} "
-                   "cannot be told from never.")
+        hi = fall_rate(cap, n, n)[2]  # no fall in n x cap apexes
+        out.append(f"- Resolution: with {n} rollouts capped at {cap:g} apexes, a strength with no fall bounds the fall "
+                   f"rate below {hi:.2g} per apex (the exact 95 % Poisson bound, as in the falls-per-apex lines): an "
+                   f"MFPT above ~{1 / hi:.3g} cannot be told from never.")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
@@ -846,7 +851,9 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                 + _sides(slow[col], None, None, slow)
                 + (f"; its 95 % interval ({len(ci)} rows) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
                 + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}, "
-                + sign_text(ratio))
+                + sign_text(ratio)
+                + ("" if est else " (every row's mesh is built on the same draw of the profile's pushes, so its rows "
+                   "share that draw's error: the sign test treats them as independent, the draws below do not)"))
         if "draws_over" in slow and not est:
             over = slow[slow.draws_over.notna()]
             fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
