@@ -178,8 +178,8 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     assert np.allclose(bars.lines[0].get_ydata(), [0.4, 0.7, 0.95, 0.99])
     lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
     assert set(lines) == {"paper, box 0.9", "paper, box 0.7", "sampled, box 0.9", "constant rate 0.066/apex"}
-    band = next(c for c in shown[0].collections if c.get_label().startswith("its simultaneous 95 % band"))
-    assert band.get_label() == "its simultaneous 95 % band (±0.14)"  # sqrt(ln 40 / 200) for 100 rollouts
+    band = next(c for c in shown[0].collections if c.get_label().startswith("the rollouts' simultaneous 95 % band"))
+    assert band.get_label() == "the rollouts' simultaneous 95 % band (±0.14)"  # sqrt(ln 40 / 200) for 100 rollouts
     assert list(lines["paper, box 0.9"].get_xdata()) == [10, 20, 50, 100]  # not beyond the rollouts' cap
     assert lines["paper, box 0.7"].get_linestyle() == "--" and lines["paper, box 0.9"].get_linestyle() == "-"
     assert [t.get_text() for t in fig.texts] == [

@@ -226,7 +226,7 @@ def survival(spec: dict, fig) -> None:
                     label="Monte Carlo, share fallen [95 %]", zorder=5)
         band = dkw_halfwidth(mc["n"])
         ax.fill_between(ks, np.clip(ci[:, 0] - band, 0, 1), np.clip(ci[:, 0] + band, 0, 1), color="0.85", zorder=0,
-                        label=f"its simultaneous 95 % band (±{band:.2g})")
+                        label=f"the rollouts' simultaneous 95 % band (±{band:.2g})")
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
         if rate:
             k = np.geomspace(ks[0], ks[-1], 50)
