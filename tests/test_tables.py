@@ -155,6 +155,18 @@ def test_a_censored_monte_carlo_cell_gives_its_bound_and_the_constant_rate_readi
     assert mc_text({"status": "ok", "n": 100, "censored": 0, "mean": 8.9, "stderr": 0.7, "cap": 100}) == "8.9 ± 0.7"
 
 
+def test_a_point_above_its_own_posterior_interval_is_flagged(tmp_path):
+    from fracmesh import mfpt_tables
+
+    # the best fractal noise agent's 25-push mesh at x30: 1.91e3 against its posterior [34.2, 1.62e3]
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 54.4, "stderr": 1.7, "n": 1000, "censored": 0, "cap": 500})
+    per_box = {"0.9": analysis(114, mfpt_exact_seeds=1910.0, mfpt_exact_ci=[34.2, 1620.0], never_fail=0)}
+    md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
+    assert "| point above its interval |" in md
+    per_box["0.9"] = analysis(114, mfpt_exact_seeds=60.0, mfpt_exact_ci=[34.2, 1620.0], never_fail=0)
+    assert "point above its interval |" not in mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
+
+
 def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path):
     from fracmesh import mfpt_tables
 

@@ -113,6 +113,9 @@ def flags(row: dict) -> str:
         out.append(row["converged"] if row["converged"] != "unresolved" else "convergence unresolved")
     if row.get("covers_mc") is False:
         out.append("interval misses MC")
+    m, ci = row.get("mfpt_exact_seeds"), row.get("_ci")
+    if m is not None and ci and ci[1] is not None and m > ci[1]:  # few falls seen: the prior's failure weight
+        out.append("point above its interval")
     if not row.get("complete", True):
         out.append("incomplete mesh")
     return ", ".join(out) or "-"
@@ -234,7 +237,8 @@ NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was b
         "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not meet the "
         f"Monte Carlo mean ± {verdict.MC_SE:g} standard errors (or stays below its lower bound). The point estimate "
         "solves the chain of the observed counts, the interval the posterior's: where a mesh saw few falls, the "
-        "prior's failure weight pulls the interval below the point, and the point then says little.")
+        "prior's failure weight pulls the interval below the point, and the point then says little (verdict: point "
+        "above its interval).")
 
 
 def case_survival(case: dict) -> tuple[dict, dict | None, list[tuple[str, int, float, dict]]]:
