@@ -159,15 +159,21 @@ def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
-    """Box ids (>= 1, unique) of a mesh's seed states: where its Monte Carlo rollouts start."""
+def seed_state_boxes(mesh: Mesh | SampledMesh) -> np.ndarray:
+    """The box id (>= 1) of each of a mesh's seed states, in seed order, repeats kept: the weights of the boxes
+    its Monte Carlo rollouts start from (round robin over the states)."""
     from fracmesh.mesh import box_keys
 
     if mesh.n_states == 0:
         return np.zeros(0, dtype=np.int64)
     keys = box_keys(key_points(mesh.seeds, robot_of(mesh)), mesh.center, mesh.scale, mesh.box_size)
     index = {k.tobytes(): i + 1 for i, k in enumerate(np.ascontiguousarray(mesh.keys))}
-    return np.unique([index[k.tobytes()] for k in np.ascontiguousarray(keys)])
+    return np.array([index[k.tobytes()] for k in np.ascontiguousarray(keys)], dtype=np.int64)
+
+
+def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
+    """Box ids (>= 1, unique) of a mesh's seed states: where its Monte Carlo rollouts start."""
+    return np.unique(seed_state_boxes(mesh))
 
 
 def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,

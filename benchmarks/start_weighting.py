@@ -1,0 +1,58 @@
+"""Not a timing: what the chain's start distribution changes, for meshes still on disk.
+
+An analysis (``experiments.analyse_mesh``) starts the chain uniformly over the seed *boxes*; the Monte Carlo
+starts its rollouts round robin over the seed *states*, several of which can share a box. This prints, per
+mesh, the exact MFPT and the chance of a fall within 10 and 20 apexes from either start, beside the mesh's
+Monte Carlo (mean ± SE, share fallen with its exact 95 % interval): where an agent's seed states fall into
+boxes of unequal counts, the state-weighted start is the one the Monte Carlo measures.
+
+    python benchmarks/start_weighting.py --meshes 'results/sampled/sampled/*/random25/x*/box1.npz' \
+        --montecarlo reference/montecarlo
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+
+import numpy as np
+
+from fracmesh import markov
+from fracmesh.cli import load_any_mesh
+from fracmesh.experiments import seed_state_boxes
+from fracmesh.montecarlo import share_fallen
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--meshes", required=True, help="a glob of mesh files: .../<agent>/<profile>/x<s>/box<d>.npz")
+    p.add_argument("--montecarlo", required=True, help="the Monte Carlo root: <root>/<agent>/<profile>/x<s>.json")
+    a = p.parse_args()
+    for path in sorted(glob.glob(a.meshes)):
+        mesh = load_any_mesh(path)
+        if mesh.n_states == 0 or not mesh.complete:
+            continue
+        agent, profile, xs = path.split(os.sep)[-4:-1]
+        mc_path = os.path.join(a.montecarlo, agent, profile, f"{xs}.json")
+        if not os.path.exists(mc_path):
+            continue
+        mc = json.load(open(mc_path))
+        every = seed_state_boxes(mesh)
+        boxes = np.unique(every)
+        T = markov.from_counts(mesh.counts())
+        exact = markov.mfpt_exact(T)
+        out = {"mesh": path, "seed_boxes": len(boxes), "mc": f"{mc['mean']:.3g} ± {mc['stderr']:.2g} ({mc['censored']} censored)",
+               "mfpt_boxes": round(float(np.mean(exact[boxes - 1])), 3), "mfpt_states": round(float(np.mean(exact[every - 1])), 3)}
+        fw = mc.get("falls_within") or {}
+        for k, falls in zip(fw.get("apexes", []), fw.get("falls", [])):
+            if k <= 20 and 0 < falls < mc["n"]:
+                share, lo, hi = share_fallen(mc["n"], mc["n"] - falls)
+                by_box, by_state = markov.fall_within(T, boxes, [k])[0], markov.fall_within(T, every, [k])[0]
+                out[f"within {k}"] = f"MC {share:.3f} [{lo:.3f}, {hi:.3f}]; boxes {by_box:.3f}, states {by_state:.3f}"
+        print(json.dumps(out, ensure_ascii=False))
+
+
+if __name__ == "__main__":
+    main()
