@@ -374,17 +374,20 @@ def mc_settings(w):
             return {"rollouts": c.get("rollouts", config["montecarlo"]["rollouts"]), "cap": c.get("cap", config["montecarlo"]["cap"])}
     if w.agent == MF["agent"] and w.profile == MF["profile"] and s in MF_CAPS:
         return {"rollouts": config["montecarlo"]["rollouts"], "cap": MF_CAPS[s]}
-    if w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"]):
+    if in_sweep(w):
         return {"rollouts": RB["rollouts"], "cap": RB["cap"]}
     return {"rollouts": config["montecarlo"]["rollouts"], "cap": config["montecarlo"]["cap"]}
+
+
+def in_sweep(w):
+    """Whether a Monte Carlo's agent, profile and strength are a robustness-sweep row."""
+    return w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and float(w.strength) in map(float, RB["strengths"])
 
 
 def mc_stage_two(w):
     """``--max-rollouts N`` for a robustness-sweep Monte Carlo with `robustness.max_rollouts` (a second stage
     where the first fell early), else nothing: the sweep's settings only, where mc_settings gives them."""
-    s = float(w.strength)
-    mine = w.agent in ROBUST_AGENTS and w.profile == RB["profile"] and s in map(float, RB["strengths"])
-    if "max_rollouts" not in RB or not mine or mc_settings(w) != {"rollouts": RB["rollouts"], "cap": RB["cap"]}:
+    if "max_rollouts" not in RB or not in_sweep(w) or mc_settings(w) != {"rollouts": RB["rollouts"], "cap": RB["cap"]}:
         return ""
     return f"--max-rollouts {RB['max_rollouts']}"
 

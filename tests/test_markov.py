@@ -206,6 +206,9 @@ def test_the_fall_rate_per_apex_has_an_exact_poisson_interval_and_bounds_a_run_w
     assert rate == pytest.approx(0.004) and lo == pytest.approx(1.0899e-3, rel=1e-3) and hi == pytest.approx(10.2416e-3, rel=1e-3)
     # no fall in 100 x 100 apexes: the rate is below 3.689 / 10^4 (the exact 95 % upper end for 0 events)
     assert fall_rate(100.0, 100, 100) == (0.0, 0.0, pytest.approx(3.6889e-4, rel=1e-3))
+    from fracmesh.montecarlo import resolution
+
+    assert resolution(100, 100) == pytest.approx(1 / 3.6889e-4, rel=1e-3)  # no fall in 1e4 apexes: ~2711
     # geometric falls at p = 1/50, censored at 300: the rate is recovered inside its interval
     rng = np.random.default_rng(1)
     steps = np.minimum(rng.geometric(1 / 50, 5000), 300)

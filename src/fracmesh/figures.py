@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from fracmesh import atomic, markov, mfpt_tables, verdict  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
-from fracmesh.montecarlo import fall_rate  # noqa: E402
+from fracmesh.montecarlo import fall_rate, resolution  # noqa: E402
 
 
 def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
@@ -362,7 +362,7 @@ def robustness(spec: dict, fig) -> None:
     beyond it (labelled with its value) and ∞ where some draw's mesh never fails, with how many of the
     draws (red where the rollouts fall: FALSE-SAFE); each other estimator's mesh at the same box (robustness.estimators)
     as hexagons right of the draws, its ∞ in the strip; dashed, where some strength saw no fall in n x cap apexes,
-    the Monte Carlo's resolution, the inverse of the fall rate's exact 95 % bound (``montecarlo.fall_rate``). Agents without a gait are named in a sentence below."""
+    the Monte Carlo's resolution (``montecarlo.resolution``). Agents without a gait are named in a sentence below."""
     data, axes = _sweep_panels(spec, fig)
     top = 1e4
     for ax, (agent, x, an, mc, drawn, est) in zip(axes, data):
@@ -382,7 +382,7 @@ def robustness(spec: dict, fig) -> None:
                         va="center", fontsize=5, color="tab:green")
         quiet = [(mc[i]["cap"], mc[i]["n"]) for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
         if quiet:  # no fall in n x cap apexes: the rate's exact 95 % bound; MFPTs above its inverse look like never
-            ax.axhline(max(1 / fall_rate(c, n, n)[2] for c, n in quiet), color="0.4", ls="--", lw=0.8,
+            ax.axhline(max(resolution(n, c) for c, n in quiet), color="0.4", ls="--", lw=0.8,
                        label="Monte Carlo's resolution: above it, not told from never")
         own = mfpt_tables.draw_mfpts(an)
         _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")

@@ -42,15 +42,15 @@ def _g(x: float) -> str:
 def mc_text(mc: dict) -> str:
     """A Monte Carlo mean for a table cell; where rollouts were censored, the lower bound, and the constant-rate
     extrapolation: with its interval if some fell (``montecarlo.exponential_fit``), else the lower end the rate's
-    95 % upper bound gives (``montecarlo.fall_rate``)."""
-    from fracmesh.montecarlo import exponential_fit, fall_rate
+    95 % upper bound gives (``montecarlo.resolution``)."""
+    from fracmesh.montecarlo import exponential_fit, resolution
 
     if mc.get("status") != "ok":
         return "n/a"
     if mc.get("censored"):
         fit = exponential_fit(mc["mean"], mc["n"], mc["censored"])
         extra = (f"; exp. fit {_g(fit[0])} [{_g(fit[1])}, {_g(fit[2])}]" if fit else
-                 f"; no fall in {_g(mc['mean'] * mc['n'])} apexes: ≥ {_g(1 / fall_rate(mc['mean'], mc['n'], mc['n'])[2])} "
+                 f"; no fall in {_g(mc['mean'] * mc['n'])} apexes: ≥ {_g(resolution(mc['n'], mc['mean']))} "
                  "at a constant rate")
         return f"≥ {_g(mc['mean'])} ({mc['censored']}/{mc['n']} censored at {mc['cap']}{extra})"
     return f"{_g(mc['mean'])} ± {_g(mc['stderr'])}"

@@ -121,6 +121,13 @@ def fall_rate(mean: float, n: int, censored: int, level: float = 0.95) -> tuple[
     return falls / total, float(lo), float(chi2.ppf(1 - a / 2, 2 * falls + 2) / (2 * total))
 
 
+def resolution(n: int, cap: int, level: float = 0.95) -> float:
+    """The MFPT above which ``n`` rollouts that all reached ``cap`` apexes cannot tell a gait from one that never
+    falls: the inverse of the fall rate's exact ``level`` upper bound with no fall in n x cap apexes
+    (``fall_rate``), n cap / 3.69 at 95 %."""
+    return 1 / fall_rate(cap, n, n, level)[2]
+
+
 def share_fallen(n: int, standing: int, level: float = 0.95) -> tuple[float, float, float]:
     """The share of ``n`` rollouts that fell within a horizon (``standing`` of them still hopping at it: at the
     cap, the censored ones), with its exact Clopper-Pearson ``level`` interval: a measured chance of a fall

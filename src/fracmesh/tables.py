@@ -15,7 +15,7 @@ import pandas as pd
 
 from fracmesh import atomic, findings, high_res, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
-from fracmesh.montecarlo import fall_rate
+from fracmesh.montecarlo import fall_rate, resolution
 from fracmesh.robots import HOPPER, Robot
 
 PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
@@ -808,10 +808,10 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
-        hi = fall_rate(cap, n, n)[2]  # no fall in n x cap apexes
+        mfpt = resolution(n, cap)  # no fall in n x cap apexes
         out.append(f"- Resolution: with {n} rollouts capped at {cap:g} apexes, a strength with no fall bounds the fall "
-                   f"rate below {hi:.2g} per apex (the exact 95 % Poisson bound, as in the falls-per-apex lines): an "
-                   f"MFPT above ~{1 / hi:.3g} cannot be told from never.")
+                   f"rate below {1 / mfpt:.2g} per apex (the exact 95 % Poisson bound, as in the falls-per-apex lines): an "
+                   f"MFPT above ~{mfpt:.3g} cannot be told from never.")
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
