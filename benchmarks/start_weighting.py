@@ -1,10 +1,11 @@
 """Not a timing: what the chain's start distribution changes, for meshes still on disk.
 
-An analysis (``experiments.analyse_mesh``) starts the chain uniformly over the seed *boxes*; the Monte Carlo
-starts its rollouts round robin over the seed *states*, several of which can share a box. This prints, per
-mesh, the exact MFPT and the chance of a fall within 10 and 20 apexes from either start, beside the mesh's
-Monte Carlo (mean ± SE, share fallen with its exact 95 % interval): where an agent's seed states fall into
-boxes of unequal counts, the state-weighted start is the one the Monte Carlo measures.
+The published analyses started each chain at every seed *box* once (config ``chain.start: seed_boxes``); the Monte
+Carlo starts its rollouts round robin over the seed *states*, several of which can share a box. This prints, per
+mesh, the exact MFPT and the chance of a fall within 10 and 20 apexes from either start
+(``experiments.chain_starts``), beside the mesh's Monte Carlo (mean ± SE, share fallen with its exact 95 %
+interval): where an agent's seed states fall into boxes of unequal counts, the state-weighted start
+(``seed_states``, the library's default) is the one the Monte Carlo measures.
 
     python benchmarks/start_weighting.py --meshes 'results/sampled/sampled/*/random25/x*/box1.npz' \
         --montecarlo reference/montecarlo
@@ -21,7 +22,7 @@ import numpy as np
 
 from fracmesh import markov
 from fracmesh.cli import load_any_mesh
-from fracmesh.experiments import seed_state_boxes
+from fracmesh.experiments import chain_starts
 from fracmesh.montecarlo import share_fallen
 
 
@@ -39,8 +40,7 @@ def main() -> None:
         if not os.path.exists(mc_path):
             continue
         mc = json.load(open(mc_path))
-        every = seed_state_boxes(mesh)
-        boxes = np.unique(every)
+        every, boxes = chain_starts(mesh, "seed_states"), chain_starts(mesh, "seed_boxes")
         T = markov.from_counts(mesh.counts())
         exact = markov.mfpt_exact(T)
         out = {"mesh": path, "seed_boxes": len(boxes), "mc": f"{mc['mean']:.3g} ± {mc['stderr']:.2g} ({mc['censored']} censored)",

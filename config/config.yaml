@@ -87,6 +87,8 @@ estimators:            # mesh estimators beside `paper` (Algorithm 1): sampled c
 
 posterior: {draws: 200}   # Dirichlet draws of each chain for the MFPT's 95 % interval
 
+chain: {start: seed_states}   # where each mesh's chain starts: its seed boxes weighted by their seed states
+
 convergence: {estimators: [paper, sampled], cases: []}   # `make convergence` (config/convergence.yaml)
 
 montecarlo: {rollouts: 2500, cap: 2000, seed: 0, pushset_draws: 3}   # pushset_draws: other draws of a random push set (the decomposition)

@@ -40,6 +40,7 @@ mfpt:                  # the paper's strength, and x30, where the best fractal n
   estimators: [paper, sampled]       # Algorithm 1 beside the sampled cell map (10 arrivals x 10 fresh pushes a box)
   mesh_draws: 3        # the box-0.9 paper meshes also on 3 other draws of the 100 pushes (seeds 1-3, as the push-set Monte Carlo's)
 montecarlo: {rollouts: 1000, cap: 500, seed: 0, pushset_draws: 3}
+chain: {start: seed_boxes}   # the published analyses' start (each seed box once); the next full run drops this line
 mesh: {max_states: 2500}  # a robust agent under strong pushes spreads over thousands of boxes: flagged incomplete
 profiles:              # the robustness sweep's meshes: 25 of the same random pushes (its Monte Carlo draws afresh)
   random25: {kind: random_xz, n: 25, low: 5.0, high: 15.0, seed: 0}

@@ -245,6 +245,11 @@ properties:
     additionalProperties: false
     properties:
       draws: {type: integer, minimum: 10, default: 200}
+  chain:
+    type: object
+    additionalProperties: false
+    properties:
+      start: {enum: [seed_states, seed_boxes], default: seed_states}  # fracmesh.experiments.CHAIN_STARTS
   convergence:
     type: object
     additionalProperties: false

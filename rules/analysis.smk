@@ -9,6 +9,7 @@ rule analyse_mesh:
         res("analysis/{agent}/{profile}/x{strength}/box{box}.json"),
     params:
         draws=config["posterior"]["draws"],
+        start=config["chain"]["start"],
     conda:
         "../envs/fracmesh.yaml"
     log:
@@ -16,7 +17,7 @@ rule analyse_mesh:
     benchmark:
         bench("analyse_mesh/{agent}/{profile}_x{strength}_box{box}.tsv")
     shell:
-        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --out {output:q} 2> {log:q}"
+        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --start {params.start} --out {output:q} 2> {log:q}"
 
 
 use rule analyse_mesh as analyse_mesh_draw with:
@@ -69,12 +70,13 @@ rule analyse_sampled:
         res("sampled_analysis/{estimator}/{agent}/{profile}/x{strength}/box{box}.json"),
     params:
         draws=config["posterior"]["draws"],
+        start=config["chain"]["start"],
     conda:
         "../envs/fracmesh.yaml"
     log:
         logs("analyse_sampled/{estimator}/{agent}/{profile}_x{strength}_box{box}.log"),
     shell:
-        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --out {output:q} 2> {log:q}"
+        "fracmesh analyse --mesh {input.mesh:q} --draws {params.draws} --start {params.start} --out {output:q} 2> {log:q}"
 
 
 # Monte Carlo in the true dynamics drawing only from the profile's own finite push set (the paper

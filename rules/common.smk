@@ -655,7 +655,7 @@ def mesh_label(p):
 def spec_pca():
     """The failure-state PCA's mesh: config `pca` (one with failures), else the high-resolution one."""
     p = config.get("pca", HR)
-    return {"mesh": mesh_path(p["agent"], p["profile"], p.get("strength", 1), p["box"])}
+    return {"mesh": mesh_path(p["agent"], p["profile"], p.get("strength", 1), p["box"]), "start": config["chain"]["start"]}
 
 
 def spec_learning():

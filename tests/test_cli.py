@@ -49,12 +49,12 @@ def test_seeds_mesh_analyse_chain(tmp_path):
     assert not os.path.exists(mesh + ".partial.npz")
     # each seed state's box, repeats kept (the Monte Carlo's start weights); the analysis starts from their set
     from fracmesh.cli import load_any_mesh
-    from fracmesh.experiments import seed_box_ids, seed_state_boxes
+    from fracmesh.experiments import seed_state_boxes
 
     m = load_any_mesh(mesh)
     each = seed_state_boxes(m)
     assert len(each) == len(m.seeds) and ((1 <= each) & (each <= m.n_states)).all()
-    assert (seed_box_ids(m) == np.unique(each)).all() and r["seed_boxes"] == len(np.unique(each))
+    assert r["seed_boxes"] == len(np.unique(each))
     # the push-set Monte Carlo runs only against a fresh one with no censored rollout (a finite truth to split)
     mc = ["montecarlo", "--push-set", "--agent", pol, "--seeds", seeds, "--profile", profile, "--rollouts", "4",
           "--cap", "3", "--out-dist", str(tmp_path / "d.npz")]

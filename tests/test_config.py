@@ -40,6 +40,7 @@ def dry(tmp_path, overlay):
     ({"robustness": {"estimators": ["sampled"]}}, "robustness.estimators must include paper"),
     ({"robustness": {"estimators": ["paper", "nosuch"]}}, "robustness.estimators names estimator 'nosuch'"),
     ({"robustness": {"rollouts": 100, "max_rollouts": 50}}, "robustness.max_rollouts must not be below"),
+    ({"chain": {"start": "seed_box"}}, "seed_box"),
     ({"env": "Ant-v5"}, "config: env 'Ant-v5' is not a robot fracmesh knows: one of Hopper-v5, Walker2d-v5"),
 ])
 def test_bad_config_fails_before_any_job(tmp_path, overlay, named):
@@ -79,3 +80,12 @@ def test_each_robot_writes_under_its_own_root(tmp_path):
     planned = [line.split(": ", 1)[1] for line in p.stdout.splitlines() if line.strip().startswith(("output:", "log:"))]
     assert planned and all(x.startswith(("results/Walker2d-v5/", "logs/Walker2d-v5/")) for x in planned), planned[:5]
     assert results_root("Walker2d-v5") == "results/Walker2d-v5" and results_root("Hopper-v5") == "results"
+
+
+def test_the_chain_starts_the_schema_admits_are_the_librarys_and_each_has_its_words():
+    from fracmesh.experiments import CHAIN_STARTS
+    from fracmesh.mfpt_tables import START_WORDS
+
+    schema = yaml.safe_load(open(os.path.join(ROOT, "config", "schema.yaml")))
+    start = schema["properties"]["chain"]["properties"]["start"]
+    assert tuple(start["enum"]) == CHAIN_STARTS == tuple(START_WORDS) and start["default"] == CHAIN_STARTS[0]

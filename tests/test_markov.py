@@ -136,6 +136,9 @@ def test_failure_flux_sums_to_one_and_locates_failures():
     np.testing.assert_allclose(flux, [0.0, 1.0, 0.0])
     closed = chain([[1, 0, 0], [0, 1, 0], [1, 0, 0]])
     assert markov.failure_flux(closed, np.array([1])) is None
+    # 1 and 2 each fail at once: a start of [1, 1, 2] (repeats for weight) fails from 1 two times in three
+    T = chain([[1, 0, 0], [1, 0, 0], [1, 0, 0]])
+    np.testing.assert_allclose(markov.failure_flux(T, np.array([1, 1, 2])), [2 / 3, 1 / 3])
 
 
 def test_posterior_of_one_state_is_the_jeffreys_beta():
@@ -312,3 +315,30 @@ def test_the_simultaneous_band_covers_a_whole_known_survival_curve_at_its_level(
     dev = np.abs(share - truth).max(axis=1)
     assert (dev <= dkw_halfwidth(200)).mean() >= 0.95
     assert (dev <= dkw_halfwidth(200) / 2).mean() < 0.9
+
+
+def test_the_chain_starts_where_the_monte_carlo_does_each_seed_box_weighted_by_its_seed_states():
+    """Two boxes, three seed states (two in box 1): box 1 fails with p = 1/2 a step (MFPT 2), box 2 at once
+    (MFPT 1). Started as the Monte Carlo is (round robin over the seed states) the MFPT is (2 + 2 + 1) / 3;
+    each seed box once, (2 + 1) / 2."""
+    from fracmesh.experiments import analyse_mesh, chain_starts, key_points
+    from fracmesh.mesh import Mesh, box_keys
+
+    states = np.random.default_rng(0).normal(size=(2, 12))
+    seeds = states[[0, 0, 1]] + np.array([[0.0], [1e-9], [0.0]])
+    center, scale = np.zeros(11), np.ones(11)
+    keys = box_keys(key_points(states), center, scale, 0.01)
+    trans = np.array([[0, 1], [0, 0]], np.int32)
+    mesh = Mesh(states, keys, trans, seeds, np.zeros((2, 2)), 0.01, center, scale, 2, True, {"env": "Hopper-v5"})
+    assert chain_starts(mesh).tolist() == [1, 1, 2] and chain_starts(mesh, "seed_boxes").tolist() == [1, 2]
+    by_states, by_boxes = (analyse_mesh(mesh, draws=10, start=s) for s in ("seed_states", "seed_boxes"))
+    assert by_states["mfpt_exact_seeds"] == pytest.approx(5 / 3) and by_boxes["mfpt_exact_seeds"] == pytest.approx(1.5)
+    assert by_states["seed_boxes"] == by_boxes["seed_boxes"] == 2
+    assert abs(by_states["chain_mc"]["mean"] - 5 / 3) < 0.1  # 1000 walks: SE about 0.035
+    # P(fall within 10): from box 1, 1 - 1/2^10; from box 2, 1
+    assert by_states["fall_within"]["p"][0] == pytest.approx(1 - (2 / 3) * 0.5**10)
+    # equal counts in every seed box: each box once, as the published run started
+    mesh.seeds = states[[0, 0, 1, 1]] + np.array([[0.0], [1e-9], [0.0], [1e-9]])
+    assert chain_starts(mesh).tolist() == [1, 2]
+    with pytest.raises(ValueError, match="chain start 'seed_box' is not one of seed_states, seed_boxes"):
+        chain_starts(mesh, "seed_box")

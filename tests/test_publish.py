@@ -126,7 +126,7 @@ def test_high_res_numbers_name_each_figures_mesh_and_measure_how_clustered_the_f
     analysis.write_text(json.dumps({"status": "ok", "n_states": 6, "box_size": 0.01, "n_disturbances": 2,
                                     "complete": True, "failure_fraction": 2 / 12, "states_for_90pct_mass": 0.5}))
     df, text = high_res.table({"mesh": path, "analysis": str(analysis), "label": "A's mesh",
-                               "pca": {"mesh": path, "label": "B's mesh"}})
+                               "pca": {"mesh": path, "label": "B's mesh", "start": "seed_states"}})
     assert df.failure_states.tolist() == [2] and df.n_states.tolist() == [6] and text.startswith("# The high-res")
     assert ("- transition matrix and mass figures: A's mesh, 6 states at box 0.01, 2 pushes, complete, failing "
             "transitions 16.67 %") in text

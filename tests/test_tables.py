@@ -740,3 +740,13 @@ def test_the_sweep_compares_the_chance_of_a_fall_within_the_cap_of_mesh_and_roll
     # a cap the analysis did not compute the chance at: no mesh value, never a neighbouring horizon's
     write(tmp_path, "mc.json", {"status": "ok", "mean": 60.0, "stderr": 3.0, "n": 100, "censored": 14, "cap": 150})
     assert tables.robustness(spec)[0].p_fall_mesh.isna().all()
+
+
+def test_the_mfpt_note_says_where_its_chains_start_read_from_their_analyses():
+    from fracmesh import mfpt_tables
+
+    published = mfpt_tables.note([{"_start": mfpt_tables.chain_start({"status": "ok"})}])  # from before the field
+    assert "where the Monte Carlo rollouts start (each seed box once);" in published
+    weighted = mfpt_tables.note([{"_start": "seed_states"}, {"_start": None}])
+    assert "start (each seed box weighted by the seed states in it, as the rollouts start);" in weighted
+    assert mfpt_tables.start_text(["seed_states", "seed_boxes"]).startswith("each seed box once; in others, each seed box w")

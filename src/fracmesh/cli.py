@@ -195,7 +195,7 @@ def cmd_analyse(a) -> None:
     intervals, the chain's own Monte Carlo, mass concentration."""
     from fracmesh.experiments import analyse_mesh
 
-    atomic.write_json(a.out, analyse_mesh(load_any_mesh(a.mesh), draws=a.draws))
+    atomic.write_json(a.out, analyse_mesh(load_any_mesh(a.mesh), draws=a.draws, start=a.start))
 
 
 def cmd_montecarlo(a) -> None:
@@ -391,6 +391,8 @@ OPTION_HELP = {
     "pushes_per_sample": "M: pushes drawn afresh from the profile's distribution for each sample",
     "push_seed": "seed of the fresh pushes (sample q draws from default_rng([seed, q]))",
     "draws": "Dirichlet posterior draws for the MFPT's 95 %% interval",
+    "start": "where the chain starts: seed_states (each seed box weighted by its seed states, as the Monte Carlo "
+             "starts) or seed_boxes (each seed box once: the published reference run's)",
     "rollouts": "Monte Carlo rollouts (started round robin from the seed states)",
     "max_rollouts": "with it, a second stage of rollouts where the first fell early, up to this many in all, at "
                     "most rollouts x cap apexes (a safe case's cost; fracmesh.montecarlo.second_stage)",
@@ -478,6 +480,7 @@ def _bound(text: str) -> str:
 
 def parser() -> argparse.ArgumentParser:
     from fracmesh.baselines import EVAL_EVERY
+    from fracmesh.experiments import CHAIN_STARTS
 
     p = _Parser(prog="fracmesh", description=DESCRIPTION, epilog=EXAMPLES,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -513,7 +516,8 @@ def parser() -> argparse.ArgumentParser:
         strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL), apex=opt(str, "{}"), samples_per_box=opt(POSITIVE, 10),
         pushes_per_sample=opt(POSITIVE, 10), push_seed=opt(NONNEG, 0), batch_samples=opt(POSITIVE, 64), max_states=opt(POSITIVE, None),
         max_seconds=opt(POSITIVE_REAL, None), checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)
-    cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(POSITIVE, 200))
+    cmd("analyse", cmd_analyse, mesh=req(), out=req(), draws=opt(POSITIVE, 200),
+        start={"choices": CHAIN_STARTS, "default": CHAIN_STARTS[0]})
     cmd("montecarlo", cmd_montecarlo, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0),
         apex=opt(str, "{}"), rollouts=req(POSITIVE), max_rollouts=opt(POSITIVE, None), cap=req(POSITIVE), seed=opt(NONNEG, 0),
         out=req(), out_dist=req(),

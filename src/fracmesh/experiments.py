@@ -171,17 +171,31 @@ def seed_state_boxes(mesh: Mesh | SampledMesh) -> np.ndarray:
     return np.array([index[k.tobytes()] for k in np.ascontiguousarray(keys)], dtype=np.int64)
 
 
-def seed_box_ids(mesh: Mesh | SampledMesh) -> np.ndarray:
-    """Box ids (>= 1, unique) of a mesh's seed states: where its Monte Carlo rollouts start."""
-    return np.unique(seed_state_boxes(mesh))
+CHAIN_STARTS = ("seed_states", "seed_boxes")  # config `chain.start`; the first is the default
+
+
+def chain_starts(mesh: Mesh | SampledMesh, by: str = "seed_states") -> np.ndarray:
+    """Box ids (>= 1, sorted) the chain starts from, each an equal share, repeats for weight.
+
+    ``seed_states``: each seed box in proportion to the seed states in it, as the Monte Carlo starts (round robin
+    over the states), in the fewest repeats (the counts over their gcd, so where every seed box holds as many
+    states each box comes once); ``seed_boxes``: each seed box once (the published reference run's start).
+    """
+    if by not in CHAIN_STARTS:
+        raise ValueError(f"chain start {by!r} is not one of {', '.join(CHAIN_STARTS)}")
+    boxes, counts = np.unique(seed_state_boxes(mesh), return_counts=True)
+    if by == "seed_boxes" or len(boxes) == 0:
+        return boxes
+    return np.repeat(boxes, counts // np.gcd.reduce(counts))
 
 
 def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
-                 chain_rollouts: int = 1000, chain_cap: int = 100_000) -> dict[str, Any]:
+                 chain_rollouts: int = 1000, chain_cap: int = 100_000, start: str = "seed_states") -> dict[str, Any]:
     """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seed boxes) with 95 %
     posterior intervals from the transition counts (``markov.posterior``, ``draws`` draws), a
-    Monte Carlo of the chain itself from the seed boxes, its chance of a fall within each of
-    ``FALL_HORIZONS`` apexes (``markov.fall_within``), and the mass curve summary.
+    Monte Carlo of the chain itself, its chance of a fall within each of
+    ``FALL_HORIZONS`` apexes (``markov.fall_within``), and the mass curve summary; every start-dependent number
+    from ``chain_starts(mesh, start)``.
 
     Infinite MFPTs are reported as None with ``never_fail`` > 0 (their intervals are finite: the
     prior's failure mass); an incomplete or empty mesh reports its size and status only.
@@ -199,7 +213,7 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     C = mesh.counts()
     T = markov.from_counts(C)
     r = markov.analyse(T)
-    starts = seed_box_ids(mesh)
+    starts = chain_starts(mesh, start)
     rng = np.random.default_rng(seed)
     exact_d, eigen_d = markov.posterior(C, starts, draws, rng)
     chain = markov.chain_montecarlo(T, starts, chain_rollouts, chain_cap, rng)
@@ -208,7 +222,7 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         failure_fraction=mesh.failure_fraction, lambda2=r.lambda2, mfpt_eigen=_finite(r.eigen),
         mfpt_exact_seeds=_finite(float(np.mean(r.exact[starts - 1]))), mfpt_exact_min=_finite(float(np.min(r.exact))),
         mfpt_exact_ci=list(markov.interval(exact_d)), mfpt_eigen_ci=list(markov.interval(eigen_d)),
-        posterior_draws=draws, seed_boxes=int(len(starts)),
+        posterior_draws=draws, seed_boxes=int(len(np.unique(starts))), chain_start=start,
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist()},
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,

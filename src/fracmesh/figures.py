@@ -289,19 +289,19 @@ def mass(spec: dict, ax) -> None:
     ax.set_ylabel("% of transitions (probability mass)")
 
 
-def failure_flux_of(m: Mesh) -> np.ndarray | None:
-    """(S,) each state's share of the failures of the chain started at the seeds' boxes (None when
-    some states never fail)."""
-    from fracmesh.experiments import seed_box_ids
+def failure_flux_of(m: Mesh, start: str) -> np.ndarray | None:
+    """(S,) each state's share of the failures of the chain started at ``experiments.chain_starts(m, start)``
+    (None when some states never fail)."""
+    from fracmesh.experiments import chain_starts
 
-    return markov.failure_flux(markov.transition_matrix(m), seed_box_ids(m))
+    return markov.failure_flux(markov.transition_matrix(m), chain_starts(m, start))
 
 
-def failure_states(m: Mesh, share: float = 0.99) -> np.ndarray:
-    """(S,) bool: the fewest states that carry ``share`` of the failures of the chain started at
-    the seeds (expected visits x failure probability); by failing-transition counts when some
+def failure_states(m: Mesh, start: str, share: float = 0.99) -> np.ndarray:
+    """(S,) bool: the fewest states that carry ``share`` of the failures of the chain started as
+    ``failure_flux_of`` (expected visits x failure probability); by failing-transition counts when some
     states never fail."""
-    flux = failure_flux_of(m)
+    flux = failure_flux_of(m, start)
     if flux is None:
         flux = (m.transitions == 0).sum(axis=1).astype(float)
     mask = np.zeros(m.n_states, dtype=bool)
@@ -335,10 +335,10 @@ def pca(spec: dict, fig) -> None:
         ax.set_title("too few states for PCA")
         return
     pc, var, share = principal_components(m)
-    flux = failure_flux_of(m)
+    flux = failure_flux_of(m, spec["start"])
     if flux is None:  # some states never fail: failing-push counts stand in for the flux
         flux = (m.transitions == 0).sum(axis=1).astype(float)
-    red = failure_states(m)
+    red = failure_states(m, spec["start"])
     fails = flux > 0
     ax.scatter(*pc[~fails].T, s=2, c="0.6", alpha=0.4, label="no failing push")
     if fails.any():

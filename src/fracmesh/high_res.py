@@ -33,11 +33,12 @@ def numbers(spec: dict) -> dict:
     row = {"n_states": r["n_states"], "box": r["box_size"], "pushes": r["n_disturbances"], "complete": r["complete"],
            "failure_pct": 100 * r["failure_fraction"] if r.get("failure_fraction") is not None else None,
            "mass90_pct": 100 * r["states_for_90pct_mass"] if r.get("states_for_90pct_mass") is not None else None}
-    m = Mesh.load((spec.get("pca") or spec)["mesh"])
+    pca = spec.get("pca") or spec
+    m = Mesh.load(pca["mesh"])
     row.update(pca_states=m.n_states, pca_box=m.box_size)
     if m.n_states >= 3:
         pc, var, _ = principal_components(m)
-        red = failure_states(m)
+        red = failure_states(m, pca["start"])
         row.update(pca_var_pct=100 * var, failure_states=int(red.sum()), failure_states_pct=100 * red.mean())
         if red.any():
             row["failure_spread_pct"] = 100 * float(np.sqrt(((pc[red] - pc[red].mean(axis=0)) ** 2).sum(axis=1).mean())

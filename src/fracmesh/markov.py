@@ -142,7 +142,7 @@ def analyse(T: sp.spmatrix) -> MFPT:
 
 
 def fall_within(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.ndarray:
-    """(H,) probability that the chain, started uniformly on state ids ``starts``, fails within k
+    """(H,) probability that the chain, started uniformly on state ids ``starts`` (repeats for weight), fails within k
     transitions, for each k of ``horizons`` (>= 1): 1 - s Q^k 1, the failing transition counted as in
     the MFPT (so sum over k >= 0 of 1 - fall_within(k) is the exact MFPT at ``starts``). Below 1 for every k
     where some start can reach a never-failing class."""
@@ -161,7 +161,8 @@ def fall_within(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.n
 
 
 def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:
-    """(S,) probability that the chain, started uniformly on state ids ``starts``, fails from each state.
+    """(S,) probability that the chain, started uniformly on state ids ``starts`` (repeats for weight), fails from
+    each state.
 
     Expected visits v solve (I - Q)^T v = s; the flux is v_i T_i0 and sums to 1. None when
     some states never fail (failure is then not certain).
@@ -171,7 +172,7 @@ def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:
         return None
     n = T.shape[0] - 1
     s = np.zeros(n)
-    s[np.asarray(starts) - 1] = 1.0 / len(starts)
+    np.add.at(s, np.asarray(starts) - 1, 1.0 / len(starts))
     A = (sp.identity(n, format="csc") - T[1:, 1:].tocsc()).T.tocsc()
     visits = np.atleast_1d(spla.spsolve(A, s))
     return visits * T[1:, 0].toarray().ravel()
@@ -206,7 +207,7 @@ def _support(C: sp.csr_matrix) -> sp.csr_matrix:
 
 def posterior(C: sp.spmatrix, starts: np.ndarray, draws: int, rng: np.random.Generator,
               prior: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(draws,) MFPT exact at ``starts`` (mean over those ids >= 1) and (draws,) 1/(1 - lambda_2),
+    """(draws,) MFPT exact at ``starts`` (mean over those ids >= 1, repeats for weight) and (draws,) 1/(1 - lambda_2),
     each for T drawn from the Dirichlet posterior of the counts C (module docstring)."""
     C = sp.csr_matrix(C, dtype=np.float64)
     base = _support(C)

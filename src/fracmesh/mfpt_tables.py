@@ -149,7 +149,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                     "false_safe": verdict.false_safe(r, mc), **_fall_within(r if ok else {}, mc),
                     "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
-                    "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None,
+                    "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None, "_start": chain_start(r) if ok else None,
                 })
             for row, c in zip(block, verdict.converged([b["mfpt_exact_seeds"] for b in block], [b["_ci"] for b in block])):
                 row["converged"] = c
@@ -212,9 +212,29 @@ def _csv_frame(rows: list[dict]) -> pd.DataFrame:
     return pd.DataFrame([{k: v for k, v in r.items() if not k.startswith("_")} for r in rows])
 
 
+START_WORDS = {"seed_states": "each seed box weighted by the seed states in it, as the rollouts start",
+               "seed_boxes": "each seed box once"}  # experiments.CHAIN_STARTS, as a caption says them
+
+
+def chain_start(r: dict) -> str:
+    """Where an analysis's (``experiments.analyse_mesh``'s) chain starts; one without ``chain_start`` is from
+    before it was recorded, when every chain started at each seed box once."""
+    return r.get("chain_start", "seed_boxes")
+
+
+def start_text(starts: list[str]) -> str:
+    """The chain starts of a table's analyses (``chain_start``'s), in words."""
+    return "; in others, ".join(START_WORDS[s] for s in sorted(set(starts))) or START_WORDS["seed_boxes"]
+
+
+def note(rows: list[dict]) -> str:
+    """The MFPT tables' note, its chains' start read from their ``estimate_rows``."""
+    return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")]))
+
+
 NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was built on; the Monte Carlo draws afresh "
         "from its distribution. exact: (I - Q) m = 1 averaged over the seed boxes, where the Monte Carlo rollouts "
-        "start; 1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
+        "start ({start}); 1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
         "the Dirichlet posterior of its transition counts (Jeffreys-like prior of total weight 1 per row, spread "
         "over its observed targets and failure), so a mesh that never fails still gets a finite range: ∞ means the "
         "maximum-likelihood chain never fails, and ≥ is the posterior's lower end. paper: Algorithm 1, one "
@@ -304,7 +324,7 @@ def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     rows = estimate_rows(spec["cases"])
     sentences = "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t)
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
-                   findings.block(sentences) + "\n\n" + NOTE)
+                   findings.block(sentences) + "\n\n" + note(rows))
     return _csv_frame(rows), md
 
 
@@ -434,7 +454,7 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
                    findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
                                   + "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t))
-                   + "\n\n" + NOTE)
+                   + "\n\n" + note(rows))
     return _csv_frame(rows), md
 
 

@@ -568,7 +568,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
-    robot, rows = spec_robot(spec), []
+    robot, rows, starts = spec_robot(spec), [], []
     pushes = (spec.get("profile") or {}).get("n")  # the paper mesh's pushes per state
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
@@ -576,6 +576,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
             hops = r.get("status") == "ok"
             ok = hops and r.get("complete")
             drawn = [atomic.read_json(p) for p in paths.get("draws", [])]
+            estimates = {e: atomic.read_json(path) for e, path in paths.get("estimates", {}).items()}
+            starts += [mfpt_tables.chain_start(a) for a in (r, *estimates.values()) if a.get("complete")]
             draws = mfpt_tables.draw_mfpts(drawn)
             over = mfpt_tables.over_draws_of([r, *drawn]) if drawn else None  # the own draw first
             every = mfpt_tables.draw_mfpts([r]) + draws
@@ -608,8 +610,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                              "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                              "complete": r.get("complete", True) if hops else True}), draws_false_safe(r, drawn, mc))
                              if v and v != "-") or "-",
-                         **{k: v for e, path in paths.get("estimates", {}).items()
-                            for k, v in estimate_cells(e, atomic.read_json(path), mc).items()}})
+                         **{k: v for e, a in estimates.items() for k, v in estimate_cells(e, a, mc).items()}})
     df = pd.DataFrame(rows)
     first = failure_onset(df)
     onset = _markdown(first, "Robustness versus push strength",
@@ -639,7 +640,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
                        "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
                        "P(fall within k): the chance of a fall within k apexes from the seed states, the mesh's from its "
-                       "chain (1 - s Q^k 1, s uniform on the seed boxes; 0 where it never fails) beside the share of "
+                       f"chain (1 - s Q^k 1, s: {mfpt_tables.start_text(starts)}; 0 where it never fails) beside the share of "
                        "rollouts that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
