@@ -238,6 +238,26 @@ def test_the_chance_of_a_fall_within_k_steps_is_geometric_and_sums_to_the_exact_
     assert markov.fall_within(T, np.array([1]), [1, 100]) == pytest.approx([0.5, 0.5])
 
 
+def test_the_mean_apexes_stopped_at_k_is_the_capped_monte_carlos_mean_and_tends_to_the_exact_mfpt():
+    # one state failing with p = 0.1 per step: E[min(T, k)] = sum_{j<k} 0.9^j
+    T = chain([[1, 0], [0.1, 0.9]])
+    assert markov.restricted_mean(T, np.array([1]), [1, 10, 3]) == pytest.approx([1, (1 - 0.9**10) / 0.1, 2.71])
+    rng = np.random.default_rng(5)
+    C = rng.random((6, 6)) * (rng.random((6, 6)) < 0.7)
+    C[:, 0] += 0.02
+    C[0] = [1, 0, 0, 0, 0, 0]
+    T = markov.from_counts(C)
+    starts = np.array([1, 3, 3])
+    exact = np.mean(markov.mfpt_exact(T)[starts - 1])
+    short, long = markov.restricted_mean(T, starts, [20, 5000])
+    assert short < exact and long == pytest.approx(exact, rel=1e-9)
+    # the chain's own Monte Carlo stopped at 20, a censored walk counted as 20: its mean is E[min(T, 20)]
+    mc = markov.chain_montecarlo(T, starts, 20000, 20, rng)
+    assert mc.n_censored > 0 and abs(mc.mean - short) < 3 * mc.stderr
+    # a chain that never fails: every walk lasts k
+    assert markov.restricted_mean(chain([[1, 0], [0, 1]]), np.array([1]), [7]) == pytest.approx([7])
+
+
 def test_the_chance_of_a_fall_within_the_cap_has_an_exact_binomial_interval():
     from fracmesh.montecarlo import share_fallen
 

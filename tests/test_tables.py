@@ -167,6 +167,23 @@ def test_a_point_above_its_own_posterior_interval_is_flagged(tmp_path):
     assert "point above its interval |" not in mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
 
 
+def test_the_mfpt_table_gives_the_chains_mean_stopped_at_the_cap_where_its_analyses_hold_it(tmp_path):
+    from fracmesh import mfpt_tables
+
+    # 1000 rollouts at cap 500, 40 censored: mean 180 +- 6 bounds the MFPT below, E[min(T, 500)] exactly
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 180.0, "stderr": 6.0, "n": 1000, "censored": 40, "cap": 500})
+    per_box = {"0.9": analysis(10, mfpt_exact_seeds=260.0, mfpt_exact_ci=[200.0, 330.0], never_fail=0,
+                               restricted_mean={"apexes": [100, 500], "mean": [80.0, 198.0]}),
+               "0.7": analysis(30, mfpt_exact_seeds=240.0, mfpt_exact_ci=[200.0, 300.0], never_fail=0)}
+    df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
+    assert df.restricted_mesh.tolist()[0] == 198.0 and np.isnan(df.restricted_mesh.tolist()[1])
+    assert "| 1.10 (198 · 180 ± 6) | - |" in md and "(500) | n/a | convergence unresolved |" in md
+    assert mfpt_tables.RESTRICTED_NOTE in md
+    del per_box["0.9"]["restricted_mean"]
+    md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
+    assert "E[min(T, cap)]" not in md
+
+
 def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path):
     from fracmesh import mfpt_tables
 
@@ -469,6 +486,37 @@ def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_sa
     md = tables.robustness({"agents": {"a": {"5": {"analysis": write(tmp_path, "n.json", never), "montecarlo": mc}}}})[1]
     assert ("Where none or all fell (1 rows), the mesh agrees in 1, 1 of them FALSE-SAFE rows whose rollouts fell only "
             "after k (a x5): agreement at k, not safety:") in md
+
+
+def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_with_the_rollouts_mean(tmp_path):
+    # two rows: at x10, 11 of 452 rollouts censored (mean 44.1 +- 1.5, a lower bound of the MFPT): the sampled
+    # chain's E[min(T, 100)] = 52 lies above 44.1 + 2 x 1.5 (optimistic); at x5 none fell (mean = cap 100): the
+    # chain's 98.5 is 0.985 of the cap. The paper analysis is from before restricted_mean: no paper column
+    def mc(mean, se, n, censored):
+        return {"status": "ok", "mean": mean, "stderr": se, "n": n, "censored": censored, "cap": 100,
+                "falls_within": {"apexes": [10, 20, 50, 100], "falls": [n - censored] * 4}}
+
+    rm = lambda m: {"apexes": [10, 20, 50, 100, 200], "mean": [9.0, 17.0, 40.0, m, m + 1]}  # noqa: E731
+    paper = analysis(40, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0)
+    agents = {"a": {s: {"analysis": write(tmp_path, f"p{s}.json", paper),
+                        "montecarlo": write(tmp_path, f"m{s}.json", m),
+                        "estimates": {"sampled": write(tmp_path, f"s{s}.json", analysis(
+                            50, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0, restricted_mean=rm(r)))}}
+                    for s, m, r in (("10", mc(44.1, 1.5, 452, 11), 52.0), ("5", mc(100.0, 0.0, 100, 100), 98.5))}}
+    df, md = tables.robustness({"agents": agents})
+    assert df["sampled_restricted"].tolist() == [98.5, 52.0] and "restricted_mesh" not in df
+    assert "| sampled E[min(T, cap)]: mesh ÷ MC (mesh · MC ± SE) |" in md and "| 1.18 (52 · 44.1 ± 1.5) |" in md
+    assert ("- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], the sampled mesh's chain "
+            "against the rollouts' mean, which is it (a censored rollout counts the cap): 2 rows, 2 of them with censored "
+            "rollouts, none left out for censoring. Where some rollout fell (1 rows) it lies above the mean + 2 SE "
+            "(optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: a x10 1.18. Where none fell "
+            "(1 rows, the mean is the cap) the chain's is 0.985–0.985 of the cap.") in md
+    assert "E[min(T, cap)]: the mean apexes to failure with every rollout stopped" in md
+    # analyses from before restricted_mean: no such column, sentence or note
+    for s in ("10", "5"):
+        del agents["a"][s]["estimates"]
+    md = tables.robustness({"agents": agents})[1]
+    assert "E[min(T, cap)]" not in md
 
 
 def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():

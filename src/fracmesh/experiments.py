@@ -194,7 +194,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     """Mesh size, failure fraction, lambda_2, MFPT (eigen; exact at the seed boxes) with 95 %
     posterior intervals from the transition counts (``markov.posterior``, ``draws`` draws), a
     Monte Carlo of the chain itself, its chance of a fall within each of
-    ``FALL_HORIZONS`` apexes (``markov.fall_within``), and the mass curve summary; every start-dependent number
+    ``FALL_HORIZONS`` apexes (``markov.fall_within``) and its mean apexes to failure stopped at each
+    (``markov.restricted_mean``), and the mass curve summary; every start-dependent number
     from ``chain_starts(mesh, start)``.
 
     Infinite MFPTs are reported as None with ``never_fail`` > 0 (their intervals are finite: the
@@ -225,6 +226,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         posterior_draws=draws, seed_boxes=int(len(np.unique(starts))), chain_start=start,
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist()},
+        restricted_mean={"apexes": list(FALL_HORIZONS),
+                         "mean": markov.restricted_mean(T, starts, list(FALL_HORIZONS)).tolist()},
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
     )
     return out

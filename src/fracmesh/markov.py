@@ -141,23 +141,39 @@ def analyse(T: sp.spmatrix) -> MFPT:
     return MFPT(lam, float("inf") if lam >= 1.0 else 1.0 / (1.0 - lam), _mfpt_exact(T, closed), closed)
 
 
+def _survival(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """(H,) P(no failure within k) = s Q^k 1 and (H,) sum over j < k of s Q^j 1, for each k of ``horizons`` (>= 1),
+    the chain started uniformly on state ids ``starts`` (repeats for weight)."""
+    T = _check_T(T)
+    v = np.zeros(T.shape[0] - 1)
+    np.add.at(v, np.asarray(starts) - 1, 1.0 / len(starts))
+    Qt = T[1:, 1:].T.tocsr()
+    want = np.asarray(horizons, dtype=np.int64)
+    alive, lived = np.empty(len(want)), np.empty(len(want))
+    k, total = 0, 0.0
+    for i in np.argsort(want, kind="stable"):
+        while k < want[i]:
+            total += v.sum()
+            v, k = Qt @ v, k + 1
+        alive[i], lived[i] = v.sum(), total
+    return alive, lived
+
+
 def fall_within(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.ndarray:
     """(H,) probability that the chain, started uniformly on state ids ``starts`` (repeats for weight), fails within k
     transitions, for each k of ``horizons`` (>= 1): 1 - s Q^k 1, the failing transition counted as in
     the MFPT (so sum over k >= 0 of 1 - fall_within(k) is the exact MFPT at ``starts``). Below 1 for every k
     where some start can reach a never-failing class."""
-    T = _check_T(T)
-    n = T.shape[0] - 1
-    v = np.zeros(n)
-    np.add.at(v, np.asarray(starts) - 1, 1.0 / len(starts))
-    Qt = T[1:, 1:].T.tocsr()
-    want = np.asarray(horizons, dtype=np.int64)
-    out, k = np.empty(len(want)), 0
-    for i in np.argsort(want, kind="stable"):
-        while k < want[i]:
-            v, k = Qt @ v, k + 1
-        out[i] = 1.0 - v.sum()
+    out = 1.0 - _survival(T, starts, horizons)[0]
     return np.where(out < ROUNDING, 0.0, np.minimum(out, 1.0))  # a chain that cannot fail gives 0, not rounding error
+
+
+def restricted_mean(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> np.ndarray:
+    """(H,) E[min(T_fail, k)] for each k of ``horizons`` (>= 1), transitions to failure counted as in the MFPT,
+    from ``starts`` as ``fall_within``: sum over j < k of s Q^j 1. A Monte Carlo whose rollouts stop at k, a
+    censored one counted as k, has this as its mean, so the two compare with no censoring; finite where the
+    MFPT is not, and the exact MFPT in the limit of k."""
+    return _survival(T, starts, horizons)[1]
 
 
 def failure_flux(T: sp.spmatrix, starts: np.ndarray) -> np.ndarray | None:

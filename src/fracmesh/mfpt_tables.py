@@ -57,6 +57,11 @@ def mc_text(mc: dict) -> str:
 
 
 FALL_WITHIN = "P(fall within k): mesh · MC [95 %] (k)"
+RESTRICTED = "E[min(T, cap)]: mesh ÷ MC (mesh · MC ± SE)"
+RESTRICTED_NOTE = ("E[min(T, cap)]: the mean apexes to failure with every rollout stopped at the Monte Carlo's cap, the "
+                   "mesh chain's (the sum over k < cap of s Q^k 1) ÷ the rollouts' mean, which is that mean exactly (a "
+                   "censored rollout counts the cap), with its standard error: no censoring removes a row (n/a: an "
+                   "analysis from before it was kept). ")
 
 
 def fall_horizon(mc: dict, counts: dict | None) -> int:
@@ -90,6 +95,22 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
             FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"
                          + (f" ({k:g})" if k else "")}
+
+
+def restricted_cells(r: dict, mc: dict) -> dict:
+    """The mean apexes to failure with every rollout stopped at the Monte Carlo's cap C, E[min(T, C)]: the mesh
+    chain's (its analysis' ``restricted_mean`` at C; none for an incomplete mesh, ``r`` empty, an analysis from
+    before it was kept, or a C it was not computed at) beside the rollouts' mean, which *is* it (a censored
+    rollout counts C), with its standard error: a comparison no censoring removes. As numbers and a cell."""
+    if mc.get("status") != "ok" or not mc.get("n") or not mc.get("cap"):
+        return {}
+    rm = r.get("restricted_mean") or {}
+    chain = dict(zip(rm.get("apexes", []), rm.get("mean", []))).get(mc["cap"])
+    if chain is None:
+        return {}
+    ratio = chain / mc["mean"]
+    return {"restricted_mesh": chain, "restricted_over_mc": ratio,
+            RESTRICTED: f"{ratio:.2f} ({chain:.3g} · {mc['mean']:.3g} ± {mc['stderr']:.2g})"}
 
 
 def prob_text(p: float | None) -> str:
@@ -148,6 +169,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "exact_over_mc": exact / mc["mean"] if exact and verdict.mc_finite(mc) else None,
                     "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                     "false_safe": verdict.false_safe(r, mc), **_fall_within(r if ok else {}, mc),
+                    **_restricted(r if ok else {}, mc),
                     "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
                     "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None, "_start": chain_start(r) if ok else None,
                 })
@@ -165,6 +187,14 @@ def _fall_within(r: dict, mc: dict) -> dict:
     cells = fall_within_cells(r, mc)
     return {**{k: cells.get(k) for k in ("p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi")},
             "_fall_within": cells.get(FALL_WITHIN, "n/a")}
+
+
+def _restricted(r: dict, mc: dict) -> dict:
+    """``restricted_cells`` for an estimate row: its numbers, and its cell under a private key (nothing where the
+    analysis has no ``restricted_mean``, so a table of such analyses has no such column)."""
+    cells = restricted_cells(r, mc)
+    return {"restricted_mesh": cells["restricted_mesh"], "restricted_over_mc": cells["restricted_over_mc"],
+            "_restricted": cells[RESTRICTED]} if cells else {}
 
 
 def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
@@ -195,6 +225,7 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
 
 
 def _display(rows: list[dict]) -> pd.DataFrame:
+    restricted = any("_restricted" in r for r in rows)  # analyses from before restricted_mean have no such column
     return pd.DataFrame([{
         "agent": r["agent"], "strength": _g(r["strength"]), "estimator": r["estimator"], "pushes": r["profile"],
         "box": _g(r["box"]),
@@ -205,6 +236,7 @@ def _display(rows: list[dict]) -> pd.DataFrame:
         "Monte Carlo mean ± SE": r["_mc_text"],
         "exact / MC": f"{r['exact_over_mc']:.2f}" if r["exact_over_mc"] else "n/a",
         FALL_WITHIN: r["_fall_within"],
+        **({RESTRICTED: r.get("_restricted", "n/a")} if restricted else {}),
         "verdict": flags(r)} for r in rows])
 
 
@@ -229,7 +261,8 @@ def start_text(starts: list[str]) -> str:
 
 def note(rows: list[dict]) -> str:
     """The MFPT tables' note, its chains' start read from their ``estimate_rows``."""
-    return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")]))
+    restricted = RESTRICTED_NOTE if any("_restricted" in r for r in rows) else ""
+    return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")])) + restricted
 
 
 NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was built on; the Monte Carlo draws afresh "

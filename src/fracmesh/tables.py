@@ -601,6 +601,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **{f"draws_mfpt{d}": m for d, m in enumerate(draws, 1)},
                          **fall_rate_cells(mc),
                          **mfpt_tables.fall_within_cells(r if ok else {}, mc),
+                         **mfpt_tables.restricted_cells(r if ok else {}, mc),
                          "mesh_transitions": r["n_states"] * pushes if hops and pushes else None,
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
@@ -612,6 +613,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                              if v and v != "-") or "-",
                          **{k: v for e, a in estimates.items() for k, v in estimate_cells(e, a, mc).items()}})
     df = pd.DataFrame(rows)
+    for c in [c for c in df if c.endswith(mfpt_tables.RESTRICTED)]:  # a row whose analysis has none
+        df[c] = df[c].fillna("n/a")
     first = failure_onset(df)
     onset = _markdown(first, "Robustness versus push strength",
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition "
@@ -622,7 +625,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
                "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions"]
               + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
-              + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
+              + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"])
+              + [c for c in ("restricted_mesh", "restricted_over_mc", *(f"{e}_restricted" for e in others)) if c in df])
     beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
               "sampled cell map draws fresh pushes for each box's arrival states, `fracmesh.cellmap`), its size, exact "
               "MFPT with its 95 % interval, chance of a fall within the row's k and verdict, read as the paper mesh's. "
@@ -644,7 +648,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "rollouts that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
-                       "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
+                       + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
+                       + "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
                        "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
@@ -665,6 +670,7 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
     ok = hops and r.get("complete")
     ci = r.get("mfpt_exact_ci") if ok else None
     p = mfpt_tables.fall_within_cells(r if ok else {}, mc).get("p_fall_mesh")
+    rc = mfpt_tables.restricted_cells(r if ok else {}, mc)
     return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
             f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
             f"{name}_failure_fraction": r.get("failure_fraction") if hops else None,
@@ -672,6 +678,8 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
             f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
                                          if ok else "n/a",
             f"{name} P(fall within k)": mfpt_tables.prob_text(p),
+            **({f"{name}_restricted": rc["restricted_mesh"],
+                f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
                                                   "covers_mc": verdict.covers(ci, mc) if ok else None,
                                                   "complete": r.get("complete", True) if hops else True})}
@@ -742,6 +750,35 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
             "not that its posterior misses."]
 
 
+def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
+    """The mesh chain's mean apexes to failure stopped at the Monte Carlo's cap, E[min(T, cap)], against the
+    rollouts' mean, which is it (``mfpt_tables.restricted_cells``), over every row with both, censored or not: where
+    some rollout fell, how many lie above (optimistic), below or within the mean ± MC_SE standard errors, each
+    row's ratio named; where none fell, the chain's share of the cap. ``est`` as ``fall_within_findings``."""
+    col, who = (f"{est}_restricted", f"the {est} mesh's") if est else ("restricted_mesh", "the mesh's")
+    if col not in df or "mc_cap" not in df:
+        return []
+    both = df[df[col].notna() & df.mc_mean.notna()]
+    if not len(both):
+        return []
+    fell, none = both[both.mc_censored < both.mc_n], both[both.mc_censored >= both.mc_n]
+    se = verdict.MC_SE * fell.mc_stderr
+    above, below = fell[col] > fell.mc_mean + se, fell[col] < fell.mc_mean - se
+    ratios = "; ".join(f"{r['agent']} x{r['strength']:g} {r[col] / r['mc_mean']:.2f}" for r in fell.to_dict("records"))
+    text = (f"- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], {who} chain against the "
+            f"rollouts' mean, which is it (a censored rollout counts the cap): {len(both)} rows, "
+            f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring.")
+    if len(fell):
+        text += (f" Where some rollout fell ({len(fell)} rows) it lies above the mean + {verdict.MC_SE:g} SE "
+                 f"(optimistic) in {int(above.sum())}, below the mean - {verdict.MC_SE:g} SE in {int(below.sum())}, "
+                 f"within them in {int((~above & ~below).sum())}; mesh ÷ MC: {ratios}.")
+    if len(none):
+        share = none[col] / none.mc_cap
+        text += (f" Where none fell ({len(none)} rows, the mean is the cap) the chain's is {share.min():.3g}–"
+                 f"{share.max():.3g} of the cap.")
+    return [text + " The chain's point is compared, not its posterior."]
+
+
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
     """The sweep's Monte Carlo falls per apex at its weakest and strongest push, per agent, with the chance of
     a fall within ``horizon`` apexes at that rate: the number a user asks for ("how often does it fall"),
@@ -799,13 +836,13 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                                   for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
     out += fall_rate_findings(df)
-    out += fall_within_findings(df)
+    out += fall_within_findings(df) + restricted_findings(df)
     out += mesh_against_mc(df)
     for est in estimators_of(df):
         unsafe = df[false_safe_mask(df, est)]
         out.append(f"- The {est} mesh at the same box (the columns after the paper's): FALSE-SAFE at "
                    + ("; ".join(_labels(unsafe)) or "none") + ".")
-        out += fall_within_findings(df, est) + mesh_against_mc(df, est)
+        out += fall_within_findings(df, est) + restricted_findings(df, est) + mesh_against_mc(df, est)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
