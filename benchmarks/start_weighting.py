@@ -2,7 +2,8 @@
 
 The published analyses started each chain at every seed *box* once (config ``chain.start: seed_boxes``); the Monte
 Carlo starts its rollouts round robin over the seed *states*, several of which can share a box. This prints, per
-mesh, the exact MFPT and the chance of a fall within 10 and 20 apexes from either start
+mesh, the exact MFPT, the mean apexes stopped at the Monte Carlo's cap (E[min(T, cap)], which the rollouts' mean is)
+and the chance of a fall within 10 and 20 apexes from either start
 (``experiments.chain_starts``), beside the mesh's Monte Carlo (mean ± SE, share fallen with its exact 95 %
 interval): where an agent's seed states fall into boxes of unequal counts, the state-weighted start
 (``seed_states``, the library's default) is the one the Monte Carlo measures.
@@ -44,7 +45,9 @@ def main() -> None:
         T = markov.from_counts(mesh.counts())
         exact = markov.mfpt_exact(T)
         out = {"mesh": path, "seed_boxes": len(boxes), "mc": f"{mc['mean']:.3g} ± {mc['stderr']:.2g} ({mc['censored']} censored)",
-               "mfpt_boxes": round(float(np.mean(exact[boxes - 1])), 3), "mfpt_states": round(float(np.mean(exact[every - 1])), 3)}
+               "mfpt_boxes": round(float(np.mean(exact[boxes - 1])), 3), "mfpt_states": round(float(np.mean(exact[every - 1])), 3),
+               "capped_boxes": round(float(markov.restricted_mean(T, boxes, [mc["cap"]])[0]), 3),
+               "capped_states": round(float(markov.restricted_mean(T, every, [mc["cap"]])[0]), 3)}
         fw = mc.get("falls_within") or {}
         for k, falls in zip(fw.get("apexes", []), fw.get("falls", [])):
             if k <= 20 and 0 < falls < mc["n"]:

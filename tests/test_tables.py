@@ -491,7 +491,8 @@ def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_sa
 def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_with_the_rollouts_mean(tmp_path):
     # two rows: at x10, 11 of 452 rollouts censored (mean 44.1 +- 1.5, a lower bound of the MFPT): the sampled
     # chain's E[min(T, 100)] = 52 lies above 44.1 + 2 x 1.5 (optimistic); at x5 none fell (mean = cap 100): the
-    # chain's 98.5 is 0.985 of the cap. The paper analysis is from before restricted_mean: no paper column
+    # chain's 98.5 is 1.5 % short of it, within the 3.6 % that no fall in 100 rollouts allows (exact 95 %). The paper
+    # analysis is from before restricted_mean: no paper column
     def mc(mean, se, n, censored):
         return {"status": "ok", "mean": mean, "stderr": se, "n": n, "censored": censored, "cap": 100,
                 "falls_within": {"apexes": [10, 20, 50, 100], "falls": [n - censored] * 4}}
@@ -508,10 +509,15 @@ def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_
     assert "| sampled E[min(T, cap)]: mesh ÷ MC (mesh · MC ± SE) |" in md and "| 1.18 (52 · 44.1 ± 1.5) |" in md
     assert ("- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], the sampled mesh's chain "
             "against the rollouts' mean, which is it (a censored rollout counts the cap): 2 rows, 2 of them with censored "
-            "rollouts, none left out for censoring. Where some rollout fell (1 rows) it lies above the mean + 2 SE "
-            "(optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: a x10 1.18. Where none fell "
-            "(1 rows, the mean is the cap) the chain's is 0.985–0.985 of the cap.") in md
+            "rollouts, none left out for censoring. Where some rollout fell and the rollouts last 2 apexes or more (1 rows) "
+            "it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: a x10 1.18. Where none fell "
+            "(1 rows, the mean is the cap) the chain falls short of the cap by 1.5–1.5 %, within what the rollouts allow "
+            "(at most the exact 95 % bound on a fall within the cap, 3.6–3.6 %) in 1.") in md
     assert "E[min(T, cap)]: the mean apexes to failure with every rollout stopped" in md
+    # a chain 10 % short of the cap where no rollout fell: more than the rollouts allow
+    agents["a"]["5"]["estimates"]["sampled"] = write(tmp_path, "s5b.json", analysis(
+        50, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0, restricted_mean=rm(90.0)))
+    assert "3.6–3.6 %) in 0 (not in a x5: pessimistic)." in tables.robustness({"agents": agents})[1]
     # analyses from before restricted_mean: no such column, sentence or note
     for s in ("10", "5"):
         del agents["a"][s]["estimates"]

@@ -15,7 +15,7 @@ import pandas as pd
 
 from fracmesh import atomic, findings, high_res, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
-from fracmesh.montecarlo import fall_rate, resolution
+from fracmesh.montecarlo import fall_rate, resolution, share_fallen
 from fracmesh.robots import HOPPER, Robot
 
 PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
@@ -764,18 +764,29 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     fell, none = both[both.mc_censored < both.mc_n], both[both.mc_censored >= both.mc_n]
     se = verdict.MC_SE * fell.mc_stderr
     above, below = fell[col] > fell.mc_mean + se, fell[col] < fell.mc_mean - se
-    ratios = "; ".join(f"{r['agent']} x{r['strength']:g} {r[col] / r['mc_mean']:.2f}" for r in fell.to_dict("records"))
+    at_once = fell.mc_mean < mfpt_tables.DEGENERATE_MC
     text = (f"- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], {who} chain against the "
             f"rollouts' mean, which is it (a censored rollout counts the cap): {len(both)} rows, "
             f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring.")
-    if len(fell):
-        text += (f" Where some rollout fell ({len(fell)} rows) it lies above the mean + {verdict.MC_SE:g} SE "
-                 f"(optimistic) in {int(above.sum())}, below the mean - {verdict.MC_SE:g} SE in {int(below.sum())}, "
-                 f"within them in {int((~above & ~below).sum())}; mesh ÷ MC: {ratios}.")
-    if len(none):
-        share = none[col] / none.mc_cap
-        text += (f" Where none fell ({len(none)} rows, the mean is the cap) the chain's is {share.min():.3g}–"
-                 f"{share.max():.3g} of the cap.")
+    if (~at_once).any():
+        ratios = "; ".join(f"{r['agent']} x{r['strength']:g} {r[col] / r['mc_mean']:.2f}"
+                           for r in fell[~at_once].to_dict("records"))
+        text += (f" Where some rollout fell and the rollouts last {mfpt_tables.DEGENERATE_MC:g} apexes or more "
+                 f"({int((~at_once).sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
+                 f"{int((above & ~at_once).sum())}, below the mean - {verdict.MC_SE:g} SE in {int((below & ~at_once).sum())}, "
+                 f"within them in {int((~above & ~below & ~at_once).sum())}; mesh ÷ MC: {ratios}.")
+    if at_once.any():
+        text += (f" Where the rollouts fall at once (mean below {mfpt_tables.DEGENERATE_MC:g} apexes, "
+                 f"{int(at_once.sum())} rows: {', '.join(_labels(fell[at_once]))}) it is within in "
+                 f"{int((~above & ~below & at_once).sum())}.")
+    if len(none):  # cap - E[min(T, cap)] <= cap x P(fall within cap), which the rollouts bound by share_fallen
+        short = 1 - none[col] / none.mc_cap
+        bound = [share_fallen(int(n), int(n))[2] for n in none.mc_n]
+        late = [f"{r['agent']} x{r['strength']:g}" for r, sh, b in zip(none.to_dict("records"), short, bound) if sh > b]
+        text += (f" Where none fell ({len(none)} rows, the mean is the cap) the chain falls short of the cap by "
+                 f"{100 * short.min():.2g}–{100 * short.max():.2g} %, within what the rollouts allow (at most the exact "
+                 f"95 % bound on a fall within the cap, {100 * min(bound):.2g}–{100 * max(bound):.2g} %) in "
+                 f"{len(none) - len(late)}" + (f" (not in {', '.join(late)}: pessimistic)" if late else "") + ".")
     return [text + " The chain's point is compared, not its posterior."]
 
 
