@@ -219,17 +219,20 @@ def test_the_fall_rate_per_apex_has_an_exact_poisson_interval_and_bounds_a_run_w
     assert lo < 1 / 50 < hi and abs(rate * 50 - 1) < 0.05
 
 
+def random_chain(rng: np.random.Generator, fail: float):
+    """A 5-state chain of random counts (30 % of the transitions absent), each state failing with weight ``fail``."""
+    C = rng.random((6, 6)) * (rng.random((6, 6)) < 0.7)
+    C[:, 0] += fail
+    C[0] = [1, 0, 0, 0, 0, 0]
+    return markov.from_counts(C)
+
+
 def test_the_chance_of_a_fall_within_k_steps_is_geometric_and_sums_to_the_exact_mfpt():
     # one state failing with p = 0.1 per step: P(fall within k) = 1 - 0.9^k
     T = chain([[1, 0], [0.1, 0.9]])
     assert markov.fall_within(T, np.array([1]), [1, 10, 3]) == pytest.approx([0.1, 1 - 0.9**10, 1 - 0.9**3])
     # a random chain: sum over k >= 0 of P(no fall within k) is the exact MFPT at the starts
-    rng = np.random.default_rng(3)
-    C = rng.random((6, 6)) * (rng.random((6, 6)) < 0.7)
-    C[:, 0] += 0.05
-    C[0] = [1, 0, 0, 0, 0, 0]
-    T = markov.from_counts(C)
-    starts = np.array([1, 3, 3])
+    T, starts = random_chain(np.random.default_rng(3), 0.05), np.array([1, 3, 3])
     ks = np.arange(1, 3000)
     survive = 1 + np.sum(1 - markov.fall_within(T, starts, list(ks)))
     assert survive == pytest.approx(np.mean(markov.mfpt_exact(T)[starts - 1]), rel=1e-6)
@@ -243,11 +246,7 @@ def test_the_mean_apexes_stopped_at_k_is_the_capped_monte_carlos_mean_and_tends_
     T = chain([[1, 0], [0.1, 0.9]])
     assert markov.restricted_mean(T, np.array([1]), [1, 10, 3]) == pytest.approx([1, (1 - 0.9**10) / 0.1, 2.71])
     rng = np.random.default_rng(5)
-    C = rng.random((6, 6)) * (rng.random((6, 6)) < 0.7)
-    C[:, 0] += 0.02
-    C[0] = [1, 0, 0, 0, 0, 0]
-    T = markov.from_counts(C)
-    starts = np.array([1, 3, 3])
+    T, starts = random_chain(rng, 0.02), np.array([1, 3, 3])
     exact = np.mean(markov.mfpt_exact(T)[starts - 1])
     short, long = markov.restricted_mean(T, starts, [20, 5000])
     assert short < exact and long == pytest.approx(exact, rel=1e-9)
