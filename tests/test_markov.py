@@ -352,7 +352,10 @@ def test_the_chain_starts_where_the_monte_carlo_does_each_seed_box_weighted_by_i
     assert chain_starts(mesh).tolist() == [1, 1, 2] and chain_starts(mesh, "seed_boxes").tolist() == [1, 2]
     by_states, by_boxes = (analyse_mesh(mesh, draws=10, start=s) for s in ("seed_states", "seed_boxes"))
     assert by_states["mfpt_exact_seeds"] == pytest.approx(5 / 3) and by_boxes["mfpt_exact_seeds"] == pytest.approx(1.5)
-    assert by_states["seed_boxes"] == by_boxes["seed_boxes"] == 2
+    assert by_states["seed_boxes"] == by_boxes["seed_boxes"] == 2 and by_boxes["seed_box_states"] == [2, 1]
+    from fracmesh.mfpt_tables import start_differs
+
+    assert start_differs(by_boxes) is True and start_differs(by_states) is False and start_differs({}) is None
     assert abs(by_states["chain_mc"]["mean"] - 5 / 3) < 0.1  # 1000 walks: SE about 0.035
     # P(fall within 10): from box 1, 1 - 1/2^10; from box 2, 1
     assert by_states["fall_within"]["p"][0] == pytest.approx(1 - (2 / 3) * 0.5**10)

@@ -177,7 +177,7 @@ def test_the_mfpt_table_gives_the_chains_mean_stopped_at_the_cap_where_its_analy
                "0.7": analysis(30, mfpt_exact_seeds=240.0, mfpt_exact_ci=[200.0, 300.0], never_fail=0)}
     df, md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})
     assert df.restricted_mesh.tolist()[0] == 198.0 and np.isnan(df.restricted_mesh.tolist()[1])
-    assert "| 1.10 (198 · 180 ± 6) | - |" in md and "(500) | n/a | convergence unresolved |" in md
+    assert "| 1.10 (500: mesh 198, MC 180 ± 6) | - |" in md and "(500) | n/a | convergence unresolved |" in md
     assert mfpt_tables.RESTRICTED_NOTE in md
     del per_box["0.9"]["restricted_mean"]
     md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
@@ -493,6 +493,9 @@ def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_
     # chain's E[min(T, 100)] = 52 lies above 44.1 + 2 x 1.5 (optimistic); at x5 none fell (mean = cap 100): the
     # chain's 98.5 is 1.5 % short of it, within the 3.6 % that no fall in 100 rollouts allows (exact 95 %). The paper
     # analysis is from before restricted_mean: no paper column
+    # at x7, 2 of 100 fell (mean 99.3 +- 0.5): too few for the mean to tell a chain that never fails (100); at x40
+    # the rollouts fall at once (1.4 +- 0.02) and the chain's 1.5 is optimistic. The x10 chain starts each of its
+    # two seed boxes once, which hold 20 and 10 seed states: not the rollouts' start
     def mc(mean, se, n, censored):
         return {"status": "ok", "mean": mean, "stderr": se, "n": n, "censored": censored, "cap": 100,
                 "falls_within": {"apexes": [10, 20, 50, 100], "falls": [n - censored] * 4}}
@@ -502,25 +505,33 @@ def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_
     agents = {"a": {s: {"analysis": write(tmp_path, f"p{s}.json", paper),
                         "montecarlo": write(tmp_path, f"m{s}.json", m),
                         "estimates": {"sampled": write(tmp_path, f"s{s}.json", analysis(
-                            50, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0, restricted_mean=rm(r)))}}
-                    for s, m, r in (("10", mc(44.1, 1.5, 452, 11), 52.0), ("5", mc(100.0, 0.0, 100, 100), 98.5))}}
+                            50, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0, restricted_mean=rm(r),
+                            seed_box_states=counts))}}
+                    for s, m, r, counts in (("10", mc(44.1, 1.5, 452, 11), 52.0, [20, 10]),
+                                            ("5", mc(100.0, 0.0, 100, 100), 98.5, [30]),
+                                            ("7", mc(99.3, 0.5, 100, 98), 100.0, [30]),
+                                            ("40", mc(1.4, 0.02, 100, 0), 1.5, [30]))}}
     df, md = tables.robustness({"agents": agents})
-    assert df["sampled_restricted"].tolist() == [98.5, 52.0] and "restricted_mesh" not in df
-    assert "| sampled E[min(T, cap)]: mesh ÷ MC (mesh · MC ± SE) |" in md and "| 1.18 (52 · 44.1 ± 1.5) |" in md
+    assert df["sampled_restricted"].tolist() == [98.5, 100.0, 52.0, 1.5] and "restricted_mesh" not in df
+    assert "| sampled E[min(T, cap)]: mesh ÷ MC (cap: mesh, MC ± SE) |" in md
+    assert "| 1.18 (100: mesh 52, MC 44.1 ± 1.5) |" in md and "| 0.98 (100: mesh 98.5, MC 100 none fell) |" in md
     assert ("- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], the sampled mesh's chain "
-            "against the rollouts' mean, which is it (a censored rollout counts the cap): 2 rows, 2 of them with censored "
-            "rollouts, none left out for censoring. Where some rollout fell and the rollouts last 2 apexes or more (1 rows) "
-            "it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: a x10 1.18. Where none fell "
-            "(1 rows, the mean is the cap) the chain falls short of the cap by 1.5–1.5 %, within what the rollouts allow "
-            "(at most the exact 95 % bound on a fall within the cap, 3.6–3.6 %) in 1.") in md
+            "against the rollouts' mean, which is it (a censored rollout counts the cap): 4 rows, 3 of them with censored "
+            "rollouts, none left out for censoring. Where 10 or more rollouts fell and they last 2 apexes or more (1 rows) "
+            "it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: "
+            "a x10 1.18. With fewer than 10 falls (a x7 2 of 100) the mean ± 2 SE passes even a chain that never fails: "
+            "read P(fall within k) there. Where the rollouts fall at once (mean below 2 apexes, 1 rows) it is within in 0, "
+            "not in a x40 1.07 (optimistic). Where none fell (1 rows, the mean is the cap) the chain falls short of the cap "
+            "by no more than the rollouts allow (the exact 95 % bound on a fall within the cap) in 1. In 1 rows (a at x10) "
+            "the chain starts each seed box once while the rollouts start round robin over the seed states") in md
     assert "E[min(T, cap)]: the mean apexes to failure with every rollout stopped" in md
     # a chain 10 % short of the cap where no rollout fell: more than the rollouts allow
     agents["a"]["5"]["estimates"]["sampled"] = write(tmp_path, "s5b.json", analysis(
         50, mfpt_exact_seeds=60.0, mfpt_exact_ci=[50.0, 70.0], never_fail=0, restricted_mean=rm(90.0)))
-    assert "3.6–3.6 %) in 0 (not in a x5: pessimistic)." in tables.robustness({"agents": agents})[1]
+    assert "fall within the cap) in 0, not in a x5 (pessimistic)." in tables.robustness({"agents": agents})[1]
     # analyses from before restricted_mean: no such column, sentence or note
-    for s in ("10", "5"):
-        del agents["a"][s]["estimates"]
+    for row in agents["a"].values():
+        del row["estimates"]
     md = tables.robustness({"agents": agents})[1]
     assert "E[min(T, cap)]" not in md
 
@@ -800,7 +811,7 @@ def test_the_mfpt_note_says_where_its_chains_start_read_from_their_analyses():
     from fracmesh import mfpt_tables
 
     published = mfpt_tables.note([{"_start": mfpt_tables.chain_start({"status": "ok"})}])  # from before the field
-    assert "where the Monte Carlo rollouts start (each seed box once);" in published
+    assert "averaged over the seed boxes (each seed box once; the Monte Carlo starts round robin over" in published
     weighted = mfpt_tables.note([{"_start": "seed_states"}, {"_start": None}])
-    assert "start (each seed box weighted by the seed states in it, as the rollouts start);" in weighted
+    assert "boxes (each seed box weighted by the seed states in it, as the rollouts start; the Monte" in weighted
     assert mfpt_tables.start_text(["seed_states", "seed_boxes"]).startswith("each seed box once; in others, each seed box w")

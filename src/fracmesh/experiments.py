@@ -196,7 +196,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     Monte Carlo of the chain itself, its chance of a fall within each of
     ``FALL_HORIZONS`` apexes (``markov.fall_within``) and its mean apexes to failure stopped at each
     (``markov.restricted_mean``), and the mass curve summary; every start-dependent number
-    from ``chain_starts(mesh, start)``.
+    from ``chain_starts(mesh, start)``, and the seed states in each seed box (``seed_box_states``, box id order:
+    unequal counts are where the two starts differ).
 
     Infinite MFPTs are reported as None with ``never_fail`` > 0 (their intervals are finite: the
     prior's failure mass); an incomplete or empty mesh reports its size and status only.
@@ -224,6 +225,7 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         mfpt_exact_seeds=_finite(float(np.mean(r.exact[starts - 1]))), mfpt_exact_min=_finite(float(np.min(r.exact))),
         mfpt_exact_ci=list(markov.interval(exact_d)), mfpt_eigen_ci=list(markov.interval(eigen_d)),
         posterior_draws=draws, seed_boxes=int(len(np.unique(starts))), chain_start=start,
+        seed_box_states=np.unique(seed_state_boxes(mesh), return_counts=True)[1].tolist(),
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist()},
         restricted_mean={"apexes": list(FALL_HORIZONS),

@@ -57,11 +57,12 @@ def mc_text(mc: dict) -> str:
 
 
 FALL_WITHIN = "P(fall within k): mesh · MC [95 %] (k)"
-RESTRICTED = "E[min(T, cap)]: mesh ÷ MC (mesh · MC ± SE)"
+RESTRICTED = "E[min(T, cap)]: mesh ÷ MC (cap: mesh, MC ± SE)"
 RESTRICTED_NOTE = ("E[min(T, cap)]: the mean apexes to failure with every rollout stopped at the Monte Carlo's cap, the "
-                   "mesh chain's (the sum over k < cap of s Q^k 1) ÷ the rollouts' mean, which is that mean exactly (a "
-                   "censored rollout counts the cap), with its standard error: no censoring removes a row (n/a: an "
-                   "analysis from before it was kept). ")
+                   "mesh chain's (the sum over k < cap of s Q^k 1, s its start as above) ÷ the rollouts' mean, which is "
+                   "that mean for the rollouts' own start (a censored rollout counts the cap), with its standard error "
+                   "(none: no rollout fell, so the mean is the cap): no censoring removes a row (n/a: an analysis from "
+                   "before it was kept). ")
 
 
 def fall_horizon(mc: dict, counts: dict | None) -> int:
@@ -109,8 +110,9 @@ def restricted_cells(r: dict, mc: dict) -> dict:
     if chain is None:
         return {}
     ratio = chain / mc["mean"]
-    return {"restricted_mesh": chain, "restricted_over_mc": ratio,
-            RESTRICTED: f"{ratio:.2f} ({chain:.3g} · {mc['mean']:.3g} ± {mc['stderr']:.2g})"}
+    spread = "none fell" if mc.get("censored") == mc["n"] else f"± {mc['stderr']:.2g}"
+    return {"restricted_mesh": chain, "restricted_over_mc": ratio, "start_differs": start_differs(r),
+            RESTRICTED: f"{ratio:.2f} ({mc['cap']:g}: mesh {chain:.3g}, MC {mc['mean']:.3g} {spread})"}
 
 
 def prob_text(p: float | None) -> str:
@@ -254,6 +256,15 @@ def chain_start(r: dict) -> str:
     return r.get("chain_start", "seed_boxes")
 
 
+def start_differs(r: dict) -> bool | None:
+    """Whether an analysis's chain starts otherwise than the Monte Carlo (round robin over the seed states): each
+    seed box once while they hold unequal counts of seed states (``seed_box_states``); None where not recorded."""
+    if chain_start(r) == "seed_states":
+        return False
+    counts = r.get("seed_box_states")
+    return None if counts is None else len(set(counts)) > 1
+
+
 def start_text(starts: list[str]) -> str:
     """The chain starts of a table's analyses (``chain_start``'s), in words."""
     return "; in others, ".join(START_WORDS[s] for s in sorted(set(starts))) or START_WORDS["seed_boxes"]
@@ -262,12 +273,13 @@ def start_text(starts: list[str]) -> str:
 def note(rows: list[dict]) -> str:
     """The MFPT tables' note, its chains' start read from their ``estimate_rows``."""
     restricted = RESTRICTED_NOTE if any("_restricted" in r for r in rows) else ""
-    return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")])) + restricted
+    return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")])) + " " + restricted
 
 
-NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was built on; the Monte Carlo draws afresh "
-        "from its distribution. exact: (I - Q) m = 1 averaged over the seed boxes, where the Monte Carlo rollouts "
-        "start ({start}); 1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
+NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was built on (the sampled cell map uses only "
+        "its distribution, drawing its pushes afresh); the Monte Carlo draws afresh from its distribution. exact: "
+        "(I - Q) m = 1 averaged over the seed boxes ({start}; the Monte Carlo starts round robin over the seed states); "
+        "1/(1-λ₂): the quasi-stationary value. [95 %]: the central interval of 200 draws of the chain from "
         "the Dirichlet posterior of its transition counts (Jeffreys-like prior of total weight 1 per row, spread "
         "over its observed targets and failure), so a mesh that never fails still gets a finite range: ∞ means the "
         "maximum-likelihood chain never fails, and ≥ is the posterior's lower end. paper: Algorithm 1, one "

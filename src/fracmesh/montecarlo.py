@@ -92,7 +92,8 @@ def second_stage(first: MonteCarlo, max_rollouts: int) -> int:
     so a case where nearly every rollout reached the cap keeps its one-stage run. Where rollouts fall early
     the interval around the chance of a fall within k narrows at no more cost than a safe case. The size
     depends on the first stage only; given it, the added rollouts are independent of the first, so both
-    stages pool as one sample (a two-stage design: its intervals are exact given the final n)."""
+    stages pool as one sample (a two-stage design; as the size depends on the first stage's mean, the pooled
+    mean is biased by about that mean's variance over the cap, far below its standard error)."""
     spare = first.n * first.cap - int(first.steps.sum())
     more = int(max(0, min(max_rollouts - first.n, spare // max(first.mean, 1.0))))
     return more if more >= first.n else 0

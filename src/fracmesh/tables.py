@@ -626,7 +626,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions"]
               + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"])
-              + [c for c in ("restricted_mesh", "restricted_over_mc", *(f"{e}_restricted" for e in others)) if c in df])
+              + [c for c in ("restricted_mesh", "restricted_over_mc", "start_differs",
+                             *(f"{e}_{c}" for e in others for c in ("restricted", "start_differs"))) if c in df])
     beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
               "sampled cell map draws fresh pushes for each box's arrival states, `fracmesh.cellmap`), its size, exact "
               "MFPT with its 95 % interval, chance of a fall within the row's k and verdict, read as the paper mesh's. "
@@ -643,9 +644,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "[95 %]: posterior interval of the chain (see the MFPT validation table). MC falls per apex: "
                        "the rollouts' falls over their apexes, exact Poisson 95 % interval (< its upper end where none "
                        "fell); read as a constant rate r, a fall within N apexes has probability 1 - exp(-N r). "
-                       "P(fall within k): the chance of a fall within k apexes from the seed states, the mesh's from its "
-                       f"chain (1 - s Q^k 1, s: {mfpt_tables.start_text(starts)}; 0 where it never fails) beside the share of "
-                       "rollouts that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
+                       "P(fall within k): the chance of a fall within k apexes, the mesh's from its chain (1 - s Q^k 1, "
+                       f"s on the seed boxes: {mfpt_tables.start_text(starts)}; 0 where it never fails) beside the share of "
+                       "rollouts (round robin over the seed states) that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
                        + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
@@ -678,7 +679,7 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
             f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
                                          if ok else "n/a",
             f"{name} P(fall within k)": mfpt_tables.prob_text(p),
-            **({f"{name}_restricted": rc["restricted_mesh"],
+            **({f"{name}_restricted": rc["restricted_mesh"], f"{name}_start_differs": rc["start_differs"],
                 f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
                                                   "covers_mc": verdict.covers(ci, mc) if ok else None,
@@ -750,44 +751,78 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
             "not that its posterior misses."]
 
 
+FEW_FALLS = 10  # below this many falls a mean ± MC_SE SE cannot tell a chain that never fails from one that does
+
+
 def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     """The mesh chain's mean apexes to failure stopped at the Monte Carlo's cap, E[min(T, cap)], against the
-    rollouts' mean, which is it (``mfpt_tables.restricted_cells``), over every row with both, censored or not: where
-    some rollout fell, how many lie above (optimistic), below or within the mean ± MC_SE standard errors, each
-    row's ratio named; where none fell, the chain's share of the cap. ``est`` as ``fall_within_findings``."""
+    rollouts' mean, which is it for the rollouts' start (``mfpt_tables.restricted_cells``), over every row with both,
+    censored or not. Where FEW_FALLS or more rollouts fell and they last DEGENERATE_MC apexes or more: how many lie
+    above (optimistic), below or within the mean ± MC_SE standard errors, each row's ratio named; the rows with fewer
+    falls (where ± MC_SE SE passes a chain that never fails: with d falls in n, whenever d <= 4n / (n + 3)), those
+    falling at once and those where none fell, each apart; and the rows whose chain starts otherwise than the
+    rollouts. ``est`` as ``fall_within_findings``."""
     col, who = (f"{est}_restricted", f"the {est} mesh's") if est else ("restricted_mesh", "the mesh's")
     if col not in df or "mc_cap" not in df:
         return []
     both = df[df[col].notna() & df.mc_mean.notna()]
     if not len(both):
         return []
-    fell, none = both[both.mc_censored < both.mc_n], both[both.mc_censored >= both.mc_n]
-    se = verdict.MC_SE * fell.mc_stderr
-    above, below = fell[col] > fell.mc_mean + se, fell[col] < fell.mc_mean - se
-    at_once = fell.mc_mean < mfpt_tables.DEGENERATE_MC
+    falls = both.mc_n - both.mc_censored
+    se = verdict.MC_SE * both.mc_stderr
+    side = np.where(both[col] > both.mc_mean + se, "optimistic", np.where(both[col] < both.mc_mean - se, "pessimistic",
+                                                                         "within"))
+    at_once = (falls > 0) & (both.mc_mean < mfpt_tables.DEGENERATE_MC)
+    few, none = (falls > 0) & (falls < FEW_FALLS) & ~at_once, falls == 0
+    main = ~at_once & ~few & ~none
+
+    def named(mask, extra) -> str:
+        return "; ".join(f"{r['agent']} x{r['strength']:g} {extra(r, sd)}" for r, sd in
+                         zip(both[mask].to_dict("records"), side[mask.to_numpy()]))
+
+    def ratio(r: dict, sd: str) -> str:
+        return f"{r[col] / r['mc_mean']:.2f}"
+
+    def fell(r: dict, sd: str) -> str:
+        return f"{r['mc_n'] - r['mc_censored']:g} of {r['mc_n']:g}"
+
     text = (f"- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], {who} chain against the "
             f"rollouts' mean, which is it (a censored rollout counts the cap): {len(both)} rows, "
             f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring.")
-    if (~at_once).any():
-        ratios = "; ".join(f"{r['agent']} x{r['strength']:g} {r[col] / r['mc_mean']:.2f}"
-                           for r in fell[~at_once].to_dict("records"))
-        text += (f" Where some rollout fell and the rollouts last {mfpt_tables.DEGENERATE_MC:g} apexes or more "
-                 f"({int((~at_once).sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
-                 f"{int((above & ~at_once).sum())}, below the mean - {verdict.MC_SE:g} SE in {int((below & ~at_once).sum())}, "
-                 f"within them in {int((~above & ~below & ~at_once).sum())}; mesh ÷ MC: {ratios}.")
+    if main.any():
+        n_side = {k: int((side[main.to_numpy()] == k).sum()) for k in ("optimistic", "pessimistic", "within")}
+        text += (f" Where {FEW_FALLS} or more rollouts fell and they last {mfpt_tables.DEGENERATE_MC:g} apexes or more "
+                 f"({int(main.sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
+                 f"{n_side['optimistic']}, below the mean - {verdict.MC_SE:g} SE in {n_side['pessimistic']}, within them "
+                 f"in {n_side['within']}; mesh ÷ MC: {named(main, ratio)}.")
+    if few.any():
+        text += (f" With fewer than {FEW_FALLS} falls ({named(few, fell)})"
+                 f" the mean ± {verdict.MC_SE:g} SE passes even a chain that never fails: read P(fall within k) there.")
     if at_once.any():
+        odd = at_once & (side != "within")
         text += (f" Where the rollouts fall at once (mean below {mfpt_tables.DEGENERATE_MC:g} apexes, "
-                 f"{int(at_once.sum())} rows: {', '.join(_labels(fell[at_once]))}) it is within in "
-                 f"{int((~above & ~below & at_once).sum())}.")
-    if len(none):  # cap - E[min(T, cap)] <= cap x P(fall within cap), which the rollouts bound by share_fallen
-        short = 1 - none[col] / none.mc_cap
-        bound = [share_fallen(int(n), int(n))[2] for n in none.mc_n]
-        late = [f"{r['agent']} x{r['strength']:g}" for r, sh, b in zip(none.to_dict("records"), short, bound) if sh > b]
-        text += (f" Where none fell ({len(none)} rows, the mean is the cap) the chain falls short of the cap by "
-                 f"{100 * short.min():.2g}–{100 * short.max():.2g} %, within what the rollouts allow (at most the exact "
-                 f"95 % bound on a fall within the cap, {100 * min(bound):.2g}–{100 * max(bound):.2g} %) in "
-                 f"{len(none) - len(late)}" + (f" (not in {', '.join(late)}: pessimistic)" if late else "") + ".")
-    return [text + " The chain's point is compared, not its posterior."]
+                 f"{int(at_once.sum())} rows) it is within in {int((at_once & ~odd).sum())}"
+                 + (f", not in {named(odd, lambda r, sd: f'{ratio(r, sd)} ({sd})')}" if odd.any() else "") + ".")
+    if none.any():  # cap - E[min(T, cap)] <= cap x P(fall within cap), which the rollouts bound by share_fallen
+        rows = both[none]
+        short = 1 - rows[col] / rows.mc_cap
+        late = [f"{r['agent']} x{r['strength']:g}" for r, sh in zip(rows.to_dict("records"), short)
+                if sh > share_fallen(int(r["mc_n"]), int(r["mc_n"]))[2]]
+        text += (f" Where none fell ({len(rows)} rows, the mean is the cap) "
+                 + ("no chain falls within the cap either: agreement at the cap, not safety." if (short == 0).all() else
+                    f"the chain falls short of the cap by no more than the rollouts allow (the exact 95 % bound on a "
+                    f"fall within the cap) in {len(rows) - len(late)}" + (f", not in {', '.join(late)} (pessimistic)"
+                                                                          if late else "") + "."))
+    starts = f"{est}_start_differs" if est else "start_differs"
+    if starts in both and both[starts].eq(True).any():
+        differ = both[both[starts].eq(True)]
+        by_agent = {a: ", ".join(f"x{g:g}" for g in rows.strength) for a, rows in differ.groupby("agent", sort=False)}
+        text += (f" In {len(differ)} rows ({'; '.join(f'{a} at {x}' for a, x in by_agent.items())}) the chain starts each "
+                 "seed box once while the rollouts start round robin over the seed states, which those boxes hold in "
+                 "unequal counts: the two measure different starts (config chain.start: seed_states starts the chain "
+                 "as the rollouts do; benchmarks/start_weighting.py measures the difference).")
+    return [text + " The chain's point is compared, not its posterior: 'optimistic' says where the point lies, not "
+            "that its posterior misses."]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
