@@ -257,6 +257,21 @@ def test_the_mean_apexes_stopped_at_k_is_the_capped_monte_carlos_mean_and_tends_
     assert markov.restricted_mean(chain([[1, 0], [0, 1]]), np.array([1]), [7]) == pytest.approx([7])
 
 
+def test_the_posterior_of_the_fall_within_k_and_the_capped_mean_narrows_with_the_counts_around_the_truth():
+    # one state, failing 1 in 10 of its transitions: P(fall within 10) = 1 - 0.9^10, E[min(T, 10)] = (1 - 0.9^10) / 0.1
+    truth = np.array([1 - 0.9**10, (1 - 0.9**10) / 0.1])
+    widths = []
+    for n in (10, 1000):
+        C = sp.csr_matrix(np.array([[1.0, 0.0], [0.1 * n, 0.9 * n]]))
+        fall, lived = markov.posterior_survival(C, np.array([1]), [10], 400, np.random.default_rng(1))
+        assert fall.shape == lived.shape == (400, 1)
+        for d, t in zip((fall[:, 0], lived[:, 0]), truth):
+            lo, hi = markov.interval(d)
+            assert lo < t < hi
+        widths.append(np.subtract(*markov.interval(fall[:, 0]))[()])
+    assert abs(widths[1]) < abs(widths[0]) / 5  # 100 x the counts: about a tenth as wide
+
+
 def test_the_chance_of_a_fall_within_the_cap_has_an_exact_binomial_interval():
     from fracmesh.montecarlo import share_fallen
 

@@ -536,6 +536,31 @@ def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_
     assert "E[min(T, cap)]" not in md
 
 
+def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept_one(tmp_path):
+    # 1000 rollouts, mean 7.19 +- 0.19, 791 fell within 10 [0.764, 0.816]: the sampled chain's points (0.738; 8.21)
+    # are optimistic, its intervals ([0.70, 0.77]; [7.0, 9.5]) meet the rollouts' (and their mean +- 2 SE)
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 7.19, "stderr": 0.19, "n": 1000, "censored": 0, "cap": 100,
+                                     "falls_within": {"apexes": [10, 20, 50, 100], "falls": [791, 952, 999, 1000]}})
+    sampled = analysis(250, mfpt_exact_seeds=8.21, mfpt_exact_ci=[6.9, 9.7], never_fail=0, failure_fraction=0.1,
+                       fall_within={"apexes": [10, 20, 50, 100], "p": [0.738, 0.94, 0.999, 1.0],
+                                    "ci": [[0.70, 0.77], [0.9, 0.96], [0.99, 1.0], [1.0, 1.0]]},
+                       restricted_mean={"apexes": [10, 20, 50, 100], "mean": [5.0, 7.0, 8.1, 8.21],
+                                        "ci": [None, None, None, [7.0, 9.5]]})
+    row = {"analysis": write(tmp_path, "p.json", analysis(100, mfpt_exact_seeds=14.0, mfpt_exact_ci=[9.0, 20.0],
+                                                          never_fail=0)),
+           "montecarlo": mc, "estimates": {"sampled": write(tmp_path, "s.json", sampled)}}
+    df, md = tables.robustness({"agents": {"a": {"20": row}}})
+    assert df["sampled_p_fall_lo"].tolist() == [0.70] and df["sampled_restricted_hi"].tolist() == [9.5]
+    assert "| 0.74 [0.7, 0.77] |" in md and "| 1.14 (100: mesh 8.21 [7, 9.5], MC 7.19 ± 0.19) |" in md
+    assert ("below it (optimistic) in 1, above it (pessimistic) in 0: a x20 within 10: the sampled mesh 0.74, rollouts "
+            "0.79 [0.76, 0.82], optimistic; its 95 % posterior interval meets the rollouts' in 1 of the 1 rows that kept "
+            "one.") in md
+    assert "mesh ÷ MC: a x20 1.14; its 95 % posterior interval meets the mean ± 2 SE in 1 of 1." in md
+    from fracmesh import mfpt_tables
+
+    assert mfpt_tables.POSTERIOR_NOTE in md
+
+
 def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():
     # 7 of 7 above: two-sided p = 2 / 2^7 = 0.0156; rows exactly at 1 are left out
     assert tables.sign_text(pd.Series([1.2] * 7)) == "above it in 7 of 7 rows (sign test, two-sided p = 0.016)"

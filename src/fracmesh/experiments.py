@@ -172,6 +172,9 @@ def seed_state_boxes(mesh: Mesh | SampledMesh) -> np.ndarray:
 
 
 CHAIN_STARTS = ("seed_states", "seed_boxes")  # config `chain.start`; the first is the default
+# fall_within and restricted_mean get a 95 % posterior interval up to this many apexes (each draw costs this many
+# sparse products: 200 draws of a 2500-state mesh take about a second); beyond it, the point only
+SURVIVAL_POSTERIOR_APEXES = 100
 
 
 def chain_starts(mesh: Mesh | SampledMesh, by: str = "seed_states") -> np.ndarray:
@@ -195,7 +198,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     posterior intervals from the transition counts (``markov.posterior``, ``draws`` draws), a
     Monte Carlo of the chain itself, its chance of a fall within each of
     ``FALL_HORIZONS`` apexes (``markov.fall_within``) and its mean apexes to failure stopped at each
-    (``markov.restricted_mean``), and the mass curve summary; every start-dependent number
+    (``markov.restricted_mean``), each with its 95 % posterior interval up to ``SURVIVAL_POSTERIOR_APEXES`` (``ci``,
+    None beyond), and the mass curve summary; every start-dependent number
     from ``chain_starts(mesh, start)``, and the seed states in each seed box (``seed_box_states``, box id order:
     unequal counts are where the two starts differ).
 
@@ -219,6 +223,9 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     rng = np.random.default_rng(seed)
     exact_d, eigen_d = markov.posterior(C, starts, draws, rng)
     chain = markov.chain_montecarlo(T, starts, chain_rollouts, chain_cap, rng)
+    near = [k for k in FALL_HORIZONS if k <= SURVIVAL_POSTERIOR_APEXES]
+    fall_d, lived_d = markov.posterior_survival(C, starts, near, draws, rng)  # after the draws above: they keep theirs
+    ci = lambda d: [list(markov.interval(d[:, i])) for i in range(len(near))] + [None] * (len(FALL_HORIZONS) - len(near))  # noqa: E731
     frac, mass = markov.mass_concentration(T)
     out.update(
         failure_fraction=mesh.failure_fraction, lambda2=r.lambda2, mfpt_eigen=_finite(r.eigen),
@@ -227,9 +234,10 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         posterior_draws=draws, seed_boxes=int(len(np.unique(starts))), chain_start=start,
         seed_box_states=np.unique(seed_state_boxes(mesh), return_counts=True)[1].tolist(),
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
-        fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist()},
+        fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist(),
+                     "ci": ci(fall_d)},
         restricted_mean={"apexes": list(FALL_HORIZONS),
-                         "mean": markov.restricted_mean(T, starts, list(FALL_HORIZONS)).tolist()},
+                         "mean": markov.restricted_mean(T, starts, list(FALL_HORIZONS)).tolist(), "ci": ci(lived_d)},
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
     )
     return out

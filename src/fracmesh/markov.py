@@ -144,10 +144,14 @@ def analyse(T: sp.spmatrix) -> MFPT:
 def _survival(T: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """(H,) P(no failure within k) = s Q^k 1 and (H,) sum over j < k of s Q^j 1, for each k of ``horizons`` (>= 1),
     the chain started uniformly on state ids ``starts`` (repeats for weight)."""
-    T = _check_T(T)
-    v = np.zeros(T.shape[0] - 1)
+    return _survival_of(_check_T(T)[1:, 1:], starts, horizons)
+
+
+def _survival_of(Q: sp.spmatrix, starts: np.ndarray, horizons: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """``_survival`` of the transient block Q (S, S)."""
+    v = np.zeros(Q.shape[0])
     np.add.at(v, np.asarray(starts) - 1, 1.0 / len(starts))
-    Qt = T[1:, 1:].T.tocsr()
+    Qt = sp.csr_matrix(Q).T.tocsr()
     want = np.asarray(horizons, dtype=np.int64)
     alive, lived = np.empty(len(want)), np.empty(len(want))
     k, total = 0, 0.0
@@ -221,25 +225,42 @@ def _support(C: sp.csr_matrix) -> sp.csr_matrix:
     return out
 
 
-def posterior(C: sp.spmatrix, starts: np.ndarray, draws: int, rng: np.random.Generator,
-              prior: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(draws,) MFPT exact at ``starts`` (mean over those ids >= 1, repeats for weight) and (draws,) 1/(1 - lambda_2),
-    each for T drawn from the Dirichlet posterior of the counts C (module docstring)."""
+def _posterior_chains(C: sp.spmatrix, draws: int, rng: np.random.Generator, prior: float):
+    """``draws`` transient blocks Q (S, S), csr, from the Dirichlet posterior of the counts C (module docstring)."""
     C = sp.csr_matrix(C, dtype=np.float64)
     base = _support(C)
     sizes = np.diff(base.indptr)
     alpha = base.data + prior / np.repeat(sizes, sizes)
-    starts = np.asarray(starts, dtype=np.int64)
-    exact, eigen = np.empty(draws), np.empty(draws)
-    for d in range(draws):
+    for _ in range(draws):
         g = rng.gamma(alpha)
         rs = np.add.reduceat(g, base.indptr[:-1])
-        Q = sp.csr_matrix((g / np.repeat(rs, sizes), base.indices, base.indptr), shape=base.shape)[:, 1:]
+        yield sp.csr_matrix((g / np.repeat(rs, sizes), base.indices, base.indptr), shape=base.shape)[:, 1:]
+
+
+def posterior(C: sp.spmatrix, starts: np.ndarray, draws: int, rng: np.random.Generator,
+              prior: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(draws,) MFPT exact at ``starts`` (mean over those ids >= 1, repeats for weight) and (draws,) 1/(1 - lambda_2),
+    each for T drawn from the Dirichlet posterior of the counts C (module docstring)."""
+    starts = np.asarray(starts, dtype=np.int64)
+    exact, eigen = np.empty(draws), np.empty(draws)
+    for d, Q in enumerate(_posterior_chains(C, draws, rng, prior)):
         m = spla.spsolve((sp.identity(Q.shape[0], format="csc") - Q.tocsc()), np.ones(Q.shape[0]))
         exact[d] = float(np.mean(np.atleast_1d(m)[starts - 1]))
         lam = _perron(Q)
         eigen[d] = np.inf if lam >= 1.0 else 1.0 / (1.0 - lam)
     return exact, eigen
+
+
+def posterior_survival(C: sp.spmatrix, starts: np.ndarray, horizons: list[int], draws: int, rng: np.random.Generator,
+                       prior: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(draws, H) ``fall_within`` and (draws, H) ``restricted_mean`` at ``horizons`` from ``starts``, each for T drawn
+    from the Dirichlet posterior of the counts C: their uncertainty from the counts, as ``posterior``'s for the
+    MFPT. Costs max(horizons) sparse products a draw."""
+    fall, lived = np.empty((draws, len(horizons))), np.empty((draws, len(horizons)))
+    for d, Q in enumerate(_posterior_chains(C, draws, rng, prior)):
+        alive, lived[d] = _survival_of(Q, starts, horizons)
+        fall[d] = 1.0 - alive
+    return fall, lived
 
 
 def interval(draws: np.ndarray, level: float = 0.95) -> tuple[float, float]:

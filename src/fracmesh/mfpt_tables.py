@@ -63,6 +63,9 @@ RESTRICTED_NOTE = ("E[min(T, cap)]: the mean apexes to failure with every rollou
                    "that mean for the rollouts' own start (a censored rollout counts the cap), with its standard error "
                    "(none: no rollout fell, so the mean is the cap): no censoring removes a row (n/a: an analysis from "
                    "before it was kept). ")
+POSTERIOR_NOTE = ("[lo, hi] after a mesh's P(fall within k) or E[min(T, cap)]: the 95 % interval of that number over 200 "
+                  "Dirichlet draws of its chain, as the MFPT's, kept up to 100 apexes "
+                  "(experiments.SURVIVAL_POSTERIOR_APEXES; beyond, and in analyses from before it, the point only). ")
 
 
 def fall_horizon(mc: dict, counts: dict | None) -> int:
@@ -93,9 +96,17 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(k)
     # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
     mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh
+    ci = at_horizon(fw, k) if mesh is not None else None
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
-            FALL_WITHIN: f"{prob_text(mesh)} · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]"
-                         + (f" ({k:g})" if k else "")}
+            **({"p_fall_mesh_lo": ci[0], "p_fall_mesh_hi": ci[1]} if ci else {}),
+            FALL_WITHIN: f"{prob_text(mesh)}" + (f" [{prob_text(ci[0])}, {prob_text(ci[1])}]" if ci else "")
+                         + f" · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]" + (f" ({k:g})" if k else "")}
+
+
+def at_horizon(curve: dict, k: float | None) -> list[float] | None:
+    """The 95 % posterior interval of an analysis' ``fall_within`` or ``restricted_mean`` at k apexes (its ``ci``,
+    kept up to ``experiments.SURVIVAL_POSTERIOR_APEXES``); None where it has none there."""
+    return dict(zip(curve.get("apexes", []), curve.get("ci") or [])).get(k)
 
 
 def restricted_cells(r: dict, mc: dict) -> dict:
@@ -111,8 +122,11 @@ def restricted_cells(r: dict, mc: dict) -> dict:
         return {}
     ratio = chain / mc["mean"]
     spread = "none fell" if mc.get("censored") == mc["n"] else f"± {mc['stderr']:.2g}"
+    ci = at_horizon(rm, mc["cap"])
     return {"restricted_mesh": chain, "restricted_over_mc": ratio, "start_differs": start_differs(r),
-            RESTRICTED: f"{ratio:.2f} ({mc['cap']:g}: mesh {chain:.3g}, MC {mc['mean']:.3g} {spread})"}
+            **({"restricted_lo": ci[0], "restricted_hi": ci[1]} if ci else {}),
+            RESTRICTED: f"{ratio:.2f} ({mc['cap']:g}: mesh {chain:.3g}" + (f" [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else "")
+                        + f", MC {mc['mean']:.3g} {spread})"}
 
 
 def prob_text(p: float | None) -> str:
@@ -188,6 +202,7 @@ def _fall_within(r: dict, mc: dict) -> dict:
     """``fall_within_cells`` for an estimate row: its numbers, and its cell under a private key."""
     cells = fall_within_cells(r, mc)
     return {**{k: cells.get(k) for k in ("p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi")},
+            **{k: cells[k] for k in ("p_fall_mesh_lo", "p_fall_mesh_hi") if k in cells},
             "_fall_within": cells.get(FALL_WITHIN, "n/a")}
 
 
@@ -195,7 +210,8 @@ def _restricted(r: dict, mc: dict) -> dict:
     """``restricted_cells`` for an estimate row: its numbers, and its cell under a private key (nothing where the
     analysis has no ``restricted_mean``, so a table of such analyses has no such column)."""
     cells = restricted_cells(r, mc)
-    return {"restricted_mesh": cells["restricted_mesh"], "restricted_over_mc": cells["restricted_over_mc"],
+    return {**{k: cells[k] for k in ("restricted_lo", "restricted_hi") if k in cells},
+            "restricted_mesh": cells["restricted_mesh"], "restricted_over_mc": cells["restricted_over_mc"],
             "_restricted": cells[RESTRICTED]} if cells else {}
 
 
@@ -272,7 +288,8 @@ def start_text(starts: list[str]) -> str:
 
 def note(rows: list[dict]) -> str:
     """The MFPT tables' note, its chains' start read from their ``estimate_rows``."""
-    restricted = RESTRICTED_NOTE if any("_restricted" in r for r in rows) else ""
+    restricted = (RESTRICTED_NOTE if any("_restricted" in r for r in rows) else "") + (
+        POSTERIOR_NOTE if any("p_fall_mesh_lo" in r or "restricted_lo" in r for r in rows) else "")
     return NOTE.format(start=start_text([r["_start"] for r in rows if r.get("_start")])) + " " + restricted
 
 

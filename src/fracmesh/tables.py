@@ -626,8 +626,10 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions"]
               + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
               + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"])
-              + [c for c in ("restricted_mesh", "restricted_over_mc", "start_differs",
-                             *(f"{e}_{c}" for e in others for c in ("restricted", "start_differs"))) if c in df])
+              + [c for c in ("restricted_mesh", "restricted_over_mc", "start_differs", *SURVIVAL_CI,
+                             *(f"{e}_{c}" for e in others for c in ("restricted", "start_differs", "p_fall_lo",
+                                                                     "p_fall_hi", "restricted_lo", "restricted_hi")))
+                 if c in df])
     beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
               "sampled cell map draws fresh pushes for each box's arrival states, `fracmesh.cellmap`), its size, exact "
               "MFPT with its 95 % interval, chance of a fall within the row's k and verdict, read as the paper mesh's. "
@@ -650,6 +652,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
                        + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
+                       + (mfpt_tables.POSTERIOR_NOTE if any(c.endswith(("p_fall_lo", "p_fall_mesh_lo", "restricted_lo"))
+                                                            for c in df) else "")
                        + "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
                        "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
                        "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
@@ -670,7 +674,8 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
     hops = r.get("status") == "ok"
     ok = hops and r.get("complete")
     ci = r.get("mfpt_exact_ci") if ok else None
-    p = mfpt_tables.fall_within_cells(r if ok else {}, mc).get("p_fall_mesh")
+    fw = mfpt_tables.fall_within_cells(r if ok else {}, mc)
+    p = fw.get("p_fall_mesh")
     rc = mfpt_tables.restricted_cells(r if ok else {}, mc)
     return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
             f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
@@ -678,7 +683,11 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
             f"{name} n_states": r.get("n_states") if hops else None,
             f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
                                          if ok else "n/a",
-            f"{name} P(fall within k)": mfpt_tables.prob_text(p),
+            **{f"{name}_p_fall_{e}": fw[f"p_fall_mesh_{e}"] for e in ("lo", "hi") if f"p_fall_mesh_{e}" in fw},
+            **{f"{name}_restricted_{e}": rc[f"restricted_{e}"] for e in ("lo", "hi") if f"restricted_{e}" in rc},
+            f"{name} P(fall within k)": mfpt_tables.prob_text(p) + (
+                f" [{mfpt_tables.prob_text(fw['p_fall_mesh_lo'])}, {mfpt_tables.prob_text(fw['p_fall_mesh_hi'])}]"
+                if "p_fall_mesh_lo" in fw else ""),
             **({f"{name}_restricted": rc["restricted_mesh"], f"{name}_start_differs": rc["start_differs"],
                 f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
@@ -736,21 +745,27 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     differ = [f"{r['agent']} x{r['strength']:g}, {pt(r[col])} against [{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}]"
               for r in ends[~ends.index.isin(agree.index)].to_dict("records")]
     unsafe = agree[false_safe_mask(agree, est)].to_dict("records")
+    lo, hi = (f"{est}_p_fall_lo", f"{est}_p_fall_hi") if est else ("p_fall_mesh_lo", "p_fall_mesh_hi")
+    kept = mid[mid[lo].notna()] if lo in mid else mid.iloc[:0]
+    meets = int(((kept[hi] >= kept.p_fall_mc_lo) & (kept[lo] <= kept.p_fall_mc_hi)).sum()) if len(kept) else 0
     return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
             f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
             f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
-            + (f": {'; '.join(cells)}" if cells else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
+            + (f": {'; '.join(cells)}" if cells else "")
+            + (f"; its 95 % posterior interval meets the rollouts' in {meets} of the {len(kept)} rows that kept one"
+               if len(kept) else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
             f"agrees in {len(agree)}" + (f" (not in {'; '.join(differ)})" if differ else "")
             + (f", {len(unsafe)} of them FALSE-SAFE rows whose rollouts fell only after k ("
                + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + "): agreement at k, not safety"
                if unsafe else "")
             + ": a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
-            "no evidence of safety. The point of the chain is compared, not its posterior: with more rollouts the "
+            "no evidence of safety. The verdicts compare the chain's point: with more rollouts the "
             "interval narrows, so a chain can only lose 'inside' verdicts, and 'optimistic' says where the point lies, "
-            "not that its posterior misses."]
+            "not that its posterior misses" + (" (its interval says that)." if len(kept) else ".")]
 
 
+SURVIVAL_CI = ("p_fall_mesh_lo", "p_fall_mesh_hi", "restricted_lo", "restricted_hi")  # the paper mesh's, where kept
 FEW_FALLS = 10  # below this many falls a mean ± MC_SE SE cannot tell a chain that never fails from one that does
 
 
@@ -794,7 +809,14 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
         text += (f" Where {FEW_FALLS} or more rollouts fell and they last {mfpt_tables.DEGENERATE_MC:g} apexes or more "
                  f"({int(main.sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
                  f"{n_side['optimistic']}, below the mean - {verdict.MC_SE:g} SE in {n_side['pessimistic']}, within them "
-                 f"in {n_side['within']}; mesh ÷ MC: {named(main, ratio)}.")
+                 f"in {n_side['within']}; mesh ÷ MC: {named(main, ratio)}")
+        lo, hi = (f"{est}_restricted_lo", f"{est}_restricted_hi") if est else ("restricted_lo", "restricted_hi")
+        kept = both[main & both[lo].notna()] if lo in both else both.iloc[:0]
+        if len(kept):
+            band = verdict.MC_SE * kept.mc_stderr
+            meets = int(((kept[hi] >= kept.mc_mean - band) & (kept[lo] <= kept.mc_mean + band)).sum())
+            text += f"; its 95 % posterior interval meets the mean ± {verdict.MC_SE:g} SE in {meets} of {len(kept)}"
+        text += "."
     if few.any():
         text += (f" With fewer than {FEW_FALLS} falls ({named(few, fell)})"
                  f" the mean ± {verdict.MC_SE:g} SE passes even a chain that never fails: read P(fall within k) there.")
