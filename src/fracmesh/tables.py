@@ -843,8 +843,10 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
                  "seed box once while the rollouts start round robin over the seed states, which those boxes hold in "
                  "unequal counts: the two measure different starts (config chain.start: seed_states starts the chain "
                  "as the rollouts do; benchmarks/start_weighting.py measures the difference).")
-    return [text + " The chain's point is compared, not its posterior: 'optimistic' says where the point lies, not "
-            "that its posterior misses."]
+    lo = f"{est}_restricted_lo" if est else "restricted_lo"
+    kept_any = lo in both and both[lo].notna().any()
+    return [text + " The verdicts compare the chain's point: 'optimistic' says where the point lies, not that its "
+            "posterior misses" + (" (its interval says that)." if kept_any else ".")]
 
 
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
