@@ -173,7 +173,7 @@ def seed_state_boxes(mesh: Mesh | SampledMesh) -> np.ndarray:
 
 CHAIN_STARTS = ("seed_states", "seed_boxes")  # config `chain.start`; the first is the default
 # fall_within and restricted_mean get a 95 % posterior interval up to this many apexes (each draw costs this many
-# sparse products: 200 draws of a 2500-state mesh take about a second); beyond it, the point only
+# sparse products: 0.01-0.3 x the MFPT posterior's time for 250-1000 states, benchmarks/bench_analyse.py); beyond, the point
 SURVIVAL_POSTERIOR_APEXES = 100
 
 
