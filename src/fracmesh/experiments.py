@@ -155,6 +155,11 @@ def _record_work(mesh):
     return mesh
 
 
+def _intervals(draws: np.ndarray, horizons: int) -> list[list[float] | None]:
+    """The 95 % interval of each column of (draws, H) posterior values, then None up to ``horizons`` entries."""
+    return [list(markov.interval(column)) for column in draws.T] + [None] * (horizons - draws.shape[1])
+
+
 def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
@@ -225,7 +230,6 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     chain = markov.chain_montecarlo(T, starts, chain_rollouts, chain_cap, rng)
     near = [k for k in FALL_HORIZONS if k <= SURVIVAL_POSTERIOR_APEXES]
     fall_d, lived_d = markov.posterior_survival(C, starts, near, draws, rng)  # after the draws above: they keep theirs
-    ci = lambda d: [list(markov.interval(d[:, i])) for i in range(len(near))] + [None] * (len(FALL_HORIZONS) - len(near))  # noqa: E731
     frac, mass = markov.mass_concentration(T)
     out.update(
         failure_fraction=mesh.failure_fraction, lambda2=r.lambda2, mfpt_eigen=_finite(r.eigen),
@@ -235,9 +239,10 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         seed_box_states=np.unique(seed_state_boxes(mesh), return_counts=True)[1].tolist(),
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist(),
-                     "ci": ci(fall_d)},
+                     "ci": _intervals(fall_d, len(FALL_HORIZONS))},
         restricted_mean={"apexes": list(FALL_HORIZONS),
-                         "mean": markov.restricted_mean(T, starts, list(FALL_HORIZONS)).tolist(), "ci": ci(lived_d)},
+                         "mean": markov.restricted_mean(T, starts, list(FALL_HORIZONS)).tolist(),
+                         "ci": _intervals(lived_d, len(FALL_HORIZONS))},
         states_for_90pct_mass=float(frac[np.searchsorted(mass, 0.9)]) if len(mass) else None,
     )
     return out
