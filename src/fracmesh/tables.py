@@ -778,6 +778,7 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     falling at once and those where none fell, each apart; and the rows whose chain starts otherwise than the
     rollouts. ``est`` as ``fall_within_findings``."""
     col, who = (f"{est}_restricted", f"the {est} mesh's") if est else ("restricted_mesh", "the mesh's")
+    lo, hi = (f"{est}_restricted_lo", f"{est}_restricted_hi") if est else ("restricted_lo", "restricted_hi")
     if col not in df or "mc_cap" not in df:
         return []
     both = df[df[col].notna() & df.mc_mean.notna()]
@@ -810,7 +811,6 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
                  f"({int(main.sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
                  f"{n_side['optimistic']}, below the mean - {verdict.MC_SE:g} SE in {n_side['pessimistic']}, within them "
                  f"in {n_side['within']}; mesh ÷ MC: {named(main, ratio)}")
-        lo, hi = (f"{est}_restricted_lo", f"{est}_restricted_hi") if est else ("restricted_lo", "restricted_hi")
         kept = both[main & both[lo].notna()] if lo in both else both.iloc[:0]
         if len(kept):
             band = verdict.MC_SE * kept.mc_stderr
@@ -843,7 +843,6 @@ def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
                  "seed box once while the rollouts start round robin over the seed states, which those boxes hold in "
                  "unequal counts: the two measure different starts (config chain.start: seed_states starts the chain "
                  "as the rollouts do; benchmarks/start_weighting.py measures the difference).")
-    lo = f"{est}_restricted_lo" if est else "restricted_lo"
     kept_any = lo in both and both[lo].notna().any()
     return [text + " The verdicts compare the chain's point: 'optimistic' says where the point lies, not that its "
             "posterior misses" + (" (its interval says that)." if kept_any else ".")]
