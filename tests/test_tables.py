@@ -179,6 +179,18 @@ def test_the_mfpt_table_gives_the_chains_mean_stopped_at_the_cap_where_its_analy
     assert df.restricted_mesh.tolist()[0] == 198.0 and np.isnan(df.restricted_mesh.tolist()[1])
     assert "| 1.10 (500: mesh 198, MC 180 ± 6) | - |" in md and "(500) | n/a | convergence unresolved |" in md
     assert mfpt_tables.RESTRICTED_NOTE in md
+    # and says so: 960 of 1000 fell, 198 lies above 180 + 2 x 6 (optimistic); its chain starts its two seed boxes once,
+    # which hold 2 and 1 seed states
+    assert ("E[min(T, cap)], the mesh's chain against the rollouts' mean, which is it (a censored rollout counts the "
+            "cap): 1 row, 1 of them with censored rollouts, none left out for censoring. Where 10 or more rollouts fell "
+            "and they last 2 apexes or more (1 row) it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 "
+            "SE in 0, within them in 0; mesh ÷ MC: paper a x30 box 0.9 1.10.") in md
+    within = {"0.9": {**per_box["0.9"], "restricted_mean": {"apexes": [100, 500], "mean": [80.0, 185.0]}}}
+    assert ("in 0, below the mean - 2 SE in 0, within them in 1; mesh ÷ MC: paper a x30 box 0.9 1.03."
+            in mfpt_tables.validation({"cases": [_case(tmp_path, mc, within)]})[1])
+    per_box["0.9"]["seed_box_states"] = [2, 1]
+    assert "In 1 row (paper a x30 box 0.9) the chain starts each seed box once" in mfpt_tables.validation(
+        {"cases": [_case(tmp_path, mc, per_box)]})[1]
     del per_box["0.9"]["restricted_mean"]
     md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
     assert "E[min(T, cap)]" not in md
@@ -517,12 +529,12 @@ def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_
     assert "| 1.18 (100: mesh 52, MC 44.1 ± 1.5) |" in md and "| 0.98 (100: mesh 98.5, MC 100 none fell) |" in md
     assert ("- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], the sampled mesh's chain "
             "against the rollouts' mean, which is it (a censored rollout counts the cap): 4 rows, 3 of them with censored "
-            "rollouts, none left out for censoring. Where 10 or more rollouts fell and they last 2 apexes or more (1 rows) "
+            "rollouts, none left out for censoring. Where 10 or more rollouts fell and they last 2 apexes or more (1 row) "
             "it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 SE in 0, within them in 0; mesh ÷ MC: "
             "a x10 1.18. With fewer than 10 falls (a x7 2 of 100) the mean ± 2 SE passes even a chain that never fails: "
-            "read P(fall within k) there. Where the rollouts fall at once (mean below 2 apexes, 1 rows) it is within in 0, "
-            "not in a x40 1.07 (optimistic). Where none fell (1 rows, the mean is the cap) the chain falls short of the cap "
-            "by no more than the rollouts allow (the exact 95 % bound on a fall within the cap) in 1. In 1 rows (a at x10) "
+            "read P(fall within k) there. Where the rollouts fall at once (mean below 2 apexes, 1 row) it is within in 0, "
+            "not in a x40 1.07 (optimistic). Where none fell (1 row, the mean is the cap) the chain falls short of the cap "
+            "by no more than the rollouts allow (the exact 95 % bound on a fall within the cap) in 1. In 1 row (a at x10) "
             "the chain starts each seed box once while the rollouts start round robin over the seed states") in md
     assert "E[min(T, cap)]: the mean apexes to failure with every rollout stopped" in md
     # a chain 10 % short of the cap where no rollout fell: more than the rollouts allow

@@ -18,3 +18,8 @@ def block(text: str) -> str:
 def collect(md: str) -> list[str]:
     """The marked blocks of a table's Markdown, in order, without their marks."""
     return [m.strip() for m in re.findall(re.escape(OPEN) + r"(.*?)" + re.escape(CLOSE), md, flags=re.S)]
+
+
+def rows(n: int) -> str:
+    """A count of table rows in a sentence: '1 row', '3 rows'."""
+    return f"{n} row" + ("" if n == 1 else "s")

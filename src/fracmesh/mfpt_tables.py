@@ -15,7 +15,7 @@ from typing import Any
 
 import pandas as pd
 
-from fracmesh import atomic, findings, stats, verdict
+from fracmesh import atomic, capped_findings, findings, stats, verdict
 from fracmesh.markov import ROUNDING
 
 
@@ -181,7 +181,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "chain_mc": _num((r.get("chain_mc") or {}).get("mean")) if ok else None,
                     "mc_mean": mc.get("mean") if mc.get("status") == "ok" else None,
                     "mc_stderr": mc.get("stderr") if mc.get("status") == "ok" else None,
-                    "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
+                    "mc_censored": mc.get("censored"), "mc_n": mc.get("n"), "mc_cap": mc.get("cap"),
                     "exact_over_mc": exact / mc["mean"] if exact and verdict.mc_finite(mc) else None,
                     "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                     "false_safe": verdict.false_safe(r, mc), **_fall_within(r if ok else {}, mc),
@@ -212,7 +212,7 @@ def _restricted(r: dict, mc: dict) -> dict:
     cells = restricted_cells(r, mc)
     return {**{k: cells[k] for k in ("restricted_lo", "restricted_hi") if k in cells},
             "restricted_mesh": cells["restricted_mesh"], "restricted_over_mc": cells["restricted_over_mc"],
-            "_restricted": cells[RESTRICTED]} if cells else {}
+            "start_differs": cells["start_differs"], "_restricted": cells[RESTRICTED]} if cells else {}
 
 
 def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
@@ -235,7 +235,7 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
             "mfpt_eigen": eigen[0], "eigen_lo": eigen[1], "eigen_hi": eigen[2], "chain_mc": None,
             "mc_mean": mc.get("mean") if mc.get("status") == "ok" else None,
             "mc_stderr": mc.get("stderr") if mc.get("status") == "ok" else None,
-            "mc_censored": mc.get("censored"), "mc_n": mc.get("n"),
+            "mc_censored": mc.get("censored"), "mc_n": mc.get("n"), "mc_cap": mc.get("cap"),
             "exact_over_mc": exact[0] / mc["mean"] if fin and verdict.mc_finite(mc) else None,
             "covers_mc": verdict.covers(ci, mc), "false_safe": bool(exact and not fin and verdict.mc_falls(mc)),
             "converged": None, **_fall_within({}, mc), "_mc_text": mc_text(mc), "_ci": ci,
@@ -381,10 +381,22 @@ def survival_sentences(cases: list[dict]) -> str:
     return "\n".join(out)
 
 
+def capped_sentences(rows: list[dict]) -> str:
+    """``capped_findings.sentences`` over the estimate rows, each named 'estimator agent xstrength box b'."""
+    frame = pd.DataFrame([{**r, "label": f"{r['estimator']} {r['agent']} x{r['strength']:g} box {r['box']:g}"}
+                          for r in rows])
+    return "\n".join(capped_findings.sentences(frame))
+
+
+def findings_of(rows: list[dict], cases: list[dict]) -> str:
+    """The estimate rows' findings: the verdicts on the MFPT, the survival curves, E[min(T, cap)]."""
+    return "\n".join(t for t in (verdict_sentences(rows), survival_sentences(cases), capped_sentences(rows)) if t)
+
+
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict."""
     rows = estimate_rows(spec["cases"])
-    sentences = "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t)
+    sentences = findings_of(rows, spec["cases"])
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
                    findings.block(sentences) + "\n\n" + note(rows))
     return _csv_frame(rows), md
@@ -515,7 +527,7 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     rows = estimate_rows(spec["cases"])
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
                    findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
-                                  + "\n".join(t for t in (verdict_sentences(rows), survival_sentences(spec["cases"])) if t))
+                                  + findings_of(rows, spec["cases"]))
                    + "\n\n" + note(rows))
     return _csv_frame(rows), md
 
@@ -634,9 +646,6 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
     return rows
 
 
-DEGENERATE_MC = 2.0  # a fresh Monte Carlo mean below this many apexes: the agent falls at once
-
-
 def _case_logs(split: pd.DataFrame) -> pd.DataFrame:
     """|log factor| per cause, one row per case (agent, profile, strength): a case split at several
     boxes gets its boxes' mean."""
@@ -672,10 +681,10 @@ def dominant_sentence(df: pd.DataFrame) -> str:
            + ", ".join(f"{c[len('factor '):]} in {n}" for c, n in largest.items()) + f" of {len(cases)}; {top}'s factor "
            f"ranges {f.min():.2f}–{f.max():.2f}. Shares: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
            + f". {len(df) - len(split)} rows could not be split (column not split says why)."]
-    fast = [c for c in cases if c["mc_fresh"] < DEGENERATE_MC]
+    fast = [c for c in cases if c["mc_fresh"] < verdict.DEGENERATE_MC]
     if fast and len(fast) < len(cases):
-        m = _shares(_case_logs(split[split["mc_fresh"] >= DEGENERATE_MC]))
-        out.append(f"Without the {len(fast)} cases whose rollouts fall within {DEGENERATE_MC:g} apexes on average "
+        m = _shares(_case_logs(split[split["mc_fresh"] >= verdict.DEGENERATE_MC]))
+        out.append(f"Without the {len(fast)} cases whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
                    + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (largest: {max(m, key=m.get)}).")
     drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
@@ -722,7 +731,7 @@ def _draw_case(r: dict) -> dict | None:
             "over": over, "own_covers": verdict.covers(own_ci, mc),
             "over_covers": verdict.covers([over[1] * r["mc_fresh"], over[2] * r["mc_fresh"]], mc)
             if over and over[1] is not None else None,
-            "fast": r["mc_fresh"] < DEGENERATE_MC}
+            "fast": r["mc_fresh"] < verdict.DEGENERATE_MC}
 
 
 def _widths(cases: list[dict]) -> str:
@@ -755,7 +764,7 @@ def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
     fin = [c["over"][0] for c in cases if c["over"] and math.isfinite(c["over"][0])]
     meets = f"meets Monte Carlo's mean ± {verdict.MC_SE:g} SE"
     head = (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the {n} "
-            f"cases whose rollouts last {DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
+            f"cases whose rollouts last {verdict.DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
             f"(geometric mean) is within {tol:.0%} of Monte Carlo in {over_near}"
             + (f" and above it in {sum(f > 1 for f in fin)} of the {len(fin)} finite ones ({min(fin):.2f}–{max(fin):.2f}"
                " of Monte Carlo)" if fin else "")

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, findings, high_res, mfpt_tables, robots, stats, verdict
+from fracmesh import atomic, capped_findings, findings, high_res, mfpt_tables, robots, stats, verdict
 from fracmesh.dimension import fit_dimension
-from fracmesh.montecarlo import fall_rate, resolution, share_fallen
+from fracmesh.montecarlo import fall_rate, resolution
 from fracmesh.robots import HOPPER, Robot
 
 PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
@@ -766,88 +766,6 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
 
 
 SURVIVAL_CI = ("p_fall_mesh_lo", "p_fall_mesh_hi", "restricted_lo", "restricted_hi")  # the paper mesh's, where kept
-FEW_FALLS = 10  # below this many falls a mean ± MC_SE SE cannot tell a chain that never fails from one that does
-
-
-def restricted_findings(df: pd.DataFrame, est: str = "") -> list[str]:
-    """The mesh chain's mean apexes to failure stopped at the Monte Carlo's cap, E[min(T, cap)], against the
-    rollouts' mean, which is it for the rollouts' start (``mfpt_tables.restricted_cells``), over every row with both,
-    censored or not. Where FEW_FALLS or more rollouts fell and they last DEGENERATE_MC apexes or more: how many lie
-    above (optimistic), below or within the mean ± MC_SE standard errors, each row's ratio named; the rows with fewer
-    falls (where ± MC_SE SE passes a chain that never fails: with d falls in n, whenever d <= 4n / (n + 3)), those
-    falling at once and those where none fell, each apart; and the rows whose chain starts otherwise than the
-    rollouts. ``est`` as ``fall_within_findings``."""
-    col, who = (f"{est}_restricted", f"the {est} mesh's") if est else ("restricted_mesh", "the mesh's")
-    lo, hi = (f"{est}_restricted_lo", f"{est}_restricted_hi") if est else ("restricted_lo", "restricted_hi")
-    if col not in df or "mc_cap" not in df:
-        return []
-    both = df[df[col].notna() & df.mc_mean.notna()]
-    if not len(both):
-        return []
-    falls = both.mc_n - both.mc_censored
-    se = verdict.MC_SE * both.mc_stderr
-    side = np.where(both[col] > both.mc_mean + se, "optimistic", np.where(both[col] < both.mc_mean - se, "pessimistic",
-                                                                         "within"))
-    at_once = (falls > 0) & (both.mc_mean < mfpt_tables.DEGENERATE_MC)
-    few, none = (falls > 0) & (falls < FEW_FALLS) & ~at_once, falls == 0
-    main = ~at_once & ~few & ~none
-
-    def named(mask, extra) -> str:
-        return "; ".join(f"{r['agent']} x{r['strength']:g} {extra(r, sd)}" for r, sd in
-                         zip(both[mask].to_dict("records"), side[mask.to_numpy()]))
-
-    def ratio(r: dict, sd: str) -> str:
-        return f"{r[col] / r['mc_mean']:.2f}"
-
-    def fell(r: dict, sd: str) -> str:
-        return f"{r['mc_n'] - r['mc_censored']:g} of {r['mc_n']:g}"
-
-    text = (f"- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], {who} chain against the "
-            f"rollouts' mean, which is it (a censored rollout counts the cap): {len(both)} rows, "
-            f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring.")
-    if main.any():
-        n_side = {k: int((side[main.to_numpy()] == k).sum()) for k in ("optimistic", "pessimistic", "within")}
-        text += (f" Where {FEW_FALLS} or more rollouts fell and they last {mfpt_tables.DEGENERATE_MC:g} apexes or more "
-                 f"({int(main.sum())} rows) it lies above the mean + {verdict.MC_SE:g} SE (optimistic) in "
-                 f"{n_side['optimistic']}, below the mean - {verdict.MC_SE:g} SE in {n_side['pessimistic']}, within them "
-                 f"in {n_side['within']}; mesh ÷ MC: {named(main, ratio)}")
-        kept = both[main & both[lo].notna()] if lo in both else both.iloc[:0]
-        if len(kept):
-            band = verdict.MC_SE * kept.mc_stderr
-            meets = int(((kept[hi] >= kept.mc_mean - band) & (kept[lo] <= kept.mc_mean + band)).sum())
-            text += f"; its 95 % posterior interval meets the mean ± {verdict.MC_SE:g} SE in {meets} of {len(kept)}"
-        text += "."
-    if few.any():
-        text += (f" With fewer than {FEW_FALLS} falls ({named(few, fell)})"
-                 f" the mean ± {verdict.MC_SE:g} SE passes even a chain that never fails: read P(fall within k) there.")
-    if at_once.any():
-        odd = at_once & (side != "within")
-        text += (f" Where the rollouts fall at once (mean below {mfpt_tables.DEGENERATE_MC:g} apexes, "
-                 f"{int(at_once.sum())} rows) it is within in {int((at_once & ~odd).sum())}"
-                 + (f", not in {named(odd, lambda r, sd: f'{ratio(r, sd)} ({sd})')}" if odd.any() else "") + ".")
-    if none.any():  # cap - E[min(T, cap)] <= cap x P(fall within cap), which the rollouts bound by share_fallen
-        rows = both[none]
-        short = 1 - rows[col] / rows.mc_cap
-        late = [f"{r['agent']} x{r['strength']:g}" for r, sh in zip(rows.to_dict("records"), short)
-                if sh > share_fallen(int(r["mc_n"]), int(r["mc_n"]))[2]]
-        text += (f" Where none fell ({len(rows)} rows, the mean is the cap) "
-                 + ("no chain falls within the cap either: agreement at the cap, not safety." if (short == 0).all() else
-                    f"the chain falls short of the cap by no more than the rollouts allow (the exact 95 % bound on a "
-                    f"fall within the cap) in {len(rows) - len(late)}" + (f", not in {', '.join(late)} (pessimistic)"
-                                                                          if late else "") + "."))
-    starts = f"{est}_start_differs" if est else "start_differs"
-    if starts in both and both[starts].eq(True).any():
-        differ = both[both[starts].eq(True)]
-        by_agent = {a: ", ".join(f"x{g:g}" for g in rows.strength) for a, rows in differ.groupby("agent", sort=False)}
-        text += (f" In {len(differ)} rows ({'; '.join(f'{a} at {x}' for a, x in by_agent.items())}) the chain starts each "
-                 "seed box once while the rollouts start round robin over the seed states, which those boxes hold in "
-                 "unequal counts: the two measure different starts (config chain.start: seed_states starts the chain "
-                 "as the rollouts do; benchmarks/start_weighting.py measures the difference).")
-    kept_any = lo in both and both[lo].notna().any()
-    return [text + " The verdicts compare the chain's point: 'optimistic' says where the point lies, not that its "
-            "posterior misses" + (" (its interval says that)." if kept_any else ".")]
-
-
 def fall_rate_findings(df: pd.DataFrame, horizon: int = 100) -> list[str]:
     """The sweep's Monte Carlo falls per apex at its weakest and strongest push, per agent, with the chance of
     a fall within ``horizon`` apexes at that rate: the number a user asks for ("how often does it fall"),
@@ -905,13 +823,13 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                                   for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
     out += fall_rate_findings(df)
-    out += fall_within_findings(df) + restricted_findings(df)
+    out += fall_within_findings(df) + capped_findings.sentences(df)
     out += mesh_against_mc(df)
     for est in estimators_of(df):
         unsafe = df[false_safe_mask(df, est)]
         out.append(f"- The {est} mesh at the same box (the columns after the paper's): FALSE-SAFE at "
                    + ("; ".join(_labels(unsafe)) or "none") + ".")
-        out += fall_within_findings(df, est) + restricted_findings(df, est) + mesh_against_mc(df, est)
+        out += fall_within_findings(df, est) + capped_findings.sentences(df, est) + mesh_against_mc(df, est)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
         n, cap = int(capped.mc_n.min()), float(capped.mc_cap.min())
@@ -935,7 +853,7 @@ def _sides(est: pd.Series, lo: pd.Series | None, hi: pd.Series | None, rows: pd.
 
 def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
     """The sweep's mesh MFPTs against Monte Carlo, from its rows: where both are finite, the rows whose
-    rollouts last ``mfpt_tables.DEGENERATE_MC`` apexes or more apart from those that fall at once, the
+    rollouts last ``verdict.DEGENERATE_MC`` apexes or more apart from those that fall at once, the
     estimate and its 95 % interval, and (the paper mesh built on other draws) the estimate over the draws with
     its interval between draws; and the rows whose finite mesh faces a censored Monte Carlo (a bounded ratio).
     ``est``: another estimator's mesh (``estimate_cells``), else the paper's, on its own push set."""
@@ -947,14 +865,14 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
     who, mesh = (f"the {est} mesh's exact MFPT", f"the {est} mesh") if est else (
         "the mesh's exact MFPT on its own push set", "the mesh")
     both = df[df[col].notna() & df.mc_mean.notna() & (df.mc_censored == 0)]
-    slow = both[both.mc_mean >= mfpt_tables.DEGENERATE_MC]
-    fast = both[both.mc_mean < mfpt_tables.DEGENERATE_MC]
+    slow = both[both.mc_mean >= verdict.DEGENERATE_MC]
+    fast = both[both.mc_mean < verdict.DEGENERATE_MC]
     out = []
     if len(slow):
         ratio = slow[col] / slow.mc_mean
         ci = slow[slow[lo].notna() & slow[hi].notna()] if {lo, hi} <= set(slow) else slow.iloc[:0]
         text = (f"- {who[0].upper()}{who[1:]} against Monte Carlo, where both are finite and the rollouts last "
-                f"{mfpt_tables.DEGENERATE_MC:g} apexes or more ({len(slow)} rows): it is "
+                f"{verdict.DEGENERATE_MC:g} apexes or more ({len(slow)} rows): it is "
                 + _sides(slow[col], None, None, slow)
                 + (f"; its 95 % interval ({len(ci)} rows) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
                 + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}, "
@@ -975,7 +893,7 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
         out.append(text + (". No row of this sweep passes the trust rule of the MFPT convergence table: each is one "
                            "coarse box, with no convergence shown." if not est else "."))
     if len(fast):
-        out.append(f"- The {len(fast)} rows whose rollouts fall within {mfpt_tables.DEGENERATE_MC:g} apexes on average "
+        out.append(f"- The {len(fast)} rows whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(_labels(fast))}): {mesh} is " + _sides(fast[col], None, None, fast)
                    + "; there the chain has little to estimate.")
     bounded = df[df[col].notna() & df.mc_mean.notna() & (df.mc_censored > 0)]

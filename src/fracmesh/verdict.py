@@ -72,6 +72,7 @@ def mc_finite(mc: dict) -> bool:
 
 
 MC_SE = 2.0  # Monte Carlo's own uncertainty: its mean ± this many standard errors
+DEGENERATE_MC = 2.0  # a fresh Monte Carlo mean below this many apexes: the agent falls at once
 
 
 def covers(ci: list[float] | None, mc: dict) -> bool | None:
