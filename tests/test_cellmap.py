@@ -86,3 +86,41 @@ def test_checkpoint_of_other_inputs_is_discarded(tmp_path, capsys):
     fresh = build_sampled_mesh(mixing_hazard(0.2), np.array([[0.25]]), uniform_pushes, 0.01, fingerprint="B",
                                **{**kw, "checkpoint": None})
     np.testing.assert_array_equal(full.targets, fresh.targets)
+
+
+def test_the_sampled_maps_posterior_intervals_cover_the_truth_at_their_level_and_are_as_wide_as_the_counts_justify():
+    """Calibration: a 5-state chain whose boxes hold one state each, so a sampled map's only error is its counts
+    (10 samples x 10 pushes a box, the reference runs' sampled map). Over 120 maps of it (push seeds 0-119), the 95 %
+    posterior intervals (50 draws) of the MFPT, P(fall within 10) and E[min(T, 20)] from the seed box cover the true
+    chain's in 0.88-1 of maps (measured 0.92-0.93; binomial SE 0.02), and their mean width is 0.75-1.33 x the 95 %
+    spread of the point estimates across maps (3.92 SD; measured 0.94): neither overconfident nor wider than the counts
+    make them. The same maps with 10 x their counts cover in 0.43 (width 0.3 x), with a quarter of them in 0.99-1
+    (1.8-2 x), with a prior of 30 in 0.69-0.75 (0.7 x): each fails."""
+    import scipy.sparse as sp
+
+    from toy_systems import finite_chain, finite_chain_matrix
+
+    hazard = np.array([0.02, 0.15, 0.05, 0.3, 0.1])
+    moves = np.array([[0.1, 0.5, 0.2, 0.1, 0.1], [0.3, 0.1, 0.3, 0.2, 0.1], [0.2, 0.2, 0.2, 0.2, 0.2],
+                      [0.6, 0.1, 0.1, 0.1, 0.1], [0.1, 0.1, 0.4, 0.1, 0.3]])
+    start = np.array([1])  # the seed state 0's box: the first discovered
+
+    def numbers(T):
+        return [markov.mfpt_exact(T)[0], markov.fall_within(T, start, [10])[0], markov.restricted_mean(T, start, [20])[0]]
+
+    truth = np.array(numbers(sp.csr_matrix(finite_chain_matrix(hazard, moves))))
+    points, intervals = [], []
+    for seed in range(120):
+        m = build_sampled_mesh(finite_chain(hazard, moves), np.array([[0.0]]), uniform_pushes, 1.0, **ONE,
+                               samples_per_box=10, pushes_per_sample=10, seed=seed)
+        C, rng = m.counts(), np.random.default_rng(seed)
+        exact, _ = markov.posterior(C, start, 50, rng)
+        fall, lived = markov.posterior_survival(C, start, [10, 20], 50, rng)
+        points.append(numbers(markov.from_counts(C)))
+        intervals.append([markov.interval(exact), markov.interval(fall[:, 0]), markov.interval(lived[:, 1])])
+    points, intervals = np.array(points), np.array(intervals)
+    assert m.n_states == 5 and (m.counts()[1:].sum(axis=1) == 100).all()
+    cover = ((intervals[:, :, 0] <= truth) & (truth <= intervals[:, :, 1])).mean(axis=0)
+    width = (intervals[:, :, 1] - intervals[:, :, 0]).mean(axis=0) / (3.92 * points.std(axis=0))
+    assert (cover >= 0.88).all(), cover
+    assert ((0.75 <= width) & (width <= 1.33)).all(), width

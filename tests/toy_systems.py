@@ -60,3 +60,25 @@ def tripling_with_hole(states, dist):
     failed = (x >= 1 / 3) & (x < 2 / 3)
     nxt = np.where(failed, np.nan, np.mod(3 * x, 1.0))[:, None]
     return nxt, nxt, failed
+
+
+def finite_chain(hazard: np.ndarray, moves: np.ndarray):
+    """A Markov chain on the integers 0..S-1 (states (n, 1), pushes (u, w) ~ U(0, 1)^2, ``uniform_pushes``): from x it
+    fails when u < hazard[x], else moves to j with probability moves[x, j] (rows sum to 1) by inverse CDF of w. On
+    boxes of size 1 every arrival in a box is the same state, so a sampled cell map's only error is its counts; the
+    true transition matrix (failure first, as ``fracmesh.markov``'s) is ``finite_chain_matrix``."""
+    cum = np.cumsum(moves, axis=1)
+
+    def step(states, dist):
+        x = states[:, 0].astype(int)
+        failed = dist[:, 0] < hazard[x]
+        nxt = np.where(failed, np.nan, (dist[:, 1:2] > cum[x]).sum(axis=1).astype(float))[:, None]
+        return nxt, nxt, failed
+
+    return step
+
+
+def finite_chain_matrix(hazard: np.ndarray, moves: np.ndarray) -> np.ndarray:
+    """(S+1, S+1) row-stochastic T of ``finite_chain``, index 0 the absorbing failure."""
+    top = np.eye(1, len(hazard) + 1)
+    return np.vstack([top, np.hstack([hazard[:, None], (1 - hazard)[:, None] * moves])])
