@@ -378,7 +378,7 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
             "and its posterior interval meets Monte Carlo's mean ± 2 SE in 0 of 1. The own draw is strictly the farthest "
             "from Monte Carlo of its case's draws in 1 of 1. The interval between draws is wide (its upper end ×7.7–×7.7 "
             "its lower): 4 draws leave the Student-t quantile large") in md
-    assert "it keeps the paper estimator's bias" in md and "the sampled cell map, which draws its pushes afresh" in md
+    assert "it keeps the paper estimator's bias" in md and "the sampled cell map, by construction: it is no evidence for that estimator" in md
     assert "| a x30 box 0.9 | 0.30 | 0.72, 0.84, 1.40 | 0.71 [0.26, 1.97] | ×1.2 | ×4.7 |" in md
     # a draw whose mesh never fails makes the estimate over draws infinite; a farther draw takes "farthest" away
     case["mesh_draws"]["0.9"][0] = write(tmp_path, "inf.json", analysis(300, mfpt_exact_seeds=None, never_fail=12))
@@ -697,7 +697,9 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
     _, md = tables.mesh_sizes(spec)
     assert md.startswith("# Table I in one scale: every agent boxed in the pooled statistics of the 2 agents of "
                          "standard, fractal (fracmesh.scales)")
-    assert "The common scale changes the order of standard vs fractal." in md
+    # three seeds a regime: no test can pass Holm, so the flip is between orders the data cannot tell apart
+    assert ("The common scale changes the order of standard vs fractal. At the boxes where it flips no test is "
+            "significant at 0.05 after Holm in either scale (raw p 0.25): neither order was established") in md
     # the paper's means are in each agent's own scale: the pooled table sets nothing against them
     assert "against the paper's means" not in md and "against the paper's means" in tables.mesh_sizes(
         {"boxes": [0.4], "regimes": spec["per_agent"]})[1]

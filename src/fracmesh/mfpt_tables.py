@@ -780,7 +780,7 @@ def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
                      if any(c["over"] and c["over"][1] for c in cases) else "")
             + " The estimate over draws measures what a single draw hides; it keeps the paper estimator's bias, and "
             "at one box with wide intervals it passes the trust rule (MFPT convergence section) no more than one draw "
-            "does: the sampled cell map, which draws its pushes afresh, is the estimator that rule recommends.")
+            "does. (That rule admits only an estimator that draws its pushes afresh, the sampled cell map, by construction: it is no evidence for that estimator.)")
     lines = ["| case | own draw | other draws | over the draws [95 %] | ÷ own push-set MC, span | estimate, span |",
              "|---|---|---|---|---|---|"]
     for c in rows:

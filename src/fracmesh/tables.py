@@ -249,7 +249,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
     geometric mean is below the first's in each agent's own scale and in the pooled one, and which tests
     survive Holm in each (computed from the two tables)."""
     a, b = _orders(own, pers[0] if pers else None), _orders(pooled, pers[1] if pers else None)
-    out, changed = [], []
+    out, changed, flipped = [], [], set()
     for label, *_ in COMPARISONS:
         keys = [k for k in a if k[0] == label and k in b]
         if not keys:
@@ -258,6 +258,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         flips = [k[1] for k in keys if a[k] != b[k]]
         if flips:
             changed.append(label)
+            flipped |= {(label, x) for x in flips}
         out.append(f"- {label}: the second's geometric mean is below at {na} of {len(keys)} boxes in each agent's "
                    f"own scale, {nb} of {len(keys)} in the pooled scale"
                    + (f" (the order flips at {_boxes(flips)})" if flips else "") + ".")
@@ -270,6 +271,13 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
                   if sig[0] - sig[1] else "") + ".")
     verdict = ("The common scale changes the order of " + ", ".join(changed) + "." if changed
                else "The common scale changes no comparison's order at any box.")
+    at_flips = [t for ts in (own_tests, pooled_tests) for t in ts if (t["comparison"], t["box"]) in flipped
+                and t["p_value"] is not None]
+    if at_flips and not any(t["p_holm"] < alpha for t in at_flips):
+        ps = sorted({float(f"{t['p_value']:.2g}") for t in at_flips})
+        verdict += (f" At the boxes where it flips no test is significant at {alpha:g} after Holm in either scale (raw p "
+                    + "–".join(f"{p:g}" for p in (ps[0], ps[-1])[: min(len(ps), 2)]) + "): neither order was established, so the flip is between two orders the "
+                    "data cannot tell apart.")
     return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
                           + "\n".join(out))
 
