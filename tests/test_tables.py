@@ -854,3 +854,31 @@ def test_the_mfpt_note_says_where_its_chains_start_read_from_their_analyses():
     weighted = mfpt_tables.note([{"_start": "seed_states"}, {"_start": None}])
     assert "boxes (each seed box weighted by the seed states in it, as the rollouts start; the Monte" in weighted
     assert mfpt_tables.start_text(["seed_states", "seed_boxes"]).startswith("each seed box once; in others, each seed box w")
+
+
+def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(tmp_path):
+    # an agent that hops but falls: 11 of 12 transitions fail at the finest box, MFPT 1.5 [1.4, 1.7] apexes; one
+    # that never fails; one whose finest mesh is incomplete (no share, no MFPT)
+    from fracmesh import atomic
+
+    def agent(name, finest):
+        seeds = str(tmp_path / f"{name}.npz")
+        atomic.save_npz(seeds, {"kind": "seeds", "eval_return": 1000.0, "status": "ok"})
+        return {"seeds": seeds, "source": "test", "policy": "p.npz",
+                "trajectory": write(tmp_path, f"{name}_t.json", {"trajectory_dim": 1.2}),
+                "analyses": {"0.2": write(tmp_path, f"{name}_2.json", analysis(8, failure_fraction=0.9)),
+                             "0.1": write(tmp_path, f"{name}_1.json", finest)}}
+
+    spec = {"agents": {
+        "faller": agent("faller", analysis(12, failure_fraction=11 / 12, mfpt_exact_seeds=1.5, mfpt_exact_ci=[1.4, 1.7],
+                                           never_fail=0)),
+        "safe": agent("safe", analysis(235, failure_fraction=0.0, mfpt_exact_seeds=None, mfpt_exact_ci=[310.0, 9e3],
+                                       never_fail=235)),
+        "big": agent("big", analysis(2706, complete=False))}}
+    df, md = tables.baselines(spec)
+    assert df["failing_0.1"].tolist() == ["92%", "0%", "n/a"]
+    assert df["mfpt_0.1"].tolist() == ["1.5 [1.4, 1.7]", "∞ (never fails; ≥ 310)", "n/a"]
+    assert ("- Falling under Table I's pushes (more than 50% of the finest mesh's transitions fail): faller (92% at 0.1, "
+            "MFPT 1.5 [1.4, 1.7] apexes). Their small meshes") in md
+    del spec["agents"]["faller"]
+    assert "fail): none." in tables.baselines(spec)[1]

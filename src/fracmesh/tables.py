@@ -985,10 +985,15 @@ def algorithm_of(path: str, robot: Robot = HOPPER) -> str:
     return sb3_files.read_model_file(path, robot.obs_dim, robot.act_dim).algo
 
 
+FALLING = 0.5  # a Table I mesh failing in more than this share of its transitions: the agent falls within a few hops
+
+
 def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every analysed agent (ARS best agents, SB3 baselines, external): where it came from, its algorithm,
-    return, whether it hops, Table I sizes, trajectory dim."""
-    robot, rows = spec_robot(spec), []
+    return, whether it hops, Table I sizes, trajectory dim, and at the finest box the share of the mesh's
+    transitions that fail and its exact MFPT (apexes); a sentence names the agents whose mesh fails in more than
+    ``FALLING`` of them, whose small meshes count the states before a fall, not a robust gait."""
+    robot, rows, falling = spec_robot(spec), [], []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
@@ -996,14 +1001,30 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                "gait": robot.moves if meta["status"] == "ok" else f"no steady {robot.cycle}",
                "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
         for box, path in a["analyses"].items():
-            r = atomic.read_json(path)
-            row[f"mesh_{box}"] = mesh_cell(r)
+            row[f"mesh_{box}"] = mesh_cell(atomic.read_json(path))
+        finest = min(a["analyses"], key=float, default=None)
+        r = atomic.read_json(a["analyses"][finest]) if finest is not None else {}
+        ok = r.get("status") == "ok" and r.get("complete")
+        frac = r.get("failure_fraction") if ok else None
+        row[f"failing_{finest}"] = f"{frac:.0%}" if frac is not None else "n/a"
+        row[f"mfpt_{finest}"] = (mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), r.get("mfpt_exact_ci"),
+                                                        r.get("never_fail")) if ok else "n/a")
+        if frac is not None and frac > FALLING:
+            falling.append(f"{agent} ({frac:.0%} at {finest}, MFPT {row[f'mfpt_{finest}']} apexes)")
         rows.append(row)
     df = pd.DataFrame(rows)
+    said = (f"- Falling under Table I's pushes (more than {FALLING:.0%} of the finest mesh's transitions fail): "
+            + ("; ".join(falling) + ". Their small meshes and low dimensions count the few states before a fall, not a "
+               "robust gait: do not rank them with the others by mesh size." if falling else "none."))
     return df, _markdown(df, "All agents through the same analysis",
                          f"Mesh sizes under the Table I profile (n/a: the agent {no_gait(robot)}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
-                         "is a lower bound). eval_return: 10 noiseless episodes.")
+                         "is a lower bound). failing and mfpt at the finest box: the share of the mesh's transitions "
+                         "that end in a fall, and its exact MFPT from the seed boxes in apexes (with its 95 % "
+                         "interval where the analysis drew one; ∞: the chain from the seeds can reach states that "
+                         "never fail; n/a for an incomplete "
+                         "mesh). eval_return: 10 noiseless episodes.\n\n"
+                         + findings.block("Findings (computed from this table):\n\n" + said))
 
 
 def no_gait(robot) -> str:
