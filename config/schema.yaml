@@ -95,7 +95,7 @@ properties:
       push_duration: {type: number, minimum: 0, default: 0.01}
       min_steps: {type: integer, minimum: 1, default: 10}
       max_steps: {type: integer, minimum: 2, default: 250}
-      failure: {enum: [height, unhealthy], default: height}
+      failure: {enum: [height, unhealthy, one_peak], default: height}
       require_flight: {type: boolean, default: false}
   seed_states:
     type: object

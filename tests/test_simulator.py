@@ -179,6 +179,24 @@ def test_failure_rules_and_flight(hopping_policy, hop_seeds, sim):
     assert shoved.failed.all() and not shoved.lost.any() and not flight.lost.any()
 
 
+def test_the_original_codes_one_peak_rule_keeps_the_windows_only_apex_and_fails_a_second_without_a_fall(
+        hopping_policy, hop_seeds, sim):
+    # the original code's rule: exactly one apex in the window. A window 5 steps past each seed's apex holds one: the
+    # same next state as the height rule's, the window simulated to its end; three hops' window holds more (a lost
+    # apex, upright); a window shorter than the hop none (lost); a 3 kN shove falls before any apex (not lost)
+    tr = apex_step(sim, hopping_policy, hop_seeds, np.zeros((len(hop_seeds), 2)))
+    for i, n in enumerate(tr.steps):
+        s, zero = hop_seeds[i : i + 1], np.zeros((1, 2))
+        one = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=int(n) + 5))
+        assert not one.failed[0] and one.steps[0] == n + 5 and np.array_equal(one.states[0], tr.states[i])
+        for window in (3 * int(n), int(n) - 5):
+            off = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=window))
+            assert off.failed[0] and off.lost[0] and np.isnan(off.states[0]).all()
+        shoved = apex_step(sim, hopping_policy, s, np.array([[3000.0, 0.0]]),
+                           cfg=ApexConfig(failure="one_peak", max_steps=3 * int(n)))
+        assert shoved.failed[0] and not shoved.lost[0]
+
+
 def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):
     assert hop_seeds.shape == (4, 12) and np.all(hop_seeds[:, 0] == 0)
     with pytest.raises(ValueError, match="states must have shape"):

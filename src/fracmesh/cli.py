@@ -378,7 +378,7 @@ OPTION_HELP = {
                '{"kind": "random_xz", "n": 100, "low": 5, "high": 15, "seed": 0} (newtons)',
     "strength": "multiplier of every push force (1 = the paper's newtons)",
     "box": "box side in normalised units: (state - mu) / sigma of the policy's training statistics",
-    "apex": 'JSON apex-map options: {"push_duration": s, "min_steps": n, "max_steps": n, "failure": "height"|"unhealthy", '
+    "apex": 'JSON apex-map options: {"push_duration": s, "min_steps": n, "max_steps": n, "failure": "height"|"unhealthy"|"one_peak", '
             '"require_flight": bool}',
     "out": "the output file (written atomically)",
     "threads": "simulation threads (0: all cores)",

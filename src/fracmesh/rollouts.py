@@ -15,7 +15,7 @@ import numpy as np
 from fracmesh.policies import Policy
 from fracmesh.simulator import RobotBatch
 
-FAILURE_RULES = ("height", "unhealthy")
+FAILURE_RULES = ("height", "unhealthy", "one_peak")
 
 
 def _rows(rows: np.ndarray | None, n: int) -> np.ndarray:
@@ -114,8 +114,10 @@ class ApexConfig:
     push_duration: seconds the push is held from the start (a multiple of the 0.002 s timestep).
     min_steps: an apex counts only this many policy steps after the start or later.
     max_steps: no apex within this many policy steps is a failure (the original code: 100).
-    failure: "height" (torso z below the robot's failure height, 0.7 m for the Hopper: the paper) or
-        "unhealthy" (the environment's full health test).
+    failure: "height" (torso z below the robot's failure height, 0.7 m for the Hopper: the paper),
+        "unhealthy" (the environment's full health test), or "one_peak" (the original code's: "height" up to the
+        first apex, and then exactly one apex in the window of ``max_steps`` policy steps, 100 there; the window is
+        simulated to its end, and a second apex in it fails the transition without a fall, a lost apex).
     require_flight: the apex must be in flight (no contact), the paper's "ballistic phase".
     """
 
@@ -155,7 +157,7 @@ class Transitions:
 
 def _failing(robot, qpos: np.ndarray, qvel: np.ndarray, rule: str) -> np.ndarray:
     finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
-    if rule == "height":
+    if rule in ("height", "one_peak"):
         ok = qpos[:, 1] >= robot.failure_height
     else:
         ok = robot.is_healthy(qpos, qvel)
@@ -175,6 +177,8 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     prev_z = states[:, 1].copy()
     prev2_z = np.full(n, np.inf)  # the start is an apex: no rise into it
     prev_flight = np.zeros(n, dtype=bool)
+    seen = np.zeros(n, dtype=bool)  # one_peak: the window's first apex is found and kept; a second one fails
+    one_peak = cfg.failure == "one_peak"
     active = ids
     sub = robot.frame_skip
     for t in range(cfg.max_steps):
@@ -197,9 +201,19 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
         if cfg.require_flight:
             apex &= prev_flight[active]
         fell = errored | _failing(robot, qpos, qvel, cfg.failure)
-        fail = ~apex & (fell | (t + 1 == cfg.max_steps))
-        done_apex = active[apex]
-        out_states[done_apex] = prev_state[done_apex]
+        end = t + 1 == cfg.max_steps
+        if one_peak:  # after the first apex only a second one (or a simulation error) fails, and the window's end ends
+            was = seen[active]
+            fell = np.where(was, errored, fell)
+            fail = (~was & ~apex & (fell | end)) | (was & (apex | errored))
+            first = active[apex & ~was]
+            out_states[first] = prev_state[first]
+            seen[first] = True
+            done = fail | (seen[active] & end)
+        else:
+            fail = ~apex & (fell | end)
+            out_states[active[apex]] = prev_state[active[apex]]
+            done = apex | fail
         failed[active[fail]] = True
         lost[active[fail & ~fell]] = True
         cur = robot.pack_state(qpos, qvel)
@@ -208,7 +222,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
         prev_state[active] = cur
         if cfg.require_flight:
             prev_flight[active] = sim.ncon[active] == 0
-        active = active[~(apex | fail)]
+        active = active[~done]
     out_obs = robot.observation(*robot.split_state(out_states))
     out_states[failed] = np.nan
     out_obs[failed] = np.nan
