@@ -448,15 +448,35 @@ def spec_dims_per_seed(ps):
                 for s in SEEDS_OF[r]} for r in ps["regimes"]}
 
 
+def same_distribution(p, q):
+    """Whether two push profiles draw fresh pushes from one distribution: random profiles that differ only in the
+    size and seed of their finite set (what a Monte Carlo draws from does not depend on those)."""
+    a, b = (dict(config["profiles"][x]) for x in (p, q))
+    return a["kind"] == b["kind"] == "random_xz" and {**a, "n": 0, "seed": 0} == {**b, "n": 0, "seed": 0}
+
+
+def sweep_mc(agent, strength):
+    """A sweep row's Monte Carlo: the MFPT validation's where it is of the same agent, strength and push distribution
+    with a higher cap (the sweep's shorter cap only bounds an agent that lives long), else the sweep's own; and the
+    other case's name, or None."""
+    s = float(strength)
+    if (agent == MF["agent"] and s in MF_CAPS and MF_CAPS[s] > RB["cap"]
+            and same_distribution(RB["profile"], MF["profile"])):
+        return mc_path(agent, MF["profile"], strength), f"the MFPT validation's ({MF['profile']}, cap {MF_CAPS[s]})"
+    return mc_path(agent, RB["profile"], strength), None
+
+
 def spec_robustness(agents=None):
-    """The robustness sweep (agent -> strength -> its paper analysis, Monte Carlo, other draws' analyses and the
-    other estimators' analyses of robustness.estimators at the same box)."""
+    """The robustness sweep (agent -> strength -> its paper analysis, Monte Carlo (``sweep_mc``; ``montecarlo_of``
+    names another case's), other draws' analyses and the other estimators' analyses of robustness.estimators at the
+    same box)."""
     return {
         "env": ENV,
         "profile": config["profiles"][RB["profile"]],  # for the pushes in newtons
         "agents": {
             a: {
-                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": mc_path(a, RB["profile"], s),
+                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": sweep_mc(a, s)[0],
+                         **({"montecarlo_of": sweep_mc(a, s)[1]} if sweep_mc(a, s)[1] else {}),
                          "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0)),
                          "estimates": {e: estimate_path(e, a, RB["profile"], s, RB["box"])
                                        for e in RB.get("estimators", ["paper"]) if e != "paper"}}

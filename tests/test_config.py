@@ -89,3 +89,28 @@ def test_the_chain_starts_the_schema_admits_are_the_librarys_and_each_has_its_wo
     schema = yaml.safe_load(open(os.path.join(ROOT, "config", "schema.yaml")))
     start = schema["properties"]["chain"]["properties"]["start"]
     assert tuple(start["enum"]) == CHAIN_STARTS == tuple(START_WORDS) and start["default"] == CHAIN_STARTS[0]
+
+
+def test_a_sweep_row_reads_the_mfpt_validations_monte_carlo_where_that_one_caps_later(tmp_path):
+    """The smoke grid's fixture is the MFPT case's agent (random100 pushes); with the sweep on random25, which draws
+    from the same push distribution, its x15 is a row of both. With the MFPT case capped later (120 against the
+    sweep's 60) the sweep's table and figures read the MFPT case's Monte Carlo and say whose; at the sweep's own cap
+    they read the sweep's."""
+    smoke = yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml")))
+
+    def robustness_spec(caps):
+        p = tmp_path / "o.yaml"
+        p.write_text(yaml.safe_dump({**smoke, "mfpt": {**smoke["mfpt"], "caps": caps},
+                                     "robustness": {**smoke["robustness"], "profile": "random25"}}))
+        out = subprocess.run([os.path.join(BIN, "snakemake"), "-n", "-p", "--forceall", "--configfile", str(p), "--",
+                              "results/tables/robustness.md"], cwd=ROOT, capture_output=True, text=True,
+                             env={**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]})
+        line = next(x for x in out.stdout.splitlines() if "table --which robustness" in x)
+        return line
+
+    later = robustness_spec([60, 120])
+    assert "results/montecarlo/fixture/random100/x15.json" in later and "results/montecarlo/fixture/random25/x15.json" not in later
+    assert "(random100, cap 120)" in later and '"montecarlo_of": "the MFPT validation' in later
+    assert "results/montecarlo/fixture/random25/x30.json" in later  # not an MFPT strength
+    same = robustness_spec([60, 60])
+    assert "results/montecarlo/fixture/random25/x15.json" in same and "montecarlo_of" not in same

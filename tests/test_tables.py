@@ -571,6 +571,11 @@ def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept
     from fracmesh import mfpt_tables
 
     assert mfpt_tables.POSTERIOR_NOTE in md
+    assert "Monte Carlo of another case" not in md
+    row["montecarlo_of"] = "the MFPT validation's (random100, cap 500)"
+    assert ("Monte Carlo of another case, of the same agent, strength and push distribution with a higher cap (where "
+            "the sweep's own only bounds the agent's MFPT): a x20: the MFPT validation's (random100, cap 500).") in (
+        tables.robustness({"agents": {"a": {"20": row}}})[1])
 
 
 def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():

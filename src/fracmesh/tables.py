@@ -578,6 +578,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
     robot, rows, starts = spec_robot(spec), [], []
     pushes = (spec.get("profile") or {}).get("n")  # the paper mesh's pushes per state
+    shared = [f"{a} x{float(s):g}: {p['montecarlo_of']}" for a, per in spec["agents"].items() for s, p in per.items()
+              if p.get("montecarlo_of")]
     for agent, per in spec["agents"].items():
         for strength, paths in sorted(per.items(), key=lambda kv: float(kv[0])):
             r, mc = atomic.read_json(paths["analysis"]), atomic.read_json(paths["montecarlo"])
@@ -659,6 +661,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "rollouts (round robin over the seed states) that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
+                       + (f"Monte Carlo of another case, of the same agent, strength and push distribution with a "
+                          f"higher cap (where the sweep's own only bounds the agent's MFPT): {'; '.join(shared)}. "
+                          if shared else "")
                        + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
                        + (mfpt_tables.POSTERIOR_NOTE if any(c.endswith(("p_fall_lo", "p_fall_mesh_lo", "restricted_lo"))
                                                             for c in df) else "")
