@@ -618,7 +618,8 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
                        "mc_mean": [50.0, 9.0, 40.0, 50.0, 50.0], "mc_n": [10] * 5, "mc_censored": [10, 0, 4, 10, 10],
                        "verdict": ["-", "-", "FALSE-SAFE", "-", "-"]})
     text = tables.onset_findings(tables.failure_onset(df), df)
-    assert "- Rollouts first fall at: b x1; a x10." in text
+    assert ("- Rollouts first fall at: b x1 (6 of 10 rollouts); a x10 (10 of 10 rollouts). An order of these agents, "
+            "each one seed") in text
     assert "- No rollout fell up to the strongest push tried: c." in text
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text
     # a's x10 row: mesh 18 against Monte Carlo 9 (uncensored): optimistic; 10 rollouts capped at 60 resolve ~200

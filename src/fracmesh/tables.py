@@ -822,8 +822,17 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     where a mesh says never while the rollouts fall (false-safe)."""
     falls = onset[onset.rollouts_fall_from.notna()].sort_values("rollouts_fall_from", kind="stable")
     never = onset[onset.hops & onset.rollouts_fall_from.isna()].agent.tolist()
-    out = ["- Rollouts first fall at: " + ("; ".join(f"{r.agent} x{r.rollouts_fall_from:g}" for r in falls.itertuples())
-                                            or "no strength tried") + "."]
+    at = {(r.agent, r.strength): r for r in df.itertuples()}
+
+    def fell(agent: str, strength: float) -> str:
+        r = at.get((agent, strength))
+        return f" ({r.mc_n - r.mc_censored:g} of {r.mc_n:g} rollouts)" if r is not None and pd.notna(r.mc_n) else ""
+
+    out = ["- Rollouts first fall at: " + ("; ".join(f"{r.agent} x{r.rollouts_fall_from:g}"
+                                                      + fell(r.agent, r.rollouts_fall_from) for r in falls.itertuples())
+                                            or "no strength tried")
+           + (". An order of these agents, each one seed (a best agent is its regime's smallest-mesh seed), not of "
+              "their regimes." if len(falls) > 1 else ".")]
     if never:
         out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
     fs = df[false_safe_mask(df)]
