@@ -767,7 +767,10 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
             "means there.") in md
     assert ("- best_fractal_noise (it is fractal_noise_s1; random100 pushes, 4 boxes 0.4–0.1: Table II's setting, over "
             "a narrower box range than the paper's): trajectory dim") in md
-    assert "trajectory dim 1.2 ± 0.01 against the paper's 1.16 (4 se above)" in md
+    assert "trajectory dim 1.2 ± 0.01 against the paper's 1.16 (4.0 se above)" in md
+    # within half a unit of the paper's last printed digit (1.16: +- 0.005) no z is shown: its rounding decides
+    spec["agents"]["best_fractal_noise"] = {**agent("best2", 2.326), "regime": "fractal_noise"}  # trajectory 1.163
+    assert "trajectory dim 1.16 ± 0.01 against the paper's 1.16 (within the paper's rounding)" in tables.mesh_dims(spec)[1]
     # a paper value equal to our range's end as printed is at its edge, not outside it
     assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"
 

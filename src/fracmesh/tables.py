@@ -471,8 +471,10 @@ def best_against_paper(df: pd.DataFrame, spec: dict) -> list[str]:
             if ours is None or pd.isna(ours) or p is None or pd.isna(p):
                 continue
             z = (ours - p) / se if se and not pd.isna(se) and se > 0 else None
-            parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {p:g}"
-                         + ("" if z is None else f" ({abs(z):.2g} se {'below' if z < 0 else 'above'})"))
+            digits = len(f"{p:g}".partition(".")[2])  # the paper's printed decimals: half a unit is its rounding
+            side = ("" if z is None else " (within the paper's rounding)" if abs(ours - p) <= 0.5 * 10.0**-digits
+                    else f" ({abs(z):.1f} se {'below' if z < 0 else 'above'})")
+            parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {p:g}{side}")
         if parts:
             out.append(f"- {r.agent} ({where}: Table II's setting, over a narrower box range than the paper's): "
                        + "; ".join(parts) + ".")
