@@ -258,3 +258,21 @@ def test_each_estimator_keeps_its_colour_in_every_figure():
     # the bare name keeps the estimator's colour wherever it comes in the list (the convergence figure's order)
     assert figures.estimator_colours(["paper random100", "paper random25", "sampled", "paper"]) == {
         "paper random100": "C1", "paper random25": "C5", "sampled": "C4", "paper": "C0"}
+
+
+def test_the_mesh_size_figure_draws_each_agents_fit_with_the_slope_table_two_reports(tmp_path):
+    # meshes of exactly 10 (1/d)^2 states at four boxes, and a single-state mesh at the coarsest (the floor, left out
+    # of Table II's fit): the dashed line's slope is 2, drawn over the four fitted boxes, finer boxes to the right
+    from fracmesh.tables import reachable_dimension
+
+    boxes = [0.4, 0.2, 0.1, 0.05, 0.8]
+    analyses = {str(b): write(tmp_path, f"{b}.json", {"status": "ok", "complete": True,
+                                                     "n_states": 1 if b == 0.8 else round(10 / b**2)}) for b in boxes}
+    fig, ax = plt.subplots()
+    figures.mesh_sizes({"agents": {"a": analyses}}, ax)
+    fit = next(ln for ln in ax.lines if ln.get_linestyle() == "--")
+    d = reachable_dimension(analyses)[0]
+    assert abs(d - 2) < 0.01 and fit.get_label() == f"a: slope D = {d:.2f} ± 0.00 (4 meshes)"
+    assert sorted(fit.get_xdata()) == [0.05, 0.4]
+    assert ax.xaxis_inverted() and [t.get_text() for t in ax.get_xticklabels()] == ["0.05", "0.1", "0.2", "0.4", "0.8"]
+    plt.close(fig)

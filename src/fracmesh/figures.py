@@ -12,6 +12,7 @@ import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fracmesh import atomic, markov, mfpt_tables, verdict  # noqa: E402
+from fracmesh.dimension import fit_dimension  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 from fracmesh.montecarlo import fall_rate, resolution  # noqa: E402
@@ -25,15 +26,34 @@ def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def mesh_sizes(spec: dict, ax) -> None:
-    """Mesh size against box size for the best agents (the paper's mesh comparison figure)."""
-    for label, analyses in spec["agents"].items():
+    """Mesh size against box size for the best agents (the paper's mesh comparison figure), finer boxes to the right
+    as in the other figures, each box ticked, and each agent's reachable dimension as the dashed least-squares line
+    over the meshes Table II fits (``tables.fitted_meshes``; through their centroid in log-log)."""
+    from fracmesh.tables import fitted_meshes
+
+    ticks = set()
+    for i, (label, analyses) in enumerate(spec["agents"].items()):
         b, n = _sizes(analyses)
-        if len(b):
-            ax.loglog(b, n, "o-", label=label)
-    ax.set_xlabel("box size $d_{thr}$ (training σ units)")
+        if not len(b):
+            continue
+        ticks |= set(b.tolist())
+        ax.loglog(b, n, "o", color=f"C{i}", label=label)
+        fb, fn, _ = fitted_meshes(analyses)
+        if len(set(fb)) >= 2:
+            fit = fit_dimension(np.array(fb), np.array(fn))
+            x = np.log(1 / np.array(fb))
+            c = np.mean(np.log(fn)) - fit.dimension * np.mean(x)
+            ends = np.array([min(fb), max(fb)])
+            ax.loglog(ends, np.exp(c + fit.dimension * np.log(1 / ends)), "--", color=f"C{i}",
+                      label=f"{label}: slope D = {fit.dimension:.2f} ± {fit.stderr:.2f} ({len(fb)} meshes)")
+    if ticks:
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        ax.set_xticks(sorted(ticks), [f"{t:g}" for t in sorted(ticks)])
+    ax.invert_xaxis()
+    ax.set_xlabel("box size $d_{thr}$ (training σ units), finer →")
     ax.set_ylabel("mesh size (states)")
-    ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="major", alpha=0.3)
 
 
 def table_one(spec: dict, fig) -> None:

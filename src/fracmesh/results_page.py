@@ -37,10 +37,11 @@ CAPTIONS = {  # what each figure shows, under it on the page
                  "lower bound; solid line: our mean over seeds (large ▲: a mean that counts capped meshes, a lower "
                  "bound); dashed: the paper's mean (the same statistic); dotted: our geometric mean.",
     "mesh_sizes": "Mesh size against box size for the best agents of Table II (log–log, box in each agent's training σ "
-                  "units; the lines join an agent's meshes, they are not fits); minus the slope of a least-squares line "
-                  "through an agent's complete meshes of more than one state is its reachable mesh dimension (Table II "
-                  "gives it with its standard error; the fit is not drawn). Over a box range this narrow a size can even "
-                  "fall as the box shrinks: the dimension is a slope through a few points, not a limit.",
+                  "units, finer to the right, each box ticked); dashed: the least-squares line through an agent's "
+                  "complete meshes of more than one state, whose slope is its reachable mesh dimension (Table II; ± its "
+                  "least-squares standard error, which understates, as Table II's note says). Over a box range this "
+                  "narrow a size can even fall as the box shrinks: the dimension is a slope through a few points, not a "
+                  "limit.",
     "mass": "Mass concentration of the high-resolution mesh (named above): the fraction of the transition mass "
             "(column sums of the transient block) carried by the heaviest fraction of the states; ×: the paper's point.",
     "pca": "The states of the mesh named above (config `pca`: one that has failures) on their top "

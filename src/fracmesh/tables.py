@@ -399,10 +399,10 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
-def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int, list[str]]:
-    """Box-counting dimension of the reachable meshes: fit of size against box over the complete meshes of
-    more than one state; its standard error, the meshes fitted, and the boxes left out, each with why (an
-    incomplete mesh is a lower bound, a single-state one the floor; or the agent does not hop)."""
+def fitted_meshes(analyses: dict[str, str]) -> tuple[list[float], list[int], list[str]]:
+    """The meshes a reachable dimension is fitted on, coarse to fine: (boxes, sizes) of the complete meshes of more
+    than one state, and the boxes left out, each with why (an incomplete mesh is a lower bound, a single-state one
+    the floor; or the agent does not hop)."""
     boxes, sizes, left = [], [], []
     for box, path in sorted(analyses.items(), key=lambda kv: -float(kv[0])):
         r = atomic.read_json(path)
@@ -413,6 +413,13 @@ def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float |
         else:
             boxes.append(float(box))
             sizes.append(r["n_states"])
+    return boxes, sizes, left
+
+
+def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int, list[str]]:
+    """Box-counting dimension of the reachable meshes: fit of size against box over ``fitted_meshes``; its standard
+    error, the meshes fitted, and the boxes left out, each with why."""
+    boxes, sizes, left = fitted_meshes(analyses)
     if len(set(boxes)) < 2:
         return None, None, len(boxes), left
     fit = fit_dimension(np.array(boxes), np.array(sizes))
