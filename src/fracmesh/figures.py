@@ -583,7 +583,8 @@ def _runs_label(regime: str, runs: dict[str, str]) -> str:
 
 
 def learning_curves(spec: dict, fig) -> None:
-    """Evaluation return against epoch per regime (each run thin, mean line, min-max band), and D_m of the
+    """Evaluation return against epoch per regime (each run thin, the mean thick; with five seeds a band over them
+    would only hide the runs), and D_m of the
     full-length rollouts against epoch for the runs that logged it (fractal, and the *_long controls)."""
     ax_r, ax_d = fig.subplots(1, 2)
     for i, regime in enumerate(spec.get("order", spec["regimes"])):
@@ -592,12 +593,10 @@ def learning_curves(spec: dict, fig) -> None:
         color = f"C{i}"
         ax_r.plot(epochs, v.T, color=color, lw=0.5, alpha=0.35)
         ax_r.plot(epochs, np.nanmean(v, axis=0), color=color, lw=1.5, label=_runs_label(regime, runs))
-        ax_r.fill_between(epochs, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=color, alpha=0.12)
         epochs, d = _curves(runs, "full_dim")
         if np.isfinite(d).any():
             ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
             ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=_runs_label(regime, runs))
-    ax_r.fill_between([], [], [], color="0.5", alpha=0.25, label="band: min–max over seeds")
     ax_r.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
     ax_r.set_xlabel("epoch")
     ax_r.set_ylabel("evaluation return (noiseless)")

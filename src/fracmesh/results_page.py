@@ -91,7 +91,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
                    "robustness table is a point here. Chain points, not posterior intervals. k shrinks as the push "
                    "strengthens (the largest horizon below the rollouts' mean), so read each strength against its own "
                    "Monte Carlo square, not the rise along a panel.",
-    "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean; band: min–max over seeds), and "
+    "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean of the seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "
                        "where the page's agents include them, the equal-training *_long controls (plain reward, D_m only "
                        "measured).",
