@@ -563,11 +563,13 @@ CV_ROOT = (CV.get("analyses") or RES).rstrip("/")
 
 
 def spec_convergence():
-    """`make convergence`: MFPT against box size and push count for config `convergence.cases`."""
+    """`make convergence`: MFPT against box size and push count for config `convergence.cases`; ``choices``: the best
+    agents' selection files, so that a case agent which is a best agent's seed is named as both."""
     return {"cases": [mfpt_case(c["agent"], c["profiles"][0], c["strength"], sorted(c["boxes"], reverse=True),
                                 c.get("estimators", CV.get("estimators", ["paper"])), c["profiles"][1:], CV_ROOT,
                                 pushset=False)
-                      for c in CV.get("cases", [])]}
+                      for c in CV.get("cases", [])],
+            "choices": {b: res(f"select/{b}.json") for b in BEST_AGENTS}}
 
 
 def spec_decomposition():

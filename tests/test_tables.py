@@ -891,3 +891,16 @@ def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(t
             "MFPT 1.5 [1.4, 1.7] apexes). Their small meshes") in md
     del spec["agents"]["faller"]
     assert "fail): none." in tables.baselines(spec)[1]
+
+
+def test_a_convergence_case_of_a_best_agents_seed_is_named_as_both(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 100, "censored": 0, "cap": 500})
+    case = _case(tmp_path, mc, {"0.9": analysis(10, mfpt_exact_seeds=48.0, mfpt_exact_ci=[44.0, 52.0], never_fail=0)})
+    spec = {"cases": [case], "choices": {"best_x": write(tmp_path, "sel.json", {"best": "a"}),
+                                         "best_y": write(tmp_path, "sel2.json", {"best": "b"})}}
+    df, md = mfpt_tables.convergence(spec)
+    assert df.agent.tolist() == ["a (= best_x)"] and "a (= best_x) x30: box 0.9: 0.96 (hit)" in md
+    del spec["choices"]
+    assert mfpt_tables.convergence(spec)[0].agent.tolist() == ["a"]

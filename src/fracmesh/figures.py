@@ -151,7 +151,7 @@ def mfpt(spec: dict, fig) -> None:
     Cases in which nothing falls (no mesh fails, no rollout falls) are a sentence, not a panel."""
     from fracmesh import mfpt_tables
 
-    rows = mfpt_tables.estimate_rows(spec["cases"])
+    rows = mfpt_tables.estimate_rows(mfpt_tables.named_cases(spec))
     cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows))
     quiet = [c for c in cases if all(r["mfpt_exact_seeds"] is None and r["mc_censored"] == r["mc_n"]
                                      for r in rows if (r["agent"], r["strength"]) == c)]
@@ -208,7 +208,7 @@ def mfpt(spec: dict, fig) -> None:
         ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
         mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {2 * mc['mc_stderr']:.2g} (2 SE)") \
             if mc["mc_mean"] else "no Monte Carlo"
-        ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}", fontsize=8)
+        ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}".replace(" (= ", "\n(= "), fontsize=8)  # a twin's name below
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6, loc="lower left")
     if quiet:
@@ -228,7 +228,7 @@ def survival(spec: dict, fig) -> None:
     sentence."""
     from fracmesh.montecarlo import dkw_halfwidth, share_fallen
 
-    cases = [(c, *mfpt_tables.case_survival(c)) for c in spec["cases"]]
+    cases = [(c, *mfpt_tables.case_survival(c)) for c in mfpt_tables.named_cases(spec)]
     shown = [t for t in cases if t[2] and any(t[2]["falls"])]
     name = lambda c: f"{c['agent']} x{float(c['strength']):g}"  # noqa: E731
     quiet = [name(c) for c, _, fw, _ in cases if fw and not any(fw["falls"])]
@@ -259,7 +259,8 @@ def survival(spec: dict, fig) -> None:
         ax.set_xscale("log")
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel("apexes k")
-        ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})", fontsize=8)
+        ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})".replace(
+            " (= ", "\n(= "), fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6, loc="best", handlelength=3.5)  # long enough to tell solid, dashed and dotted apart
     for ax in axes[::cols]:

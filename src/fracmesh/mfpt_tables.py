@@ -393,6 +393,14 @@ def findings_of(rows: list[dict], cases: list[dict]) -> str:
     return "\n".join(t for t in (verdict_sentences(rows), survival_sentences(cases), capped_sentences(rows)) if t)
 
 
+def named_cases(spec: dict) -> list[dict]:
+    """The spec's cases, an agent that is also a best agent named as both ('fractal_noise_s3 (= best_fractal_noise)'),
+    from the selection files of ``spec['choices']`` ({best agent: select JSON naming its seed's agent}), so that a
+    reader sees one agent where the config names it twice."""
+    alias = {atomic.read_json(p)["best"]: best for best, p in (spec.get("choices") or {}).items()}
+    return [{**c, "agent": f"{c['agent']} (= {alias[c['agent']]})"} if c["agent"] in alias else c for c in spec["cases"]]
+
+
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict."""
     rows = estimate_rows(spec["cases"])
@@ -524,10 +532,11 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
 
 def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
-    rows = estimate_rows(spec["cases"])
+    cases = named_cases(spec)
+    rows = estimate_rows(cases)
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
                    findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
-                                  + findings_of(rows, spec["cases"]))
+                                  + findings_of(rows, cases))
                    + "\n\n" + note(rows))
     return _csv_frame(rows), md
 
