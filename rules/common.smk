@@ -563,13 +563,16 @@ CV_ROOT = (CV.get("analyses") or RES).rstrip("/")
 
 
 def spec_convergence():
-    """`make convergence`: MFPT against box size and push count for config `convergence.cases`; ``choices``: the best
-    agents' selection files, so that a case agent which is a best agent's seed is named as both."""
+    """`make convergence`: MFPT against box size and push count for config `convergence.cases`; ``choices``, where the
+    analyses are read from a published folder: its best agents' selection files, so that a case agent which is a
+    best agent's seed is named as both (not from this run's: selecting every best agent would add Table I meshes to
+    a convergence run only to name its cases)."""
     return {"cases": [mfpt_case(c["agent"], c["profiles"][0], c["strength"], sorted(c["boxes"], reverse=True),
                                 c.get("estimators", CV.get("estimators", ["paper"])), c["profiles"][1:], CV_ROOT,
                                 pushset=False)
                       for c in CV.get("cases", [])],
-            "choices": {b: res(f"select/{b}.json") for b in BEST_AGENTS}}
+            **({"choices": {b: f"{CV_ROOT}/select/{b}.json" for b in BEST_AGENTS
+                            if os.path.exists(f"{CV_ROOT}/select/{b}.json")}} if CV_ROOT != RES else {})}
 
 
 def spec_decomposition():
