@@ -195,6 +195,14 @@ def test_the_original_codes_one_peak_rule_keeps_the_windows_only_apex_and_fails_
         shoved = apex_step(sim, hopping_policy, s, np.array([[3000.0, 0.0]]),
                            cfg=ApexConfig(failure="one_peak", max_steps=3 * int(n)))
         assert shoved.failed[0] and not shoved.lost[0]
+    # a robot that falls after the window's first apex: a 500 N forward push reaches an apex (the height rule's
+    # transition succeeds) and the robot falls in the next hop; in a window of three hops that is a failure, and a
+    # fall, not a lost apex
+    s, push, w = hop_seeds[:1], np.array([[500.0, 0.0]]), 3 * int(tr.steps.max())
+    first = apex_step(sim, hopping_policy, s, push)
+    assert not first.failed[0] and apex_step(sim, hopping_policy, first.states, np.zeros((1, 2))).failed[0]
+    late = apex_step(sim, hopping_policy, s, push, cfg=ApexConfig(failure="one_peak", max_steps=w))
+    assert late.failed[0] and not late.lost[0]
 
 
 def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):

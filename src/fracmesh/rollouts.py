@@ -178,6 +178,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     prev2_z = np.full(n, np.inf)  # the start is an apex: no rise into it
     prev_flight = np.zeros(n, dtype=bool)
     seen = np.zeros(n, dtype=bool)  # one_peak: the window's first apex is found and kept; a second one fails
+    dropped = np.zeros(n, dtype=bool)  # one_peak: below the failure height since that apex (a fall, not a lost apex)
     one_peak = cfg.failure == "one_peak"
     active = ids
     sub = robot.frame_skip
@@ -202,13 +203,15 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
             apex &= prev_flight[active]
         fell = errored | _failing(robot, qpos, qvel, cfg.failure)
         end = t + 1 == cfg.max_steps
-        if one_peak:  # after the first apex only a second one (or a simulation error) fails, and the window's end ends
+        if one_peak:  # after the first apex a second one fails (lost, unless it fell since), as a broken state does
             was = seen[active]
-            fell = np.where(was, errored, fell)
-            fail = (~was & ~apex & (fell | end)) | (was & (apex | errored))
-            first = active[apex & ~was]
-            out_states[first] = prev_state[first]
-            seen[first] = True
+            broken = errored | ~(np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1))
+            dropped[active[was & fell]] = True
+            fail = (~was & ~apex & (fell | end)) | (was & (apex | broken))
+            fell = np.where(was, broken | dropped[active], fell)
+            kept = active[apex & ~was]
+            out_states[kept] = prev_state[kept]
+            seen[kept] = True
             done = fail | (seen[active] & end)
         else:
             fail = ~apex & (fell | end)
