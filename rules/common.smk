@@ -6,6 +6,7 @@ import shlex
 import sys
 
 import yaml
+from types import SimpleNamespace
 from snakemake.utils import validate
 
 # The rules call the `fracmesh` command: prefer the one installed beside the Python running
@@ -456,14 +457,19 @@ def same_distribution(p, q):
 
 
 def sweep_mc(agent, strength):
-    """A sweep row's Monte Carlo: the MFPT validation's where it is of the same agent, strength and push distribution
-    with a higher cap (the sweep's shorter cap only bounds an agent that lives long), else the sweep's own; and the
-    other case's name, or None."""
-    s = float(strength)
-    if (agent == MF["agent"] and s in MF_CAPS and MF_CAPS[s] > RB["cap"]
-            and same_distribution(RB["profile"], MF["profile"])):
-        return mc_path(agent, MF["profile"], strength), f"the MFPT validation's ({MF['profile']}, cap {MF_CAPS[s]})"
-    return mc_path(agent, RB["profile"], strength), None
+    """A sweep row's Monte Carlo: the MFPT validation's where that is another file of the same agent, strength and
+    push distribution whose settings (``mc_settings``) reach further, a higher cap and at least as many rollouts (a
+    long-lived agent's censored rollouts then bound less), else the sweep's own; and the other one's description,
+    or None."""
+    own, other = mc_path(agent, RB["profile"], strength), mc_path(agent, MF["profile"], strength)
+    if agent != MF["agent"] or float(strength) not in MF_CAPS or own == other:
+        return own, None
+    mine, theirs = (mc_settings(SimpleNamespace(agent=agent, profile=p, strength=fmt(strength)))
+                    for p in (RB["profile"], MF["profile"]))
+    if (same_distribution(RB["profile"], MF["profile"]) and theirs["cap"] > mine["cap"]
+            and theirs["rollouts"] >= mine["rollouts"]):
+        return other, f"the MFPT validation's ({MF['profile']}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"
+    return own, None
 
 
 def spec_robustness(agents=None):
@@ -475,8 +481,8 @@ def spec_robustness(agents=None):
         "profile": config["profiles"][RB["profile"]],  # for the pushes in newtons
         "agents": {
             a: {
-                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]), "montecarlo": sweep_mc(a, s)[0],
-                         **({"montecarlo_of": sweep_mc(a, s)[1]} if sweep_mc(a, s)[1] else {}),
+                fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]),
+                         **dict(zip(("montecarlo", "montecarlo_of"), (x for x in sweep_mc(a, s) if x))),
                          "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0)),
                          "estimates": {e: estimate_path(e, a, RB["profile"], s, RB["box"])
                                        for e in RB.get("estimators", ["paper"]) if e != "paper"}}

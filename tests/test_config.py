@@ -110,7 +110,11 @@ def test_a_sweep_row_reads_the_mfpt_validations_monte_carlo_where_that_one_caps_
 
     later = robustness_spec([60, 120])
     assert "results/montecarlo/fixture/random100/x15.json" in later and "results/montecarlo/fixture/random25/x15.json" not in later
-    assert "(random100, cap 120)" in later and '"montecarlo_of": "the MFPT validation' in later
+    assert "(random100, 20 rollouts, cap 120)" in later and '"montecarlo_of": "the MFPT validation' in later
     assert "results/montecarlo/fixture/random25/x30.json" in later  # not an MFPT strength
     same = robustness_spec([60, 60])
     assert "results/montecarlo/fixture/random25/x15.json" in same and "montecarlo_of" not in same
+    # another push distribution (random25 at 5-30 N) is another Monte Carlo, whatever its cap
+    smoke["profiles"] = {**smoke["profiles"], "random25": {**smoke["profiles"]["random25"], "high": 30.0}}
+    other = robustness_spec([60, 120])
+    assert "results/montecarlo/fixture/random25/x15.json" in other and "montecarlo_of" not in other

@@ -572,9 +572,10 @@ def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept
 
     assert mfpt_tables.POSTERIOR_NOTE in md
     assert "Monte Carlo of another case" not in md
-    row["montecarlo_of"] = "the MFPT validation's (random100, cap 500)"
-    assert ("Monte Carlo of another case, of the same agent, strength and push distribution with a higher cap (where "
-            "the sweep's own only bounds the agent's MFPT): a x20: the MFPT validation's (random100, cap 500).") in (
+    row["montecarlo_of"] = "the MFPT validation's (random100, 1000 rollouts, cap 500)"
+    assert ("Monte Carlo of another case, of the same agent, strength and push distribution with a higher cap and at "
+            "least as many rollouts, so fewer of them censored: a x20: the MFPT validation's (random100, 1000 rollouts, "
+            "cap 500).") in (
         tables.robustness({"agents": {"a": {"20": row}}})[1])
 
 

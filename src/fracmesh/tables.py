@@ -671,7 +671,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
                        "Monte Carlo's mean where its summary kept survival counts, else its cap. "
                        + (f"Monte Carlo of another case, of the same agent, strength and push distribution with a "
-                          f"higher cap (where the sweep's own only bounds the agent's MFPT): {'; '.join(shared)}. "
+                          f"higher cap and at least as many rollouts, so fewer of them censored: {'; '.join(shared)}. "
                           if shared else "")
                        + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
                        + (mfpt_tables.POSTERIOR_NOTE if any(c.endswith(("p_fall_lo", "p_fall_mesh_lo", "restricted_lo"))
