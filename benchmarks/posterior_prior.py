@@ -5,7 +5,8 @@ total prior weight of ``prior`` transitions a row, part of it on failure. This r
 0.1, 1 (the library's) and 10, the 95 % intervals of the chance of a fall within k apexes (k as the robustness table
 picks it: the largest of 10, 20, 50, 100 not above the rollouts' mean) and of E[min(T, cap)] where the cap is at
 most 100 apexes, from each seed box once (the published analyses' start), and says whether each meets the rollouts'
-(the exact 95 % interval of the share fallen; the mean ± 2 SE). It prints the rows' median transition count beside
+(the exact 95 % interval of the share fallen; the mean ± 2 SE). It reads each mesh's own Monte Carlo
+(<root>/<agent>/<profile>/x<s>.json), not another case's that the robustness table may borrow for a row. It prints the rows' median transition count beside
 them: with ~100 counts a row a prior of 1 is a 1 % pull; with a handful it is most of the interval.
 
     python benchmarks/posterior_prior.py --meshes 'results/sampled/sampled/*/random25/x*/box1.npz' \
@@ -21,7 +22,8 @@ import os
 
 import numpy as np
 
-from fracmesh import markov
+from fracmesh import markov, verdict
+from fracmesh.capped_findings import FEW_FALLS
 from fracmesh.cli import load_any_mesh
 from fracmesh.experiments import chain_starts
 from fracmesh.mfpt_tables import fall_horizon
@@ -51,7 +53,8 @@ def main() -> None:
         fw = falls_within_of(mc)
         k = fall_horizon(mc, fw)
         falls = dict(zip(fw["apexes"], fw["falls"])).get(k) if fw else None
-        if falls is None or not 0 < falls < mc["n"] or mc["n"] - mc["censored"] < 10 or mc["mean"] < 2:
+        if (falls is None or not 0 < falls < mc["n"] or mc["n"] - mc["censored"] < FEW_FALLS
+                or mc["mean"] < verdict.DEGENERATE_MC):
             continue  # the robustness table's informative rows only
         share, lo, hi = share_fallen(mc["n"], mc["n"] - falls)
         C, starts = mesh.counts(), chain_starts(mesh, "seed_boxes")
@@ -68,7 +71,7 @@ def main() -> None:
             cell = f"[{ci[0]:.3f}, {ci[1]:.3f}]{'' if hit else ' misses'}"
             if mc["cap"] in horizons:
                 cm = markov.interval(lived[:, horizons.index(mc["cap"])])
-                band = (mc["mean"] - 2 * mc["stderr"], mc["mean"] + 2 * mc["stderr"])
+                band = (mc["mean"] - verdict.MC_SE * mc["stderr"], mc["mean"] + verdict.MC_SE * mc["stderr"])
                 hit_m = meets(cm, *band)
                 tally[prior][2] += hit_m
                 tally[prior][3] += 1

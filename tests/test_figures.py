@@ -274,5 +274,6 @@ def test_the_mesh_size_figure_draws_each_agents_fit_with_the_slope_table_two_rep
     d = reachable_dimension(analyses)[0]
     assert abs(d - 2) < 0.01 and fit.get_label() == f"a: slope D = {d:.2f} ± 0.00 (4 meshes)"
     assert sorted(fit.get_xdata()) == [0.05, 0.4]
+    assert np.allclose(fit.get_ydata(), [10 / b**2 for b in fit.get_xdata()], rtol=0.02)  # through the meshes
     assert ax.xaxis_inverted() and [t.get_text() for t in ax.get_xticklabels()] == ["0.05", "0.1", "0.2", "0.4", "0.8"]
     plt.close(fig)

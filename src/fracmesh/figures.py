@@ -45,7 +45,8 @@ def mesh_sizes(spec: dict, ax) -> None:
             c = np.mean(np.log(fn)) - fit.dimension * np.mean(x)
             ends = np.array([min(fb), max(fb)])
             ax.loglog(ends, np.exp(c + fit.dimension * np.log(1 / ends)), "--", color=f"C{i}",
-                      label=f"{label}: slope D = {fit.dimension:.2f} ± {fit.stderr:.2f} ({len(fb)} meshes)")
+                      label=f"{label}: slope D = {fit.dimension:.2f}"
+                      + (f" ± {fit.stderr:.2f}" if math.isfinite(fit.stderr) else "") + f" ({len(fb)} meshes)")
     if ticks:
         ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
         ax.set_xticks(sorted(ticks), [f"{t:g}" for t in sorted(ticks)])

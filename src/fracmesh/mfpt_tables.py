@@ -755,7 +755,7 @@ def _ratio_span(fs: list[float]) -> str:
 
 def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
     """The paper mesh rebuilt on other draws of its push set, from the decomposition rows: a headline over the
-    cases whose rollouts last ``DEGENERATE_MC`` apexes or more (the estimate over the draws, with its interval
+    cases whose rollouts last ``verdict.DEGENERATE_MC`` apexes or more (the estimate over the draws, with its interval
     between draws, against the own draw alone and its posterior interval; how often the own draw is the
     farthest; which cases share one draw), and a table of every case. Empty without mesh draws."""
     rows = [c for c in map(_draw_case, df.to_dict("records")) if c]

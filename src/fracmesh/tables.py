@@ -272,7 +272,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
     verdict = ("The common scale changes the order of " + ", ".join(changed) + "." if changed
                else "The common scale changes no comparison's order at any box.")
     at_flips = [t for ts in (own_tests, pooled_tests) for t in ts if (t["comparison"], t["box"]) in flipped
-                and t["p_value"] is not None]
+                and t["p_value"] is not None and t["p_holm"] is not None]
     if at_flips and not any(t["p_holm"] < alpha for t in at_flips):
         ps = sorted({float(f"{t['p_value']:.2g}") for t in at_flips})
         verdict += (f" At the boxes where it flips no test is significant at {alpha:g} after Holm in either scale (raw p "
@@ -1029,7 +1029,8 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         r = atomic.read_json(a["analyses"][finest]) if finest is not None else {}
         ok = r.get("status") == "ok" and r.get("complete")
         frac = r.get("failure_fraction") if ok else None
-        row[f"failing_{finest}"] = f"{frac:.0%}" if frac is not None else "n/a"
+        frac = None if frac is None or pd.isna(frac) else float(frac)
+        row[f"failing_{finest}"] = "n/a" if frac is None else "< 1%" if 0 < frac < 0.005 else f"{frac:.0%}"
         row[f"mfpt_{finest}"] = (mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), r.get("mfpt_exact_ci"),
                                                         r.get("never_fail")) if ok else "n/a")
         if frac is not None and frac > FALLING:
@@ -1037,13 +1038,14 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         rows.append(row)
     df = pd.DataFrame(rows)
     said = (f"- Falling under Table I's pushes (more than {FALLING:.0%} of the finest mesh's transitions fail): "
-            + ("; ".join(falling) + ". Their small meshes and low dimensions count the few states before a fall, not a "
-               "robust gait: do not rank them with the others by mesh size." if falling else "none."))
+            + ("; ".join(falling) + ". Their small meshes count the few states before a failure, not a robust gait: do "
+               "not rank them with the others by mesh size." if falling else "none."))
     return df, _markdown(df, "All agents through the same analysis",
                          f"Mesh sizes under the Table I profile (n/a: the agent {no_gait(robot)}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
                          "is a lower bound). failing and mfpt at the finest box: the share of the mesh's transitions "
-                         "that end in a fall, and its exact MFPT from the seed boxes in apexes (with its 95 % "
+                         "that end in failure (a fall or a lost apex; < 1% where some but under half a percent do), "
+                         "and its exact MFPT from the seed boxes in apexes (with its 95 % "
                          "interval where the analysis drew one; ∞: the chain from the seeds can reach states that "
                          "never fail; n/a for an incomplete "
                          "mesh). eval_return: 10 noiseless episodes.\n\n"
