@@ -42,6 +42,7 @@ reference-train: $(BIN)/.installed
 convergence: $(BIN)/.installed
 	$(BIN)/snakemake convergence --cores $(CORES) $(REF) config/convergence.yaml
 	$(BIN)/fracmesh publish --source results --to reference
+	$(MAKE) reference-redraw  # the published tables as make reference draws them (its names of twin agents)
 
 # After `make reference`: publish the regenerated tables, figures and analyses to reference/.
 reference-publish: $(BIN)/.installed

@@ -902,6 +902,11 @@ def test_a_convergence_case_of_a_best_agents_seed_is_named_as_both(tmp_path):
     spec = {"cases": [case], "choices": {"best_x": write(tmp_path, "sel.json", {"best": "a"}),
                                          "best_y": write(tmp_path, "sel2.json", {"best": "b"})}}
     df, md = mfpt_tables.convergence(spec)
-    assert df.agent.tolist() == ["a (= best_x)"] and "a (= best_x) x30: box 0.9: 0.96 (hit)" in md
+    assert "a (= best_x) x30: box 0.9: 0.96 (hit)" in md
+    assert df.agent.tolist() == ["a"] and df.same_as.tolist() == ["best_x"]  # the CSV keeps the id
+    # both names as cases: each is shown with the other
+    spec["cases"].append({**case, "agent": "best_x"})
+    assert "best_x (= a) x30" in mfpt_tables.convergence(spec)[1]
     del spec["choices"]
-    assert mfpt_tables.convergence(spec)[0].agent.tolist() == ["a"]
+    df = mfpt_tables.convergence(spec)[0]
+    assert df.agent.tolist() == ["a", "best_x"] and df.same_as.isna().all()

@@ -393,12 +393,19 @@ def findings_of(rows: list[dict], cases: list[dict]) -> str:
     return "\n".join(t for t in (verdict_sentences(rows), survival_sentences(cases), capped_sentences(rows)) if t)
 
 
+def twins(spec: dict) -> dict[str, str]:
+    """{case agent: its other name} for the spec's case agents that are one agent under two names, a best agent and
+    its seed's (``spec['choices']``: {best agent: select JSON naming the seed's agent}), both ways."""
+    seed_of = {best: atomic.read_json(p)["best"] for best, p in (spec.get("choices") or {}).items()}
+    other = {**{seed: best for best, seed in seed_of.items()}, **seed_of}
+    return {c["agent"]: other[c["agent"]] for c in spec["cases"] if c["agent"] in other}
+
+
 def named_cases(spec: dict) -> list[dict]:
-    """The spec's cases, an agent that is also a best agent named as both ('fractal_noise_s3 (= best_fractal_noise)'),
-    from the selection files of ``spec['choices']`` ({best agent: select JSON naming its seed's agent}), so that a
-    reader sees one agent where the config names it twice."""
-    alias = {atomic.read_json(p)["best"]: best for best, p in (spec.get("choices") or {}).items()}
-    return [{**c, "agent": f"{c['agent']} (= {alias[c['agent']]})"} if c["agent"] in alias else c for c in spec["cases"]]
+    """The spec's cases, an agent of two names (``twins``) shown as both ('fractal_noise_s3 (= best_fractal_noise)'),
+    so that a reader sees one agent where the config names it twice."""
+    two = twins(spec)
+    return [{**c, "agent": f"{c['agent']} (= {two[c['agent']]})"} if c["agent"] in two else c for c in spec["cases"]]
 
 
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -538,7 +545,12 @@ def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
                    findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
                                   + findings_of(rows, cases))
                    + "\n\n" + note(rows))
-    return _csv_frame(rows), md
+    ids = dict(zip((c["agent"] for c in cases), (c["agent"] for c in spec["cases"])))
+    two = twins(spec)
+    csv = _csv_frame(rows)
+    csv["agent"] = csv.agent.map(ids)  # the CSV keeps each case's own name, its other one beside it
+    csv.insert(1, "same_as", csv.agent.map(two))
+    return csv, md
 
 
 def draw_factors(mc_fresh: float | None, draws: list[dict]) -> list[tuple[float, bool] | None]:
