@@ -45,12 +45,14 @@ def box_counts(points: np.ndarray, box_sizes: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class DimensionFit:
     """Least-squares slope of log N on log(1/d): ``dimension``, its standard error
-    ``stderr`` (inf with only two sizes), and the sizes/counts it was fitted on."""
+    ``stderr`` (inf with only two sizes), the sizes/counts it was fitted on, and the line's
+    ``intercept`` c (log N = D log(1/d) + c)."""
 
     dimension: float
     stderr: float
     box_sizes: np.ndarray
     counts: np.ndarray
+    intercept: float
 
 
 def fit_dimension(box_sizes: np.ndarray, counts: np.ndarray) -> DimensionFit:
@@ -72,7 +74,7 @@ def fit_dimension(box_sizes: np.ndarray, counts: np.ndarray) -> DimensionFit:
         stderr = float(np.sqrt(s2 / np.sum((x - x.mean()) ** 2)))
     else:
         stderr = float("inf")
-    return DimensionFit(float(coef[0]), stderr, d, n.astype(np.int64))
+    return DimensionFit(float(coef[0]), stderr, d, n.astype(np.int64), float(coef[1]))
 
 
 def mesh_dimension(

@@ -12,7 +12,6 @@ import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fracmesh import atomic, markov, mfpt_tables, verdict  # noqa: E402
-from fracmesh.dimension import fit_dimension  # noqa: E402
 from fracmesh.experiments import key_points, robot_of  # noqa: E402
 from fracmesh.mesh import Mesh  # noqa: E402
 from fracmesh.montecarlo import fall_rate, resolution  # noqa: E402
@@ -28,8 +27,8 @@ def _sizes(analyses: dict[str, str]) -> tuple[np.ndarray, np.ndarray]:
 def mesh_sizes(spec: dict, ax) -> None:
     """Mesh size against box size for the best agents (the paper's mesh comparison figure), finer boxes to the right
     as in the other figures, each box ticked, and each agent's reachable dimension as the dashed least-squares line
-    over the meshes Table II fits (``tables.fitted_meshes``; through their centroid in log-log)."""
-    from fracmesh.tables import fitted_meshes
+    over the meshes Table II fits (``tables.reachable_fit``)."""
+    from fracmesh.tables import reachable_fit
 
     ticks = set()
     for i, (label, analyses) in enumerate(spec["agents"].items()):
@@ -38,15 +37,12 @@ def mesh_sizes(spec: dict, ax) -> None:
             continue
         ticks |= set(b.tolist())
         ax.loglog(b, n, "o", color=f"C{i}", label=label)
-        fb, fn, _ = fitted_meshes(analyses)
-        if len(set(fb)) >= 2:
-            fit = fit_dimension(np.array(fb), np.array(fn))
-            x = np.log(1 / np.array(fb))
-            c = np.mean(np.log(fn)) - fit.dimension * np.mean(x)
-            ends = np.array([min(fb), max(fb)])
-            ax.loglog(ends, np.exp(c + fit.dimension * np.log(1 / ends)), "--", color=f"C{i}",
+        fit, fitted, _ = reachable_fit(analyses)
+        if fit:
+            ends = np.array([fit.box_sizes.min(), fit.box_sizes.max()])
+            ax.loglog(ends, np.exp(fit.intercept + fit.dimension * np.log(1 / ends)), "--", color=f"C{i}",
                       label=f"{label}: slope D = {fit.dimension:.2f}"
-                      + (f" ± {fit.stderr:.2f}" if math.isfinite(fit.stderr) else "") + f" ({len(fb)} meshes)")
+                      + (f" ± {fit.stderr:.2f}" if math.isfinite(fit.stderr) else "") + f" ({fitted} meshes)")
     if ticks:
         ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
         ax.set_xticks(sorted(ticks), [f"{t:g}" for t in sorted(ticks)])

@@ -401,10 +401,10 @@ def twins(spec: dict) -> dict[str, str]:
     return {c["agent"]: other[c["agent"]] for c in spec["cases"] if c["agent"] in other}
 
 
-def named_cases(spec: dict) -> list[dict]:
-    """The spec's cases, an agent of two names (``twins``) shown as both ('fractal_noise_s3 (= best_fractal_noise)'),
-    so that a reader sees one agent where the config names it twice."""
-    two = twins(spec)
+def named_cases(spec: dict, two: dict[str, str] | None = None) -> list[dict]:
+    """The spec's cases, an agent of two names (``two``, default ``twins(spec)``) shown as both
+    ('fractal_noise_s3 (= best_fractal_noise)'), so that a reader sees one agent where the config names it twice."""
+    two = twins(spec) if two is None else two
     return [{**c, "agent": f"{c['agent']} (= {two[c['agent']]})"} if c["agent"] in two else c for c in spec["cases"]]
 
 
@@ -539,14 +539,14 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
 
 def convergence(spec: dict) -> tuple[pd.DataFrame, str]:
     """MFPT against box size and push count (`make convergence`)."""
-    cases = named_cases(spec)
+    two = twins(spec)
+    cases = named_cases(spec, two)
     rows = estimate_rows(cases)
     md = _markdown(_display(rows), "MFPT convergence: estimate against box size, push count and estimator",
                    findings.block(trust_guide(rows) + "\n\n"  # the rule and how many pass it first: the headline
                                   + findings_of(rows, cases))
                    + "\n\n" + note(rows))
     ids = dict(zip((c["agent"] for c in cases), (c["agent"] for c in spec["cases"])))
-    two = twins(spec)
     csv = _csv_frame(rows)
     csv["agent"] = csv.agent.map(ids)  # the CSV keeps each case's own name, its other one beside it
     csv.insert(1, "same_as", csv.agent.map(two))

@@ -276,7 +276,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
     if at_flips and not any(t["p_holm"] < alpha for t in at_flips):
         ps = sorted({float(f"{t['p_value']:.2g}") for t in at_flips})
         verdict += (f" At the boxes where it flips no test is significant at {alpha:g} after Holm in either scale (raw p "
-                    + "–".join(f"{p:g}" for p in (ps[0], ps[-1])[: min(len(ps), 2)]) + "): neither order was established, so the flip is between two orders the "
+                    + "–".join(f"{p:g}" for p in sorted({ps[0], ps[-1]})) + "): neither order was established, so the flip is between two orders the "
                     "data cannot tell apart.")
     return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
                           + "\n".join(out))
@@ -416,14 +416,18 @@ def fitted_meshes(analyses: dict[str, str]) -> tuple[list[float], list[int], lis
     return boxes, sizes, left
 
 
-def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int, list[str]]:
-    """Box-counting dimension of the reachable meshes: fit of size against box over ``fitted_meshes``; its standard
-    error, the meshes fitted, and the boxes left out, each with why."""
+def reachable_fit(analyses: dict[str, str]):
+    """The least-squares fit (``dimension.DimensionFit``) of size against box over ``fitted_meshes``, None with
+    fewer than two boxes; and the boxes left out, each with why."""
     boxes, sizes, left = fitted_meshes(analyses)
-    if len(set(boxes)) < 2:
-        return None, None, len(boxes), left
-    fit = fit_dimension(np.array(boxes), np.array(sizes))
-    return fit.dimension, fit.stderr, len(boxes), left
+    return (fit_dimension(np.array(boxes), np.array(sizes)) if len(set(boxes)) >= 2 else None), len(boxes), left
+
+
+def reachable_dimension(analyses: dict[str, str]) -> tuple[float | None, float | None, int, list[str]]:
+    """Box-counting dimension of the reachable meshes (``reachable_fit``): its value, standard error, the meshes
+    fitted, and the boxes left out, each with why."""
+    fit, n, left = reachable_fit(analyses)
+    return (fit.dimension, fit.stderr, n, left) if fit else (None, None, n, left)
 
 
 def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
@@ -1023,10 +1027,11 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                "eval_return": meta["eval_return"],
                "gait": robot.moves if meta["status"] == "ok" else f"no steady {robot.cycle}",
                "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
-        for box, path in a["analyses"].items():
-            row[f"mesh_{box}"] = mesh_cell(atomic.read_json(path))
-        finest = min(a["analyses"], key=float, default=None)
-        r = atomic.read_json(a["analyses"][finest]) if finest is not None else {}
+        read = {box: atomic.read_json(path) for box, path in a["analyses"].items()}
+        for box, r in read.items():
+            row[f"mesh_{box}"] = mesh_cell(r)
+        finest = min(read, key=float, default=None)
+        r = read.get(finest, {})
         ok = r.get("status") == "ok" and r.get("complete")
         frac = r.get("failure_fraction") if ok else None
         frac = None if frac is None or pd.isna(frac) else float(frac)
