@@ -96,6 +96,7 @@ properties:
       min_steps: {type: integer, minimum: 1, default: 10}
       max_steps: {type: integer, minimum: 2, default: 250}
       failure: {enum: [height, unhealthy, one_peak], default: height}
+      min_dip: {type: number, minimum: 0}   # one_peak's tolerance (m); no default, so that unset it leaves every rule's params as they were
       require_flight: {type: boolean, default: false}
   seed_states:
     type: object

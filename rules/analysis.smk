@@ -80,13 +80,14 @@ rule analyse_sampled:
 
 
 # Monte Carlo in the true dynamics drawing only from the profile's own finite push set (the paper
-# mesh's): what that set alone changes. Skipped (a JSON saying so) where some fresh rollout was
-# censored: its mean is then a lower bound, no finite truth to split an error against.
+# mesh's): what that set alone changes. Run beside the fresh Monte Carlo its row reads (a sweep row may
+# read the MFPT validation's, pushset_fresh), to that one's cap; skipped (a JSON saying so) where some
+# fresh rollout was censored: its mean is then a lower bound, no finite truth to split an error against.
 rule montecarlo_pushset:
     input:
         unpack(agent_inputs),
         seeds=res("seeds/{agent}.npz"),
-        fresh=res("montecarlo/{agent}/{profile}/x{strength}.json"),
+        fresh=pushset_fresh,
         code=CODE["montecarlo"],
     output:
         summary=res("montecarlo_pushset/{agent}/{profile}/x{strength}.json"),
@@ -96,7 +97,7 @@ rule montecarlo_pushset:
         agent=agent_options,
         profile=lambda w: as_json(config["profiles"][w.profile]),
         apex=as_json(config["apex"]),
-        mc=mc_settings,
+        mc=pushset_settings,
         seed=config["montecarlo"]["seed"],
     threads: config["threads"]
     conda:

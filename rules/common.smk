@@ -81,6 +81,8 @@ if config["ars"]["hyper"]["top_b"] > config["ars"]["hyper"]["n_directions"]:
     raise ValueError("config: ars.hyper.top_b must not exceed ars.hyper.n_directions")
 if config["apex"]["min_steps"] >= config["apex"]["max_steps"]:
     raise ValueError("config: apex.min_steps must be below apex.max_steps")
+if config["apex"].get("min_dip") and config["apex"]["failure"] != "one_peak":
+    raise ValueError("config: apex.min_dip is one_peak's tolerance: set it only with apex.failure one_peak")
 if config["robustness"].get("max_rollouts", config["robustness"]["rollouts"]) < config["robustness"]["rollouts"]:
     raise ValueError("config: robustness.max_rollouts must not be below robustness.rollouts")
 ESTIMATORS = config.get("estimators", {})
@@ -472,6 +474,21 @@ def sweep_mc(agent, strength):
     return own, None
 
 
+def pushset_fresh(w):
+    """The fresh Monte Carlo a push-set Monte Carlo is run beside: the one its row reads (a sweep row's ``sweep_mc``),
+    else its own profile's."""
+    return sweep_mc(w.agent, w.strength)[0] if in_sweep(w) else mc_path(w.agent, w.profile, w.strength)
+
+
+def pushset_settings(w):
+    """A push-set Monte Carlo's rollouts (its own row's, ``mc_settings``) and cap: the cap of the fresh Monte Carlo it
+    is run beside (``pushset_fresh``), so that no rollout is censored sooner than the truth it is split against."""
+    own = mc_settings(w)
+    if in_sweep(w) and sweep_mc(w.agent, w.strength)[1]:
+        return {**own, "cap": mc_settings(SimpleNamespace(agent=w.agent, profile=MF["profile"], strength=w.strength))["cap"]}
+    return own
+
+
 def spec_robustness(agents=None):
     """The robustness sweep (agent -> strength -> its paper analysis, Monte Carlo (``sweep_mc``; ``montecarlo_of``
     names another case's), other draws' analyses and the other estimators' analyses of robustness.estimators at the
@@ -582,9 +599,12 @@ def spec_convergence():
 
 
 def spec_decomposition():
-    """Every MFPT case of this run (the MFPT validation's and the robustness sweep's), paper estimator."""
+    """Every MFPT case of this run (the MFPT validation's and the robustness sweep's, each sweep row with the Monte
+    Carlo it reads, ``sweep_mc``), paper estimator."""
     validation = spec_mfpt(pushset=True)["cases"]
-    sweep = [with_mesh_draws(mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]), RB.get("mesh_draws", 0))
+    sweep = [with_mesh_draws({**mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]),
+                              **dict(zip(("montecarlo", "montecarlo_of"), (x for x in sweep_mc(a, s) if x)))},
+                             RB.get("mesh_draws", 0))
              for a in ROBUST_AGENTS for s in RB["strengths"]]
     for c in validation + sweep:
         c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])

@@ -23,6 +23,7 @@ def dry(tmp_path, overlay):
     ({"no_such_key": 1}, "no_such_key"),
     ({"threads": 0}, "threads"),
     ({"apex": {"failure": "bogus"}}, "bogus"),
+    ({"apex": {"min_dip": 0.002}}, "apex.min_dip"),
     ({"ars": {"hyper": {"alpah": 0.1}}}, "alpah"),
     ({"profiles": {"linear25": {"kind": "linear", "n": 25, "low": 15, "high": -15}}}, "profiles.linear25"),
     ({"best": {"box": 0.33}}, "best.box"),
@@ -98,20 +99,28 @@ def test_a_sweep_row_reads_the_mfpt_validations_monte_carlo_where_that_one_caps_
     they read the sweep's."""
     smoke = yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml")))
 
-    def robustness_spec(caps):
+    def plan(caps):
         p = tmp_path / "o.yaml"
         p.write_text(yaml.safe_dump({**smoke, "mfpt": {**smoke["mfpt"], "caps": caps},
                                      "robustness": {**smoke["robustness"], "profile": "random25"}}))
         out = subprocess.run([os.path.join(BIN, "snakemake"), "-n", "-p", "--forceall", "--configfile", str(p), "--",
-                              "results/tables/robustness.md"], cwd=ROOT, capture_output=True, text=True,
-                             env={**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]})
-        line = next(x for x in out.stdout.splitlines() if "table --which robustness" in x)
-        return line
+                              "results/tables/robustness.md", "results/tables/mfpt_decomposition.md"], cwd=ROOT,
+                             capture_output=True, text=True, env={**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]})
+        return out.stdout.splitlines()
+
+    def robustness_spec(caps):
+        return next(x for x in plan(caps) if "table --which robustness" in x)
 
     later = robustness_spec([60, 120])
     assert "results/montecarlo/fixture/random100/x15.json" in later and "results/montecarlo/fixture/random25/x15.json" not in later
     assert "(random100, 20 rollouts, cap 120)" in later and '"montecarlo_of": "the MFPT validation' in later
     assert "results/montecarlo/fixture/random25/x30.json" in later  # not an MFPT strength
+    # the decomposition reads the same Monte Carlo, and that row's push-set Monte Carlo runs beside it, to its cap
+    lines = plan([60, 120])
+    decomposition = next(x for x in lines if "table --which mfpt_decomposition" in x)
+    assert '"montecarlo": "results/montecarlo/fixture/random100/x15.json", "montecarlo_of": "the MFPT' in decomposition
+    pushset = next(x for x in lines if "--push-set" in x and "--out results/montecarlo_pushset/fixture/random25/x15.json" in x)
+    assert "--unless-censored results/montecarlo/fixture/random100/x15.json" in pushset and "--cap 120" in pushset
     same = robustness_spec([60, 60])
     assert "results/montecarlo/fixture/random25/x15.json" in same and "montecarlo_of" not in same
     # another push distribution (random25 at 5-30 N) is another Monte Carlo, whatever its cap

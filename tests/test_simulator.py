@@ -205,6 +205,40 @@ def test_the_original_codes_one_peak_rule_keeps_the_windows_only_apex_and_fails_
     assert late.failed[0] and not late.lost[0]
 
 
+def _torso_heights(sim, policy, state, steps):
+    """(steps,) torso height after each policy step of the undisturbed policy from ``state`` (1, state_dim)."""
+    ids = np.arange(1)
+    sim.restore_states(ids, state)
+    z = []
+    for _ in range(steps):
+        sim.step(ids, np.clip(policy.act(sim.observe(ids), np.zeros(1, dtype=np.int64)), -1.0, 1.0))
+        z.append(sim.qpos[0, 1])
+    return np.array(z)
+
+
+def test_one_peaks_min_dip_counts_a_second_apex_only_past_the_dip_between_them(hopping_policy, hop_seeds, sim):
+    # a window of three hops from a seed apex: the next two apexes are the hops', with a stance trough between; the
+    # trough's depth below the lower of the first two apexes is the second apex's dip (from the heights themselves).
+    # A tolerance below it: that apex is a second one (a lost apex, as without a tolerance); above it, neither later
+    # apex is (the third's trough is as deep), so the window holds one: the height rule's next state
+    s, zero = hop_seeds[:1], np.zeros((1, 2))
+    n = int(apex_step(sim, hopping_policy, s, zero).steps[0])
+    w = 3 * n
+    z = _torso_heights(sim, hopping_policy, s, w)
+    peaks = [t for t in range(10, w - 1) if z[t] > z[t - 1] and z[t] >= z[t + 1]]
+    first = peaks[0]
+    second = next(t for t in peaks[1:] if z[first] - z[first:t].min() > 0.05)
+    dip = min(z[first], z[second]) - z[first:second].min()
+    assert dip > 0.05
+    strict = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w))
+    below = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w, min_dip=0.9 * dip))
+    above = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w, min_dip=2 * dip))
+    assert strict.failed[0] and strict.lost[0] and below.failed[0] and below.lost[0]
+    assert not above.failed[0] and np.array_equal(above.states[0], apex_step(sim, hopping_policy, s, zero).states[0])
+    with pytest.raises(ValueError, match="min_dip"):
+        ApexConfig(min_dip=0.01)  # the height rule has no second apex to tolerate
+
+
 def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):
     assert hop_seeds.shape == (4, 12) and np.all(hop_seeds[:, 0] == 0)
     with pytest.raises(ValueError, match="states must have shape"):

@@ -319,6 +319,28 @@ def test_decomposition_names_the_dominant_cause_from_its_rows(tmp_path):
     assert df.dominant.isna().all() and df.not_split.tolist() == ["Monte Carlo gives only a lower bound"]
 
 
+def test_a_censored_push_set_monte_carlo_bounds_the_push_sets_factor_and_a_shared_truth_is_named(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 54.4, "stderr": 1.7, "n": 1000, "censored": 0, "cap": 500})
+    push = write(tmp_path, "push.json", {"status": "ok", "mean": 435.2, "stderr": 19.0, "n": 100, "censored": 74, "cap": 500})
+    r = analysis(59, mfpt_exact_seeds=1890.0, mfpt_eigen=1890.0, chain_mc={"mean": 1960.0, "censored": 0}, never_fail=0)
+    case = {**_case(tmp_path, mc, {"1": r}), "montecarlo_of": "the MFPT validation's (q, 1000 rollouts, cap 500)"}
+    case["montecarlo_pushset"] = {"p": push}
+    df, md = mfpt_tables.decomposition({"cases": [case]})
+    # 435.2 / 54.4 = 8.0 at least from the push set; 1890 / 435.2 = 4.34 at most from the mesh's stages after it
+    assert df.not_split.tolist() == ["push-set Monte Carlo gives only a lower bound (factor push set ≥ 8.00)"]
+    assert ("a x30 box 1: the exact MFPT 1.89e+03 is ×34.7 Monte Carlo's 54.4; the push set alone makes ≥ ×8 of it "
+            "(push-set mean ≥ 435, 74 of 100 rollouts reached the cap of 500), the stages after it at most ×4.34.") in md
+    assert "| 54.4 | ≥ 435 |" in md
+    assert "mc_fresh of a x30 (p): the MFPT validation's (q, 1000 rollouts, cap 500), the same agent" in md
+    # a push-set Monte Carlo skipped beside a censored fresh one says so, and bounds nothing
+    case["montecarlo_pushset"] = {"p": write(tmp_path, "skip.json", {"status": "skipped", "strength": 30.0})}
+    df, md = mfpt_tables.decomposition({"cases": [case]})
+    assert df.not_split.tolist() == ["push-set Monte Carlo not run (beside a censored fresh one)"]
+    assert "its bound still splits" not in md
+
+
 def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_other_push_set_draws(tmp_path):
     from fracmesh import mfpt_tables
 

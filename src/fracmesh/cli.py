@@ -379,7 +379,7 @@ OPTION_HELP = {
     "strength": "multiplier of every push force (1 = the paper's newtons)",
     "box": "box side in normalised units: (state - mu) / sigma of the policy's training statistics",
     "apex": 'JSON apex-map options: {"push_duration": s, "min_steps": n, "max_steps": n, "failure": "height"|"unhealthy"|"one_peak", '
-            '"require_flight": bool}',
+            '"min_dip": m (one_peak\'s tolerance), "require_flight": bool}',
     "out": "the output file (written atomically)",
     "threads": "simulation threads (0: all cores)",
     "max_states": "stop the build at this many states (the result is flagged incomplete, never analysed as complete)",

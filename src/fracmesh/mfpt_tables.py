@@ -641,8 +641,11 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                       "eigen": _num(r.get("mfpt_eigen")) if ok else None}
             why = ("" if stages["mc_fresh"] is not None else
                    "Monte Carlo gives only a lower bound" if mc.get("status") == "ok" else "no gait")
+            bound = push.get("mean") if push.get("status") == "ok" and push.get("censored") else None
             if not why and stages["mc_pushset"] is None:
-                why = "push-set Monte Carlo gives only a lower bound"
+                why = ("push-set Monte Carlo not run (beside a censored fresh one)" if push.get("status") == "skipped"
+                       else f"push-set Monte Carlo gives only a lower bound (factor push set ≥ {bound / stages['mc_fresh']:.2f})"
+                       if bound else "no push-set Monte Carlo")
             if not why and stages["exact_seeds"] is None:
                 why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
             fs = draw_factors(stages["mc_fresh"], draws)
@@ -654,6 +657,8 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
             rows.append({"agent": case["agent"], "profile": case["profile"], "strength": float(case["strength"]),
                          "box": float(box), "n_states": r.get("n_states"), **stages,
                          "mc_stderr": mc.get("stderr"), "exact_lo": ci[0], "exact_hi": ci[1],
+                         "montecarlo_of": case.get("montecarlo_of"), "pushset_lower": bound,
+                         "pushset_censored": push.get("censored"), "pushset_n": push.get("n"), "pushset_cap": push.get("cap"),
                          **verdict.decompose(*stages.values()), "not_split": why or None,
                          "push set, other draws": draws_text([f and f[0] for f in fs], bounds=[bool(f and f[1]) for f in fs]), "draws_min": min((f for f, _ in run), default=None),
                          "draws_max": max((f for f, _ in run), default=None), "draws_bounds": sum(b for _, b in run),
@@ -721,6 +726,21 @@ def dominant_sentence(df: pd.DataFrame) -> str:
                       "measures that one draw as much as finite push sets in general." if above + below > len(drawn) / 2
                       else "."))
     return "\n\n".join(out)
+
+
+def bounded_sentence(df: pd.DataFrame) -> str:
+    """Rows not split only because the push-set Monte Carlo is censored, with a failing mesh: the push set's factor
+    is then at least its bound ÷ the fresh mean, and the mesh's stages after it (state discretisation, chain solve)
+    together at most the exact solve ÷ that bound."""
+    rows = df[df["pushset_lower"].notna() & df["mc_fresh"].notna() & df["exact_seeds"].notna()].to_dict("records")
+    if not rows:
+        return ""
+    return ("Where the push-set Monte Carlo is censored its bound still splits the error: " + "; ".join(
+        f"{_case_label(r)} box {r['box']:g}: the exact MFPT {_g(r['exact_seeds'])} is "
+        f"×{r['exact_seeds'] / r['mc_fresh']:.3g} Monte Carlo's {_g(r['mc_fresh'])}; the push set alone makes "
+        f"≥ ×{r['pushset_lower'] / r['mc_fresh']:.3g} of it (push-set mean ≥ {_g(r['pushset_lower'])}, "
+        f"{int(r['pushset_censored'])} of {int(r['pushset_n'])} rollouts reached the cap of {int(r['pushset_cap'])}), "
+        f"the stages after it at most ×{r['exact_seeds'] / r['pushset_lower']:.3g}" for r in rows) + ".")
 
 
 def _per_draw(r: dict, key: str) -> list:
@@ -818,6 +838,13 @@ def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
     return head + "\n\n" + "\n".join(lines) + "\n\n" + legend
 
 
+def shared_mc_note(df: pd.DataFrame) -> str:
+    """' mc_fresh of <case>: <whose Monte Carlo>.' for the rows that read another case's fresh Monte Carlo."""
+    of = df[df["montecarlo_of"].notna()].drop_duplicates(["agent", "profile", "strength"])
+    return "".join(f" mc_fresh of {_case_label(r)} ({r['profile']}): {r['montecarlo_of']}, the same agent, strength and "
+                   "push distribution." for r in of.to_dict("records"))
+
+
 def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     """The paper estimator's MFPT error against Monte Carlo, split into causes, for every case."""
     df = pd.DataFrame(decomposition_rows(spec["cases"]))
@@ -826,18 +853,21 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
     show["box"] = show["box"].map(_g)
     for c in ("mc_fresh", "mc_pushset", "chain_mc", "exact_seeds", "eigen"):
         show[c] = show[c].map(lambda v: _g(v) if v is not None and pd.notna(v) else "n/a")
+    show["mc_pushset"] = [f"≥ {_g(b)}" if pd.notna(b) else v for v, b in zip(show["mc_pushset"], df["pushset_lower"])]
     for c in verdict.CAUSES:
         show[f"factor {c}"] = show[f"factor {c}"].map(lambda v: f"{v:.2f}" if pd.notna(v) else "n/a")
         show[f"share {c}"] = show[f"share {c}"].map(lambda v: f"{v:.0%}" if pd.notna(v) else "n/a")
     drawn = ["push set, other draws", "estimate ÷ MC, other draws"]
-    cols = [c for c in show.columns if not c.startswith("draws_") and c not in drawn + ["mc_stderr", "exact_lo", "exact_hi"]]
+    hidden = ["mc_stderr", "exact_lo", "exact_hi", "montecarlo_of", "pushset_lower", "pushset_censored", "pushset_n",
+              "pushset_cap"]
+    cols = [c for c in show.columns if not c.startswith("draws_") and c not in drawn + hidden]
     at = cols.index("factor push set") + 1
     if any(any(c.get("mesh_draws", {}).values()) for c in spec["cases"]):
         cols.insert(at, drawn[1])
     if any(c.get("montecarlo_pushset_draws") for c in spec["cases"]):
         cols.insert(at, drawn[0])
     show = show[cols].fillna("-")
-    sentences = "\n\n".join(t for t in (dominant_sentence(df), mesh_draw_findings(df)) if t)
+    sentences = "\n\n".join(t for t in (dominant_sentence(df), bounded_sentence(df), mesh_draw_findings(df)) if t)
     legend = {drawn[0]: "push set, other draws: the push-set factor with other draws of the same push distribution (the "
                         "profile's seed + 1, + 2, ...; each its own push-set Monte Carlo, the same rollouts and cap; ≥: its "
                         "rollouts were censored), in draw order: the spread one draw of the set leaves in its factor.",
@@ -852,7 +882,7 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
             "sum of |log factors|. The four factors multiply to eigen ÷ mc_fresh, the paper's estimate; the first "
             "three to exact_seeds ÷ mc_fresh, the estimate the other MFPT tables show: start states is the step from "
             "the exact solve at the seed boxes to the quasi-stationary 1/(1 - λ₂), no part of the exact estimate's "
-            "error." + "".join(" " + legend[c] for c in drawn if c in cols))
+            "error." + "".join(" " + legend[c] for c in drawn if c in cols) + shared_mc_note(df))
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 

@@ -118,6 +118,9 @@ class ApexConfig:
         "unhealthy" (the environment's full health test), or "one_peak" (the original code's: "height" up to the
         first apex, and then exactly one apex in the window of ``max_steps`` policy steps, 100 there; the window is
         simulated to its end, and a second apex in it fails the transition without a fall, a lost apex).
+    min_dip: m, "one_peak" only: a later local maximum is a second apex only where torso height fell at least this
+        far below both it and the first apex between them (0: every strict local maximum is one; a peak finder's
+        tolerance, which the original code does not publish).
     require_flight: the apex must be in flight (no contact), the paper's "ballistic phase".
     """
 
@@ -125,11 +128,14 @@ class ApexConfig:
     min_steps: int = 10
     max_steps: int = 250
     failure: str = "height"
+    min_dip: float = 0.0
     require_flight: bool = False
 
     def __post_init__(self) -> None:
         if self.failure not in FAILURE_RULES:
             raise ValueError(f"failure must be one of {FAILURE_RULES}, got {self.failure!r}")
+        if self.min_dip < 0 or (self.min_dip and self.failure != "one_peak"):
+            raise ValueError(f"min_dip must be >= 0, and set only with failure 'one_peak', got {self.min_dip}")
         if self.push_duration < 0:
             raise ValueError(f"push_duration must be >= 0, got {self.push_duration}")
         if not 1 <= self.min_steps < self.max_steps:
@@ -179,6 +185,7 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
     prev_flight = np.zeros(n, dtype=bool)
     seen = np.zeros(n, dtype=bool)  # one_peak: the window's first apex is found and kept; a second one fails
     dropped = np.zeros(n, dtype=bool)  # one_peak: below the failure height since that apex (a fall, not a lost apex)
+    low = np.full(n, np.inf)  # one_peak: the lowest torso height between the first apex and the candidate for a second
     one_peak = cfg.failure == "one_peak"
     active = ids
     sub = robot.frame_skip
@@ -207,8 +214,11 @@ def _apex_chunk(sim, policy, states, pushes, rows, cfg, push_sub) -> Transitions
             was = seen[active]
             broken = errored | ~(np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1))
             dropped[active[was & fell]] = True
-            fail = (~was & ~apex & (fell | end)) | (was & (apex | broken))
+            second = apex if cfg.min_dip == 0 else apex & (
+                np.minimum(out_states[active, 1], prev_z[active]) - low[active] >= cfg.min_dip)
+            fail = (~was & ~apex & (fell | end)) | (was & (second | broken))
             fell = np.where(was, broken | dropped[active], fell)
+            low[active[was]] = np.minimum(low[active[was]], prev_z[active[was]])
             kept = active[apex & ~was]
             out_states[kept] = prev_state[kept]
             seen[kept] = True
