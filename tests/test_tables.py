@@ -741,7 +741,7 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
     assert (tmp_path / "t.md").read_text().startswith("# Table I in one scale")
 
 
-def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_seed(tmp_path):
+def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_seed(tmp_path, monkeypatch):
     """Meshes of exactly N = 10 (1/box)^D: the fit returns D; fractal noise lower at every seed."""
     boxes = [0.4, 0.3, 0.2, 0.1]
     dims = {"standard_noise": [3.0, 3.5, 4.0], "fractal_noise": [2.0, 2.5, 3.0]}
@@ -794,6 +794,9 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     # within half a unit of the paper's last printed digit (1.16: +- 0.005) no z is shown: its rounding decides
     spec["agents"]["best_fractal_noise"] = {**agent("best2", 2.326), "regime": "fractal_noise"}  # trajectory 1.163
     assert "trajectory dim 1.16 ± 0.01 against the paper's 1.16 (within the paper's rounding)" in tables.mesh_dims(spec)[1]
+    # a value printed with a trailing zero keeps its decimals: 1.160 is rounded to +- 0.0005, and 1.163 is 0.3 se above
+    monkeypatch.setitem(tables.PAPER_MESH_DIMS, "fractal_noise", ("1.160", "3.16"))
+    assert "trajectory dim 1.16 ± 0.01 against the paper's 1.160 (0.3 se above)" in tables.mesh_dims(spec)[1]
     # a paper value equal to our range's end as printed is at its edge, not outside it
     assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"
 

@@ -24,7 +24,8 @@ PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
     "fractal": {0.4: 26.0, 0.3: 41.8, 0.2: 67.7, 0.1: 684.4},
     "fractal_noise": {0.4: 15.1, 0.3: 24.6, 0.2: 45.1, 0.1: 297.2},
 }
-PAPER_MESH_DIMS = {"standard_noise": (1.38, 3.83), "fractal_noise": (1.16, 3.16)}  # Table II
+# Table II (trajectory, reachable dimension) as printed: its decimals are its rounding (a float's "1.2" from "1.20" is not)
+PAPER_MESH_DIMS = {"standard_noise": ("1.38", "3.83"), "fractal_noise": ("1.16", "3.16")}
 
 
 def spec_robot(spec: dict) -> Robot:
@@ -55,7 +56,7 @@ def _fmt(x: Any, digits: int = 1) -> str:
 
 
 DIGITS = {"lambda2": 4, "failure_fraction": 2,  # decimals where one is not enough (lambda2 of 0.9996 is not 1.0,
-          "trajectory_dim": 2, "paper_trajectory_dim": 2, "reachable_dim": 2, "paper_reachable_dim": 2,  # 1.16, not 1.2
+          "trajectory_dim": 2, "reachable_dim": 2,  # 1.16, not 1.2 (the paper's values are its printed strings)
           "trajectory_dim_se": 3, "reachable_dim_se": 3}  # a standard error of 0.027, not 0.0
 
 
@@ -439,7 +440,8 @@ def mesh_dims(spec: dict) -> tuple[pd.DataFrame, str]:
         rows.append({"kind": "best", "agent": label, **_dims_row(a),
                      "same_as": atomic.read_json(a["choice"]).get("best") if a.get("choice") else None,
                      "boxes": sorted(map(float, a["analyses"]), reverse=True),
-                     **dict(zip(("paper_trajectory_dim", "paper_reachable_dim"), paper.get(a.get("regime", ""), (None, None))))})
+                     **{f"paper_{c}": v for c, v in zip(("trajectory_dim", "reachable_dim"),
+                                                         paper.get(a.get("regime", ""), (None, None)))}})
     per_seed = spec.get("per_seed") or {}
     for regime, seeds in per_seed.items():
         for seed, a in seeds.items():
@@ -478,14 +480,15 @@ def best_against_paper(df: pd.DataFrame, spec: dict) -> list[str]:
                  + f"{spec.get('profile', 'its')} pushes, {len(r.boxes)} boxes {r.boxes[0]:g}–{r.boxes[-1]:g}")
         parts = []
         for col, name in (("trajectory_dim", "trajectory dim"), ("reachable_dim", "reachable dim")):
-            ours, se, p = getattr(r, col), getattr(r, f"{col}_se"), getattr(r, f"paper_{col}")
-            if ours is None or pd.isna(ours) or p is None or pd.isna(p):
+            ours, se, printed = getattr(r, col), getattr(r, f"{col}_se"), getattr(r, f"paper_{col}")
+            if ours is None or pd.isna(ours) or not isinstance(printed, str):
                 continue
+            p = float(printed)
             z = (ours - p) / se if se and not pd.isna(se) and se > 0 else None
-            digits = len(f"{p:g}".partition(".")[2])  # the paper's printed decimals: half a unit is its rounding
+            digits = len(printed.partition(".")[2])  # the paper's printed decimals: half a unit is its rounding
             side = ("" if z is None else " (within the paper's rounding)" if abs(ours - p) <= 0.5 * 10.0**-digits
                     else f" ({abs(z):.1f} se {'below' if z < 0 else 'above'})")
-            parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {p:g}{side}")
+            parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {printed}{side}")
         if parts:
             out.append(f"- {r.agent} ({where}: Table II's setting, over a narrower box range than the paper's): "
                        + "; ".join(parts) + ".")
@@ -546,7 +549,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
             means[regime, col] = m
             ranges[regime, col] = (g[col].min(), g[col].max())
             p = paper.get(regime, (None, None))[i]
-            cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({_fmt(p, 2)})")
+            cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({p or 'n/a'})")
             row.update({col: m[0] if m else None, f"{col}_lo": m[1] if m else None, f"{col}_hi": m[2] if m else None})
         summary.append(row)
         lines.append(f"| {regime} | {len(g)} | " + " | ".join(cells) + " |")
@@ -576,10 +579,10 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                                 + ")") + ".")
         for regime in regimes:
             for i, col in enumerate(("trajectory_dim", "reachable_dim")):
-                m, p = means.get((regime, col)), paper.get(regime, (None, None))[i]
-                if m and p is not None:
-                    lo, hi = ranges[regime, col]
-                    facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {p:g} (its best "
+                m, printed = means.get((regime, col)), paper.get(regime, (None, None))[i]
+                if m and printed is not None:
+                    lo, hi, p = *ranges[regime, col], float(printed)
+                    facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {printed} (its best "
                                  "seed): " + _against(p, lo, hi) + f" our seeds' range [{_sig(lo)}, "
                                  f"{_sig(hi)}], " + _against(p, m[1], m[2])
                                  + f" our mean's 95 % t interval [{_sig(m[1])}, {_sig(m[2])}].")
