@@ -360,7 +360,7 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     assert "summed |log factor| over the 2 split cases" in md
     assert "Shares: push set 40%, state discretisation 27%, chain solve 1%, start states 31%" in md
     assert "The largest factor of each case: push set in 1, start states in 1 of 2" in md
-    assert ("Without the 1 cases whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
+    assert ("Without the 1 case whose rollouts fall within 2 apexes on average (fast x30), where the chain has little "
             "to estimate: push set 48%, state discretisation 33%, chain solve 1%, start states 19% (largest: push set).") in md
     # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.50, 0.30, >= 0.90 (draw order); the mesh's own 0.35 lies among them
     assert "a x30 0.35 against 0.50, 0.30, ≥ 0.90" in md
@@ -394,7 +394,7 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     # estimates 0.30, 0.72, 0.84, 1.40: logs' mean -0.343, sd 0.641, t_{0.975,3} = 3.18 -> geometric mean 0.71
     # [0.26, 1.97], which covers Monte Carlo; the own posterior [11, 20] / 50 does not. Over each draw's own
     # push-set Monte Carlo 15/20, 36/40, 42/45 = 0.75-0.93 (x1.2; the censored draw left out) against x4.7
-    assert ("Over the 1 cases whose rollouts last 2 apexes or more on average, the estimate over the draws (geometric "
+    assert ("Over the 1 case whose rollouts last 2 apexes or more on average, the estimate over the draws (geometric "
             "mean) is within 15% of Monte Carlo in 0 and above it in 0 of the 1 finite ones (0.71–0.71 of Monte Carlo), "
             "and its interval between draws meets Monte Carlo's mean ± 2 SE in 1; the own draw alone is within 15% in 0 "
             "and its posterior interval meets Monte Carlo's mean ± 2 SE in 0 of 1. The own draw is strictly the farthest "
@@ -492,14 +492,14 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     # where each starts to fail: the paper mesh never at x10, the sampled one (a failing transition) there
     assert "| agent | hops | mesh_fails_from | sampled mesh_fails_from | rollouts_fall_from |" in md
     assert "| a | yes | n/a | 10 | 10 |" in md
-    assert ("the sampled mesh against rollouts (k per row, in the table; 1 rows, none left out for censoring or a "
-            "never-failing mesh). Where some but not all rollouts fell within k (1 rows), the mesh's lies inside the "
+    assert ("the sampled mesh against rollouts (k per row, in the table; 1 row, none left out for censoring or a "
+            "never-failing mesh). Where some but not all rollouts fell within k (1 row), the mesh's lies inside the "
             "rollouts' exact 95 % interval in 1, below it (optimistic) in 0") in md
     assert "a x10 within 10: the sampled mesh 0.38, rollouts 0.4 [0.3, 0.5], inside" in md
     assert "a x10 within 10: mesh 0, rollouts 0.4 [0.3, 0.5], optimistic" in md
     assert ("- The sampled mesh's exact MFPT against Monte Carlo, where both are finite and the rollouts last 2 apexes or "
-            "more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
-            "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 rows)") in md
+            "more (1 row): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
+            "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 row)") in md
     assert "sampled ÷ MC ranges 1.17–1.17, above it in 1 of 1 rows (sign test, two-sided p = 1)." in md
     # the sampled mesh never failing where rollouts fall is FALSE-SAFE too, in its own verdict and sentence
     row["estimates"]["sampled"] = write(tmp_path, "s2.json", paper)
@@ -518,7 +518,7 @@ def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_sa
     never = analysis(4, mfpt_exact_seeds=None, mfpt_exact_ci=[30.0, 900.0], never_fail=4, failure_fraction=0.0,
                      fall_within={"apexes": [10, 20, 50, 100], "p": [0.0, 0.0, 0.0, 0.0]})
     md = tables.robustness({"agents": {"a": {"5": {"analysis": write(tmp_path, "n.json", never), "montecarlo": mc}}}})[1]
-    assert ("Where none or all fell (1 rows), the mesh agrees in 1, 1 of them FALSE-SAFE rows whose rollouts fell only "
+    assert ("Where none or all fell (1 row), the mesh agrees in 1, 1 of them FALSE-SAFE rows whose rollouts fell only "
             "after k (a x5): agreement at k, not safety:") in md
 
 
@@ -650,12 +650,12 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df["mc_cap"], df["mc_stderr"] = 60, 2.0
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
-            "apexes or more (1 rows): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
+            "apexes or more (1 row): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
             "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2, above it in 1 of 1 rows (sign test, "
             "two-sided p = 1) (every row's mesh is built on the same draw of the profile's pushes, so its rows share "
             "that draw's error: the sign test treats them as independent, the draws below do not). No row") in text
     df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
-    assert ("within them in 0; its 95 % interval (1 rows) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
+    assert ("within them in 0; its 95 % interval (1 row) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(
         tables.failure_onset(df), df)
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
@@ -682,7 +682,7 @@ def test_the_sweep_counts_agents_that_fall_at_once_apart_flags_bounded_ratios_an
             "Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them "
             "in 1, its interval between draws above Monte Carlo's mean + 2 standard errors in 0") in text
     assert "meeting them in 2; ÷ MC ranges 1.13–1.29" in text
-    assert ("- The 1 rows whose rollouts fall within 2 apexes on average (sac x1): the mesh is above Monte Carlo's mean + "
+    assert ("- The 1 row whose rollouts fall within 2 apexes on average (sac x1): the mesh is above Monte Carlo's mean + "
             "2 standard errors in 1") in text
     # 14 of 100 censored at 100: fit 43.8 x 100 / 86 = 50.9, its interval far below 1895
     assert ("- A bounded ratio, not counted above: b x30, mesh 1895 against Monte Carlo ≥ 43.8 (14 of 100 rollouts "

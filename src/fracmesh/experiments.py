@@ -189,9 +189,13 @@ def chain_starts(mesh: Mesh | SampledMesh, by: str = "seed_states") -> np.ndarra
     over the states), in the fewest repeats (the counts over their gcd, so where every seed box holds as many
     states each box comes once); ``seed_boxes``: each seed box once (the published reference run's start).
     """
+    return starts_of(*np.unique(seed_state_boxes(mesh), return_counts=True), by)
+
+
+def starts_of(boxes: np.ndarray, counts: np.ndarray, by: str) -> np.ndarray:
+    """``chain_starts`` from the seed boxes (sorted ids) and the seed states in each."""
     if by not in CHAIN_STARTS:
         raise ValueError(f"chain start {by!r} is not one of {', '.join(CHAIN_STARTS)}")
-    boxes, counts = np.unique(seed_state_boxes(mesh), return_counts=True)
     if by == "seed_boxes" or len(boxes) == 0:
         return boxes
     return np.repeat(boxes, counts // np.gcd.reduce(counts))
@@ -224,7 +228,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
     C = mesh.counts()
     T = markov.from_counts(C)
     r = markov.analyse(T)
-    starts = chain_starts(mesh, start)
+    seed_boxes, seed_counts = np.unique(seed_state_boxes(mesh), return_counts=True)
+    starts = starts_of(seed_boxes, seed_counts, start)
     rng = np.random.default_rng(seed)
     exact_d, eigen_d = markov.posterior(C, starts, draws, rng)
     chain = markov.chain_montecarlo(T, starts, chain_rollouts, chain_cap, rng)
@@ -236,7 +241,7 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
         mfpt_exact_seeds=_finite(float(np.mean(r.exact[starts - 1]))), mfpt_exact_min=_finite(float(np.min(r.exact))),
         mfpt_exact_ci=list(markov.interval(exact_d)), mfpt_eigen_ci=list(markov.interval(eigen_d)),
         posterior_draws=draws, seed_boxes=int(len(np.unique(starts))), chain_start=start,
-        seed_box_states=np.unique(seed_state_boxes(mesh), return_counts=True)[1].tolist(),
+        seed_box_states=seed_counts.tolist(),
         chain_mc=chain.summary(), never_fail=int(len(r.never_fail)),
         fall_within={"apexes": list(FALL_HORIZONS), "p": markov.fall_within(T, starts, list(FALL_HORIZONS)).tolist(),
                      "ci": _intervals(fall_d, len(FALL_HORIZONS))},

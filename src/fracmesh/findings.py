@@ -20,6 +20,11 @@ def collect(md: str) -> list[str]:
     return [m.strip() for m in re.findall(re.escape(OPEN) + r"(.*?)" + re.escape(CLOSE), md, flags=re.S)]
 
 
+def count(n: int, noun: str) -> str:
+    """A count in a sentence: '1 case', '3 cases'."""
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
 def rows(n: int) -> str:
     """A count of table rows in a sentence: '1 row', '3 rows'."""
-    return f"{n} row" + ("" if n == 1 else "s")
+    return count(n, "row")

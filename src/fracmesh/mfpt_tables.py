@@ -99,8 +99,12 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     ci = at_horizon(fw, k) if mesh is not None else None
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
             **({"p_fall_mesh_lo": ci[0], "p_fall_mesh_hi": ci[1]} if ci else {}),
-            FALL_WITHIN: f"{prob_text(mesh)}" + (f" [{prob_text(ci[0])}, {prob_text(ci[1])}]" if ci else "")
-                         + f" · {prob_text(p)} [{prob_text(lo)}, {prob_text(hi)}]" + (f" ({k:g})" if k else "")}
+            FALL_WITHIN: f"{prob_with_interval(mesh, ci)} · {prob_with_interval(p, (lo, hi))}" + (f" ({k:g})" if k else "")}
+
+
+def prob_with_interval(p: float | None, ci: tuple | list | None = None) -> str:
+    """A chance for a table cell (``prob_text``), with its 95 % interval where given: '0.78 [0.7, 0.85]'."""
+    return prob_text(p) + (f" [{prob_text(ci[0])}, {prob_text(ci[1])}]" if ci else "")
 
 
 def at_horizon(curve: dict, k: float | None) -> list[float] | None:
@@ -706,11 +710,11 @@ def dominant_sentence(df: pd.DataFrame) -> str:
            "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
            + ", ".join(f"{c[len('factor '):]} in {n}" for c, n in largest.items()) + f" of {len(cases)}; {top}'s factor "
            f"ranges {f.min():.2f}–{f.max():.2f}. Shares: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
-           + f". {len(df) - len(split)} rows could not be split (column not split says why)."]
+           + f". {findings.rows(len(df) - len(split))} could not be split (column not split says why)."]
     fast = [c for c in cases if c["mc_fresh"] < verdict.DEGENERATE_MC]
     if fast and len(fast) < len(cases):
         m = _shares(_case_logs(split[split["mc_fresh"] >= verdict.DEGENERATE_MC]))
-        out.append(f"Without the {len(fast)} cases whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
+        out.append(f"Without the {findings.count(len(fast), 'case')} whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
                    + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (largest: {max(m, key=m.get)}).")
     drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
@@ -804,8 +808,8 @@ def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
     shared = shared[shared > 1]
     fin = [c["over"][0] for c in cases if c["over"] and math.isfinite(c["over"][0])]
     meets = f"meets Monte Carlo's mean ± {verdict.MC_SE:g} SE"
-    head = (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the {n} "
-            f"cases whose rollouts last {verdict.DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
+    head = (f"The paper mesh rebuilt on other draws of its push set (the same seeds, strength and box). Over the "
+            f"{findings.count(n, 'case')} whose rollouts last {verdict.DEGENERATE_MC:g} apexes or more on average, the estimate over the draws "
             f"(geometric mean) is within {tol:.0%} of Monte Carlo in {over_near}"
             + (f" and above it in {sum(f > 1 for f in fin)} of the {len(fin)} finite ones ({min(fin):.2f}–{max(fin):.2f}"
                " of Monte Carlo)" if fin else "")

@@ -648,14 +648,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
                       f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
     others = estimators_of(df)
-    hidden = (["mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
-               "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions"]
-              + [f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS]
-              + [c for c in df if c.startswith("draws_")] + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"])
-              + [c for c in ("restricted_mesh", "restricted_over_mc", "start_differs", *SURVIVAL_CI,
-                             *(f"{e}_{c}" for e in others for c in ("restricted", "start_differs", "p_fall_lo",
-                                                                     "p_fall_hi", "restricted_lo", "restricted_hi")))
-                 if c in df])
+    hidden = ([c for c in (*ROBUSTNESS_NUMBERS, *SURVIVAL_CI, *(f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS))
+               if c in df] + [c for c in df if c.startswith("draws_")]
+              + ([] if df.mc_lost_apex.notna().any() else ["mc_lost_apex"]))
     beside = (f"{', '.join(others)} columns: the same box meshed by that estimator (config robustness.estimators; the "
               "sampled cell map draws fresh pushes for each box's arrival states, `fracmesh.cellmap`), its size, exact "
               "MFPT with its 95 % interval, chance of a fall within the row's k and verdict, read as the paper mesh's. "
@@ -692,7 +687,12 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, onset + "\n#" + detail
 
 
-ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction")  # an estimate's hidden numeric columns, after its name
+# The robustness table's numeric columns behind its text cells (in its CSV, not its Markdown); an estimator's, after its name
+ROBUSTNESS_NUMBERS = ("mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
+                      "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions",
+                      "restricted_mesh", "restricted_over_mc", "start_differs")
+ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction", "restricted", "start_differs",
+                    "p_fall_lo", "p_fall_hi", "restricted_lo", "restricted_hi")
 
 
 def estimate_cells(name: str, r: dict, mc: dict) -> dict:
@@ -714,9 +714,8 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
                                          if ok else "n/a",
             **{f"{name}_p_fall_{e}": fw[f"p_fall_mesh_{e}"] for e in ("lo", "hi") if f"p_fall_mesh_{e}" in fw},
             **{f"{name}_restricted_{e}": rc[f"restricted_{e}"] for e in ("lo", "hi") if f"restricted_{e}" in rc},
-            f"{name} P(fall within k)": mfpt_tables.prob_text(p) + (
-                f" [{mfpt_tables.prob_text(fw['p_fall_mesh_lo'])}, {mfpt_tables.prob_text(fw['p_fall_mesh_hi'])}]"
-                if "p_fall_mesh_lo" in fw else ""),
+            f"{name} P(fall within k)": mfpt_tables.prob_with_interval(
+                p, (fw["p_fall_mesh_lo"], fw["p_fall_mesh_hi"]) if "p_fall_mesh_lo" in fw else None),
             **({f"{name}_restricted": rc["restricted_mesh"], f"{name}_start_differs": rc["start_differs"],
                 f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
@@ -777,13 +776,13 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     lo, hi = (f"{est}_p_fall_lo", f"{est}_p_fall_hi") if est else ("p_fall_mesh_lo", "p_fall_mesh_hi")
     kept = mid[mid[lo].notna()] if lo in mid else mid.iloc[:0]
     meets = int(((kept[hi] >= kept.p_fall_mc_lo) & (kept[lo] <= kept.p_fall_mc_hi)).sum()) if len(kept) else 0
-    return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {len(both)} rows, "
+    return [f"- The chance of a fall within k apexes, {who} against rollouts (k per row, in the table; {findings.rows(len(both))}, "
             f"none left out for censoring or a never-failing mesh). Where some but not all rollouts fell within k "
-            f"({len(mid)} rows), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
+            f"({findings.rows(len(mid))}), the mesh's lies inside the rollouts' exact 95 % interval in {sides.count('inside')}, "
             f"below it (optimistic) in {sides.count('optimistic')}, above it (pessimistic) in {sides.count('pessimistic')}"
             + (f": {'; '.join(cells)}" if cells else "")
             + (f"; its 95 % posterior interval meets the rollouts' in {meets} of the {len(kept)} rows that kept one"
-               if len(kept) else "") + f". Where none or all fell ({len(ends)} rows), the mesh "
+               if len(kept) else "") + f". Where none or all fell ({findings.rows(len(ends))}), the mesh "
             f"agrees in {len(agree)}" + (f" (not in {'; '.join(differ)})" if differ else "")
             + (f", {len(unsafe)} of them FALSE-SAFE rows whose rollouts fell only after k ("
                + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + "): agreement at k, not safety"
@@ -910,9 +909,9 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
         ratio = slow[col] / slow.mc_mean
         ci = slow[slow[lo].notna() & slow[hi].notna()] if {lo, hi} <= set(slow) else slow.iloc[:0]
         text = (f"- {who[0].upper()}{who[1:]} against Monte Carlo, where both are finite and the rollouts last "
-                f"{verdict.DEGENERATE_MC:g} apexes or more ({len(slow)} rows): it is "
+                f"{verdict.DEGENERATE_MC:g} apexes or more ({findings.rows(len(slow))}): it is "
                 + _sides(slow[col], None, None, slow)
-                + (f"; its 95 % interval ({len(ci)} rows) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
+                + (f"; its 95 % interval ({findings.rows(len(ci))}) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
                 + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}, "
                 + sign_text(ratio)
                 + ("" if est else " (every row's mesh is built on the same draw of the profile's pushes, so its rows "
@@ -922,7 +921,7 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
             fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
             if len(fin):
                 r = fin.draws_over / fin.mc_mean
-                text += (f". Over the draws of its push set (the geometric mean, {len(fin)} rows with a finite one) the "
+                text += (f". Over the draws of its push set (the geometric mean, {findings.rows(len(fin))} with a finite one) the "
                          "estimate is " + _sides(fin.draws_over, None, None, fin) + f", its interval between draws "
                          + _sides(fin.draws_over, fin.draws_over_lo, fin.draws_over_hi, fin)
                          + f"; ÷ MC ranges {r.min():.3g}–{r.max():.3g}")
@@ -931,7 +930,7 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
         out.append(text + (". No row of this sweep passes the trust rule of the MFPT convergence table: each is one "
                            "coarse box, with no convergence shown." if not est else "."))
     if len(fast):
-        out.append(f"- The {len(fast)} rows whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
+        out.append(f"- The {findings.rows(len(fast))} whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(_labels(fast))}): {mesh} is " + _sides(fast[col], None, None, fast)
                    + "; there the chain has little to estimate.")
     bounded = df[df[col].notna() & df.mc_mean.notna() & (df.mc_censored > 0)]
