@@ -170,7 +170,7 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
         most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes,
         total = min(most, rollouts * cap / apexes)  # and only where it at least doubles the rollouts
         steps = (total if total >= 2 * rollouts else rollouts) * apexes * STEPS_PER_HOP
-        if "unless-censored" in o:  # skipped where the fresh Monte Carlo (the same rollouts and cap) was censored
+        if "unless-censored" in o:  # skipped where the fresh one beside it (the same cap; these rollouts stand for its) was censored
             steps *= 1.0 - censored_probability(strength, cap, rollouts, _group(o))
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
     if sub == "trajectory-dim":
