@@ -458,35 +458,45 @@ def same_distribution(p, q):
     return a["kind"] == b["kind"] == "random_xz" and {**a, "n": 0, "seed": 0} == {**b, "n": 0, "seed": 0}
 
 
-def sweep_mc(agent, strength):
-    """A sweep row's Monte Carlo: the MFPT validation's where that is another file of the same agent, strength and
-    push distribution whose settings (``mc_settings``) reach further, a higher cap and at least as many rollouts (a
-    long-lived agent's censored rollouts then bound less), else the sweep's own; and the other one's description,
-    or None."""
-    own, other = mc_path(agent, RB["profile"], strength), mc_path(agent, MF["profile"], strength)
-    if agent != MF["agent"] or float(strength) not in MF_CAPS or own == other:
-        return own, None
+def sweep_mc_profile(agent, strength):
+    """The profile whose Monte Carlo a sweep row reads: the MFPT validation's where that is another file of the same
+    agent, strength and push distribution whose settings (``mc_settings``) reach further, a higher cap and at least as
+    many rollouts (a long-lived agent's censored rollouts then bound less), else the sweep's own."""
+    if agent != MF["agent"] or float(strength) not in MF_CAPS or RB["profile"] == MF["profile"]:
+        return RB["profile"]
     mine, theirs = (mc_settings(SimpleNamespace(agent=agent, profile=p, strength=fmt(strength)))
                     for p in (RB["profile"], MF["profile"]))
-    if (same_distribution(RB["profile"], MF["profile"]) and theirs["cap"] > mine["cap"]
-            and theirs["rollouts"] >= mine["rollouts"]):
-        return other, f"the MFPT validation's ({MF['profile']}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"
-    return own, None
+    further = theirs["cap"] > mine["cap"] and theirs["rollouts"] >= mine["rollouts"]
+    return MF["profile"] if same_distribution(RB["profile"], MF["profile"]) and further else RB["profile"]
+
+
+def sweep_mc(agent, strength):
+    """A sweep row's spec entries for its Monte Carlo (``sweep_mc_profile``'s): ``montecarlo``, and where that is
+    another case's, ``montecarlo_of``, its description."""
+    p = sweep_mc_profile(agent, strength)
+    if p == RB["profile"]:
+        return {"montecarlo": mc_path(agent, p, strength)}
+    theirs = mc_settings(SimpleNamespace(agent=agent, profile=p, strength=fmt(strength)))
+    return {"montecarlo": mc_path(agent, p, strength),
+            "montecarlo_of": f"the MFPT validation's ({p}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"}
+
+
+def fresh_profile(w):
+    """The profile of the fresh Monte Carlo a push-set Monte Carlo is run beside: the one its row reads (a sweep
+    row's ``sweep_mc_profile``), else its own."""
+    return sweep_mc_profile(w.agent, w.strength) if in_sweep(w) else w.profile
 
 
 def pushset_fresh(w):
-    """The fresh Monte Carlo a push-set Monte Carlo is run beside: the one its row reads (a sweep row's ``sweep_mc``),
-    else its own profile's."""
-    return sweep_mc(w.agent, w.strength)[0] if in_sweep(w) else mc_path(w.agent, w.profile, w.strength)
+    """The fresh Monte Carlo a push-set Monte Carlo is run beside (``fresh_profile``'s)."""
+    return mc_path(w.agent, fresh_profile(w), w.strength)
 
 
 def pushset_settings(w):
     """A push-set Monte Carlo's rollouts (its own row's, ``mc_settings``) and cap: the cap of the fresh Monte Carlo it
-    is run beside (``pushset_fresh``), so that no rollout is censored sooner than the truth it is split against."""
-    own = mc_settings(w)
-    if in_sweep(w) and sweep_mc(w.agent, w.strength)[1]:
-        return {**own, "cap": mc_settings(SimpleNamespace(agent=w.agent, profile=MF["profile"], strength=w.strength))["cap"]}
-    return own
+    is run beside (``fresh_profile``), so that no rollout is censored sooner than the truth it is split against."""
+    beside = mc_settings(SimpleNamespace(agent=w.agent, profile=fresh_profile(w), strength=w.strength))
+    return {**mc_settings(w), "cap": beside["cap"]}
 
 
 def spec_robustness(agents=None):
@@ -499,7 +509,7 @@ def spec_robustness(agents=None):
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]),
-                         **dict(zip(("montecarlo", "montecarlo_of"), (x for x in sweep_mc(a, s) if x))),
+                         **sweep_mc(a, s),
                          "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0)),
                          "estimates": {e: estimate_path(e, a, RB["profile"], s, RB["box"])
                                        for e in RB.get("estimators", ["paper"]) if e != "paper"}}
@@ -602,8 +612,7 @@ def spec_decomposition():
     """Every MFPT case of this run (the MFPT validation's and the robustness sweep's, each sweep row with the Monte
     Carlo it reads, ``sweep_mc``), paper estimator."""
     validation = spec_mfpt(pushset=True)["cases"]
-    sweep = [with_mesh_draws({**mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]),
-                              **dict(zip(("montecarlo", "montecarlo_of"), (x for x in sweep_mc(a, s) if x)))},
+    sweep = [with_mesh_draws({**mfpt_case(a, RB["profile"], s, [RB["box"]], ["paper"]), **sweep_mc(a, s)},
                              RB.get("mesh_draws", 0))
              for a in ROBUST_AGENTS for s in RB["strengths"]]
     for c in validation + sweep:

@@ -225,11 +225,13 @@ def test_one_peaks_min_dip_counts_a_second_apex_only_past_the_dip_between_them(h
     n = int(apex_step(sim, hopping_policy, s, zero).steps[0])
     w = 3 * n
     z = _torso_heights(sim, hopping_policy, s, w)
-    peaks = [t for t in range(10, w - 1) if z[t] > z[t - 1] and z[t] >= z[t + 1]]
+    peaks = [i for i in range(9, w - 1) if z[i] > z[i - 1] and z[i] >= z[i + 1]]  # z[i]: after i + 1 steps (min_steps 10)
     first = peaks[0]
     second = next(t for t in peaks[1:] if z[first] - z[first:t].min() > 0.05)
     dip = min(z[first], z[second]) - z[first:second].min()
     assert dip > 0.05
+    # the premise of "above": no later maximum stands 2 x dip above the trough since the first apex
+    assert all(min(z[first], z[t]) - z[first + 1:t].min() < 2 * dip for t in peaks if t > first + 1)
     strict = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w))
     below = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w, min_dip=0.9 * dip))
     above = apex_step(sim, hopping_policy, s, zero, cfg=ApexConfig(failure="one_peak", max_steps=w, min_dip=2 * dip))
@@ -237,6 +239,8 @@ def test_one_peaks_min_dip_counts_a_second_apex_only_past_the_dip_between_them(h
     assert not above.failed[0] and np.array_equal(above.states[0], apex_step(sim, hopping_policy, s, zero).states[0])
     with pytest.raises(ValueError, match="min_dip"):
         ApexConfig(min_dip=0.01)  # the height rule has no second apex to tolerate
+    with pytest.raises(ValueError, match="min_dip"):
+        ApexConfig(failure="one_peak", min_dip=float("nan"))
 
 
 def test_seed_states_and_errors(hopping_policy, sim, hop_seeds):

@@ -329,16 +329,17 @@ def test_a_censored_push_set_monte_carlo_bounds_the_push_sets_factor_and_a_share
     case["montecarlo_pushset"] = {"p": push}
     df, md = mfpt_tables.decomposition({"cases": [case]})
     # 435.2 / 54.4 = 8.0 at least from the push set; 1890 / 435.2 = 4.34 at most from the mesh's stages after it
-    assert df.not_split.tolist() == ["push-set Monte Carlo gives only a lower bound (factor push set ≥ 8.00)"]
-    assert ("a x30 box 1: the exact MFPT 1.89e+03 is ×34.7 Monte Carlo's 54.4; the push set alone makes ≥ ×8 of it "
+    assert df.not_split.tolist() == ["push-set Monte Carlo gives only a lower bound (factor push set ≥ 8)"]
+    assert "No case has finite fresh and push-set Monte Carlo means and a failing mesh" in md
+    assert ("its bound bounds the split: a x30 (p) box 1: the exact MFPT 1.89e+03 is ×34.7 Monte Carlo's 54.4; the push set alone makes ≥ ×8 of it "
             "(push-set mean ≥ 435, 74 of 100 rollouts reached the cap of 500), the stages after it at most ×4.34.") in md
-    assert "| 54.4 | ≥ 435 |" in md
+    assert "| 54.4 | ≥ 435 |" in md and "mc_pushset ≥: its rollouts were censored" in md
     assert "mc_fresh of a x30 (p): the MFPT validation's (q, 1000 rollouts, cap 500), the same agent" in md
     # a push-set Monte Carlo skipped beside a censored fresh one says so, and bounds nothing
     case["montecarlo_pushset"] = {"p": write(tmp_path, "skip.json", {"status": "skipped", "strength": 30.0})}
     df, md = mfpt_tables.decomposition({"cases": [case]})
-    assert df.not_split.tolist() == ["push-set Monte Carlo not run (beside a censored fresh one)"]
-    assert "its bound still splits" not in md
+    assert df.not_split.tolist() == ["push-set Monte Carlo skipped beside another, censored, fresh Monte Carlo (stale: rerun it)"]
+    assert "its bound bounds the split" not in md
 
 
 def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_other_push_set_draws(tmp_path):

@@ -647,8 +647,9 @@ def decomposition_rows(cases: list[dict]) -> list[dict]:
                    "Monte Carlo gives only a lower bound" if mc.get("status") == "ok" else "no gait")
             bound = push.get("mean") if push.get("status") == "ok" and push.get("censored") else None
             if not why and stages["mc_pushset"] is None:
-                why = ("push-set Monte Carlo not run (beside a censored fresh one)" if push.get("status") == "skipped"
-                       else f"push-set Monte Carlo gives only a lower bound (factor push set ≥ {bound / stages['mc_fresh']:.2f})"
+                why = ("push-set Monte Carlo skipped beside another, censored, fresh Monte Carlo (stale: rerun it)"
+                       if push.get("status") == "skipped"
+                       else f"push-set Monte Carlo gives only a lower bound (factor push set ≥ {bound / stages['mc_fresh']:.3g})"
                        if bound else "no push-set Monte Carlo")
             if not why and stages["exact_seeds"] is None:
                 why = "mesh never fails (false-safe)" if r.get("never_fail") else "no complete mesh"
@@ -698,15 +699,16 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     each), again without the agents that fall at once, and how the push-set factor varies between draws."""
     split = df[df["dominant"].notna()]
     if split.empty:
-        return "No case has a finite Monte Carlo mean and a failing mesh, so no error could be split."
+        return ("No case has finite fresh and push-set Monte Carlo means and a failing mesh, so no error could be split "
+                "in full (column not split says why).")
     cases = split.drop_duplicates(["agent", "profile", "strength"]).to_dict("records")
     logs = _case_logs(split)
     mass = _shares(logs)
     top = max(mass, key=mass.get)
     f = split[f"factor {top}"]
     largest = logs.idxmax(axis=1).value_counts()
-    out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the {len(cases)} split "
-           "cases (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
+    out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the "
+           f"{findings.count(len(cases), 'split case')} (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
            "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
            + ", ".join(f"{c[len('factor '):]} in {n}" for c, n in largest.items()) + f" of {len(cases)}; {top}'s factor "
            f"ranges {f.min():.2f}–{f.max():.2f}. Shares: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
@@ -739,8 +741,8 @@ def bounded_sentence(df: pd.DataFrame) -> str:
     rows = df[df["pushset_lower"].notna() & df["mc_fresh"].notna() & df["exact_seeds"].notna()].to_dict("records")
     if not rows:
         return ""
-    return ("Where the push-set Monte Carlo is censored its bound still splits the error: " + "; ".join(
-        f"{_case_label(r)} box {r['box']:g}: the exact MFPT {_g(r['exact_seeds'])} is "
+    return ("Where the push-set Monte Carlo is censored its bound bounds the split: " + "; ".join(
+        f"{_case_label(r)} ({r['profile']}) box {r['box']:g}: the exact MFPT {_g(r['exact_seeds'])} is "
         f"×{r['exact_seeds'] / r['mc_fresh']:.3g} Monte Carlo's {_g(r['mc_fresh'])}; the push set alone makes "
         f"≥ ×{r['pushset_lower'] / r['mc_fresh']:.3g} of it (push-set mean ≥ {_g(r['pushset_lower'])}, "
         f"{int(r['pushset_censored'])} of {int(r['pushset_n'])} rollouts reached the cap of {int(r['pushset_cap'])}), "
@@ -886,7 +888,9 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
             "sum of |log factors|. The four factors multiply to eigen ÷ mc_fresh, the paper's estimate; the first "
             "three to exact_seeds ÷ mc_fresh, the estimate the other MFPT tables show: start states is the step from "
             "the exact solve at the seed boxes to the quasi-stationary 1/(1 - λ₂), no part of the exact estimate's "
-            "error." + "".join(" " + legend[c] for c in drawn if c in cols) + shared_mc_note(df))
+            "error." + "".join(" " + legend[c] for c in drawn if c in cols)
+            + (" mc_pushset ≥: its rollouts were censored, a lower bound (the row's not split gives the push set's "
+               "factor it bounds)." if df["pushset_lower"].notna().any() else "") + shared_mc_note(df))
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 

@@ -119,8 +119,9 @@ class ApexConfig:
         first apex, and then exactly one apex in the window of ``max_steps`` policy steps, 100 there; the window is
         simulated to its end, and a second apex in it fails the transition without a fall, a lost apex).
     min_dip: m, "one_peak" only: a later local maximum is a second apex only where torso height fell at least this
-        far below both it and the first apex between them (0: every strict local maximum is one; a peak finder's
-        tolerance, which the original code does not publish).
+        far below both it and the first apex between them (0: every local maximum is one; a peak finder's tolerance,
+        which the original code does not publish). The first apex stays the transition's next state even where a
+        higher maximum follows it without such a dip (a prominence-based peak finder would keep the higher one).
     require_flight: the apex must be in flight (no contact), the paper's "ballistic phase".
     """
 
@@ -134,7 +135,7 @@ class ApexConfig:
     def __post_init__(self) -> None:
         if self.failure not in FAILURE_RULES:
             raise ValueError(f"failure must be one of {FAILURE_RULES}, got {self.failure!r}")
-        if self.min_dip < 0 or (self.min_dip and self.failure != "one_peak"):
+        if not self.min_dip >= 0 or (self.min_dip and self.failure != "one_peak"):
             raise ValueError(f"min_dip must be >= 0, and set only with failure 'one_peak', got {self.min_dip}")
         if self.push_duration < 0:
             raise ValueError(f"push_duration must be >= 0, got {self.push_duration}")
