@@ -731,7 +731,8 @@ def spec_high_res_numbers():
 
 
 TABLE_SPECS = {"high_res": spec_high_res_numbers, "mesh_sizes": spec_mesh_sizes, "mesh_sizes_pooled": spec_mesh_sizes_pooled, "mesh_dims": spec_larger, "robustness": spec_robustness,
-               "baselines": spec_baselines, "mfpt_validation": spec_mfpt, "mfpt_decomposition": spec_decomposition,
+               "baselines": spec_baselines, "mfpt_validation": lambda: spec_mfpt(pushset=True),
+               "mfpt_decomposition": spec_decomposition,
                "convergence": spec_convergence}
 FIGURE_SPECS = {
     "table_one": spec_mesh_sizes,

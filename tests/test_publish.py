@@ -79,11 +79,13 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
         "fracmesh figure --which new --spec '{}' --out-png results/figures/new.png 2> l",
         "fracmesh results-page --spec '{\"figures\": [\"results/figures/new.png\", \"results/figures/p.png\"]}' "
         "--out results/RESULTS.md --front results/report/front.rst 2> l",
+        f"fracmesh summary --spec {shlex.quote(spec)} --out results/summary.md 2> l",
     ])
     cmds = redraw.redraw_commands(plan, exists=lambda p: p in published)
-    assert [c[1] for c in cmds] == ["table", "figure", "results-page"]  # the mesh is not redrawn; pca has no mesh
+    assert [c[1] for c in cmds] == ["table", "figure", "results-page", "summary"]  # the mesh is not redrawn; pca has no mesh
+    assert cmds[3][cmds[3].index("--out") + 1] == "reference/summary.md"
     names = lambda here: [c[3] for c in redraw.redraw_commands(plan, exists=lambda p: p in published | here)  # noqa: E731
-                          if c[1] != "results-page"]
+                          if c[1] not in ("results-page", "summary")]
     assert names({"results/mesh/c.npz"}) == ["mesh_sizes", "new"]  # the high_res table's pca mesh b.npz is absent
     assert names({"results/mesh/b.npz", "results/mesh/c.npz"}) == ["mesh_sizes", "pca", "high_res", "new"]
     table = cmds[0]
@@ -95,7 +97,7 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
     # skipped figure, never published, stays where the run would write it
     page = json.loads(cmds[2][cmds[2].index("--spec") + 1])
     assert page["figures"] == ["reference/figures/new.png", "results/figures/p.png"]
-    with pytest.raises(ValueError, match="no table, figure or results-page command"):
+    with pytest.raises(ValueError, match="no table, figure, results-page or summary command"):
         (tmp_path / "plan.txt").write_text("fracmesh mesh --out x 2> y")
         redraw.main(str(tmp_path / "plan.txt"), "results", "reference")
 
@@ -135,3 +137,23 @@ def test_high_res_numbers_name_each_figures_mesh_and_measure_how_clustered_the_f
     assert "(the paper: more than 97 %)" in text
     spread = re.search(r"; 2 states \(33 %\) carry 99 % of the failures, spread over (\d+) % of the whole mesh's", text)
     assert spread and int(spread.group(1)) < 5, text
+
+
+def test_a_summary_redrawn_without_benchmark_files_says_so_instead_of_a_zero_wall_time(tmp_path):
+    """The summary's wall times come from benchmark files; a published copy keeps none, so its redrawn summary
+    prints no per-agent time and points to cost.md, while one benchmark file of 12.5 s is summed."""
+    from fracmesh import atomic, summary
+
+    atomic.save_npz(tmp_path / "s.npz", {"kind": "seeds", "eval_return": 1000.0, "status": "ok"})
+    bench = tmp_path / "b.tsv"
+    spec = {"agents": {"a": {"seeds": str(tmp_path / "s.npz"), "analyses": {}, "benchmarks": [str(bench)]}}}
+    summary.main(spec, str(tmp_path / "none.md"))
+    text = (tmp_path / "none.md").read_text()
+    assert "wall time of this agent" not in text and "No benchmark files here" in text and "0 s" not in text
+    bench.write_text("s\th:m:s\n12.5\t0:00:12\n")
+    summary.main(spec, str(tmp_path / "one.md"))
+    text = (tmp_path / "one.md").read_text()
+    assert "seed-state and Table I mesh jobs: 12 s" in text and "mesh jobs above: 12 s" in text
+    spec["agents"]["b"] = {"seeds": str(tmp_path / "absent.npz"), "analyses": {}}
+    summary.main(spec, str(tmp_path / "two.md"))
+    assert "## b\n\n- seed states: not in this copy" in (tmp_path / "two.md").read_text()

@@ -936,3 +936,28 @@ def test_a_convergence_case_of_a_best_agents_seed_is_named_as_both(tmp_path):
     del spec["choices"]
     df = mfpt_tables.convergence(spec)[0]
     assert df.agent.tolist() == ["a", "best_x"] and df.same_as.isna().all()
+
+
+def test_the_mfpt_findings_split_the_paper_estimates_miss_at_its_push_set(tmp_path):
+    """Fresh pushes: 50 apexes; the mesh's own pushes only: 20 (factor 0.40); the mesh's exact MFPT 16 at box 0.9
+    and 10 at 0.7, so 16 / 20 = 0.80 and 10 / 20 = 0.50 of the rest: 0.40 x 0.80 = 0.32 = 16 / 50. A censored
+    push-set run bounds the push set's factor below and the mesh's part above; a skipped one gives no sentence."""
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 1000, "censored": 0, "cap": 500})
+    per_box = {"0.9": analysis(10, mfpt_exact_seeds=16.0, mfpt_exact_ci=[12.0, 20.0], never_fail=0),
+               "0.7": analysis(30, mfpt_exact_seeds=10.0, mfpt_exact_ci=[8.0, 12.0], never_fail=0)}
+    case = _case(tmp_path, mc, per_box)
+    case["montecarlo_pushset"] = {"p": write(tmp_path, "ps.json", {"status": "ok", "mean": 20.0, "n": 100, "cap": 500,
+                                                                   "censored": 0, "lower_bound": False})}
+    md = mfpt_tables.validation({"cases": [case]})[1]
+    assert ("a x30: rollouts drawing only the mesh's own p pushes fall after 20 apexes against 50 with fresh pushes, "
+            "a factor 0.40 from the push set alone; the mesh ÷ those rollouts (the rest of the ratio): box 0.9: 0.80, "
+            "box 0.7: 0.50.") in md
+    assert "box 0.9: 0.32, box 0.7: 0.20" in md  # the product: estimate ÷ Monte Carlo, as the verdicts give it
+    case["montecarlo_pushset"] = {"p": write(tmp_path, "ps.json", {"status": "ok", "mean": 400.0, "n": 100, "cap": 500,
+                                                                   "censored": 60, "lower_bound": True})}
+    assert "fall after ≥ 400 apexes against 50 with fresh pushes, a factor ≥ 8.00" in mfpt_tables.validation(
+        {"cases": [case]})[1]
+    case["montecarlo_pushset"] = {"p": write(tmp_path, "ps.json", {"status": "skipped", "why": "censored"})}
+    assert "push set alone" not in mfpt_tables.validation({"cases": [case]})[1]

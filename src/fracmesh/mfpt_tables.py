@@ -68,6 +68,10 @@ POSTERIOR_NOTE = ("[lo, hi] after a mesh's P(fall within k) or E[min(T, cap)]: t
                   "(experiments.SURVIVAL_POSTERIOR_APEXES; beyond, and in analyses from before it, the point only). ")
 
 
+HORIZON_RULE = ("the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean (10 where the mean is "
+                "below 10, so that there both sides may be near 1)")
+
+
 def fall_horizon(mc: dict, counts: dict | None) -> int:
     """The horizon k a table compares the chance of a fall at: the largest of the Monte Carlo's counted horizons
     (``counts``, its ``montecarlo.falls_within_of``) not above its mean apexes (at least the first), by which up to
@@ -313,8 +317,8 @@ NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was b
         "a constant fall rate assumed, not measured) where some fell. P(fall within k): the chance of a fall within k apexes "
         "from the seed boxes, the estimator's chain's (1 - s Q^k 1; n/a over draws) beside the share of rollouts that "
         "fell within k, with its exact (Clopper-Pearson) 95 % interval (no rate assumed, no censoring); k, in brackets: "
-        "the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean, so that neither side is pinned at "
-        "0 or 1 (its cap where the summary kept no survival counts). "
+        f"{HORIZON_RULE}, so that neither side is pinned at 0 "
+        "(its cap where the summary kept no survival counts). "
         "Verdicts: converged: the exact MFPT moved less "
         f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
         f"±{verdict.CONVERGED_TOLERANCE:.0%} of their estimates (the move is resolved); not converged: it moved more, "
@@ -393,8 +397,34 @@ def capped_sentences(rows: list[dict]) -> str:
 
 
 def findings_of(rows: list[dict], cases: list[dict]) -> str:
-    """The estimate rows' findings: the verdicts on the MFPT, the survival curves, E[min(T, cap)]."""
-    return "\n".join(t for t in (verdict_sentences(rows), survival_sentences(cases), capped_sentences(rows)) if t)
+    """The estimate rows' findings: the verdicts on the MFPT, the push set's part of the paper estimator's miss, the
+    survival curves, E[min(T, cap)]."""
+    return "\n".join(t for t in (verdict_sentences(rows), pushset_sentence(rows, cases), survival_sentences(cases),
+                                 capped_sentences(rows)) if t)
+
+
+def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
+    """The paper estimate ÷ Monte Carlo of each case with a push-set Monte Carlo (rollouts drawing only the mesh's own
+    pushes), split into that Monte Carlo ÷ the fresh one (the push set's part) times the estimate ÷ that Monte Carlo
+    (the mesh's part on its own set), box by box; a censored push-set run bounds the first from below and the second
+    from above. Empty where no case has both Monte Carlos finite-or-bounded and a finite paper estimate."""
+    parts = []
+    for case in cases:
+        ps = atomic.read_json(case["montecarlo_pushset"][case["profile"]]) if case.get("montecarlo_pushset") else {}
+        mc = atomic.read_json(case["montecarlo"])
+        mine = sorted((r for r in rows if r["agent"] == case["agent"] and r["strength"] == float(case["strength"])
+                       and r["estimator"] in ("paper", f"paper {case['profile']}") and r["profile"] == case["profile"]
+                       and r["mfpt_exact_seeds"]), key=lambda r: -r["box"])
+        if ps.get("status") != "ok" or not ps.get("mean") or not verdict.mc_finite(mc) or not mine:
+            continue
+        ge, le = ("≥ ", "≤ ") if ps.get("lower_bound") else ("", "")
+        mesh = ", ".join(f"box {r['box']:g}: {le}{r['mfpt_exact_seeds'] / ps['mean']:.2f}" for r in mine)
+        parts.append(f"{case['agent']} x{float(case['strength']):g}: rollouts drawing only the mesh's own "
+                     f"{case['profile']} pushes fall after {ge}{_g(ps['mean'])} apexes against {_g(mc['mean'])} with "
+                     f"fresh pushes, a factor {ge}{ps['mean'] / mc['mean']:.2f} from the push set alone; the mesh "
+                     f"÷ those rollouts (the rest of the ratio): {mesh}")
+    return ("**paper** estimate ÷ Monte Carlo = push set × mesh (the decomposition table below splits the mesh's part "
+            "and redraws the push set): " + "; ".join(parts) + ".") if parts else ""
 
 
 def twins(spec: dict) -> dict[str, str]:

@@ -1,10 +1,10 @@
 """Redraw a published run's tables, figures and page from its committed JSONs, simulating nothing.
 
 Input: the text of a forced Snakemake dry run with ``--printshellcmds`` of the same config. Its
-``fracmesh table``, ``figure`` and ``results-page`` commands are re-run with every ``results/``
+``fracmesh table``, ``figure``, ``results-page`` and ``summary`` commands are re-run with every ``results/``
 path that has a published copy (``reference/...``) read from it, and their outputs written under
 the published folder. Nothing else of the plan runs: a command is parsed with ``shlex`` and run
-without a shell, and only those three subcommands are accepted. A figure or table that reads a mesh
+without a shell, and only those four subcommands are accepted. A figure or table that reads a mesh
 (meshes are never published) is redrawn only where its meshes exist under ``results/``, else skipped:
 its published copy stays.
 """
@@ -19,7 +19,7 @@ import subprocess
 import sys
 from typing import Callable
 
-SUBCOMMANDS = ("table", "figure", "results-page")
+SUBCOMMANDS = ("table", "figure", "results-page", "summary")
 _COMMAND = re.compile(rf"fracmesh (?:{'|'.join(SUBCOMMANDS)}) .*?(?= 2> )")
 
 
@@ -82,7 +82,7 @@ def main(plan_path: str, results: str, published: str) -> None:
     with open(plan_path) as f:
         commands = redraw_commands(f.read(), results.rstrip("/"), published.rstrip("/"))
     if not commands:
-        raise ValueError(f"{plan_path}: no table, figure or results-page command in this plan")
+        raise ValueError(f"{plan_path}: no table, figure, results-page or summary command in this plan")
     for argv in commands:
-        print("redraw: " + " ".join(argv[:4]), file=sys.stderr)
+        print("redraw: " + " ".join(argv[:4] if "--which" in argv[2:3] else argv[:2]), file=sys.stderr)
         subprocess.run([os.path.join(os.path.dirname(sys.executable), argv[0]), *argv[1:]], check=True)

@@ -89,7 +89,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
                    "sampled cell map at the same box (purple hexagons, where the run built it; FALSE-SAFE marks a never-failing chain whose rollouts fall, within k or after it); the marks "
                    "stand right of their strength, side by side. A probability needs no censoring: every row of the "
                    "robustness table is a point here. Chain points, not posterior intervals. k shrinks as the push "
-                   "strengthens (the largest horizon below the rollouts' mean), so read each strength against its own "
+                   "strengthens (the largest horizon not above the rollouts' mean, 10 at least), so read each strength against its own "
                    "Monte Carlo square, not the rise along a panel.",
     "learning_curves": "Evaluation return per epoch (thin: each seed; thick: the mean of the seeds), and "
                        "D_m of the full-length rollouts of the runs that log it: the fractal runs (their reward divides by it) and, "

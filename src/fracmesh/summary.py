@@ -13,14 +13,16 @@ def _json(path: str | None) -> dict:
     return atomic.read_json(path) if path and os.path.exists(path) else {}
 
 
-def _wall(paths: list[str]) -> float:
-    """Total seconds from Snakemake benchmark files (tab-separated, column ``s``)."""
+def _wall(paths: list[str]) -> float | None:
+    """Total seconds from Snakemake benchmark files (tab-separated, column ``s``); None where none is here (a
+    published copy redrawn from its JSONs keeps no benchmark files)."""
+    there = [p for p in paths if os.path.exists(p)]
+    if not there:
+        return None
     total = 0.0
-    for p in paths:
-        if os.path.exists(p):
-            with open(p) as f:
-                rows = list(csv.DictReader(f, delimiter="\t"))
-            total += sum(float(r["s"]) for r in rows)
+    for p in there:
+        with open(p) as f:
+            total += sum(float(r["s"]) for r in csv.DictReader(f, delimiter="\t"))
     return total
 
 
@@ -32,9 +34,12 @@ def main(spec: dict, out: str) -> None:
     lines = ["# fracmesh run summary", "", f"Config: `{spec.get('config', '')}`", ""]
     total = 0.0
     for agent, a in spec["agents"].items():
-        meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
-        lines += [f"## {agent}", "", f"- evaluation return (10 episodes): {meta['eval_return']:.1f}",
-                  f"- seed states: {meta['status']}"]
+        lines += [f"## {agent}", ""]
+        if os.path.exists(a["seeds"]):
+            meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
+            lines += [f"- evaluation return (10 episodes): {meta['eval_return']:.1f}", f"- seed states: {meta['status']}"]
+        else:  # a published copy keeps the seed states of the agents its Monte Carlo starts from only
+            lines.append("- seed states: not in this copy")
         traj = _json(a.get("trajectory"))
         if traj:
             lines.append(f"- trajectory mesh dimension: {_num(traj.get('trajectory_dim'), 3)}")
@@ -55,9 +60,11 @@ def main(spec: dict, out: str) -> None:
                 lines.append(f"- Monte Carlo {label}: {r['mean']:.1f} ± {r['std']:.1f} (SE {r['stderr']:.2f}), "
                              f"{r['censored']}/{r['n']} censored at {r['cap']}{lb}")
         wall = _wall(a.get("benchmarks", []))
-        total += wall
-        lines.append(f"- wall time of this agent's seed-state and Table I mesh jobs: {wall:.0f} s")
+        if wall is not None:
+            total += wall
+            lines.append(f"- wall time of this agent's seed-state and Table I mesh jobs: {wall:.0f} s")
         lines.append("")
     lines.append(f"Total wall time of the seed-state and Table I mesh jobs above: {total:.0f} s "
-                 "(every stage, with policy steps against the physics bound: `results/cost.md`)")
+                 "(every stage, with policy steps against the physics bound: `results/cost.md`)" if total
+                 else "No benchmark files here (a copy redrawn from its JSONs): the timings are in `cost.md`.")
     atomic.write_text(out, "\n".join(lines) + "\n")

@@ -659,7 +659,10 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
              "set (its seed + 1, + 2, ...; config robustness.mesh_draws), in draw order; over the draws: the geometric "
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
              "draws; ∞ where some draw's mesh never fails). " if any(c.startswith("draws_") for c in df) else "")
-    detail = _markdown(df.drop(columns=hidden), "Per agent and strength",
+    shown = df.drop(columns=hidden)
+    shown["mc_mean"] = [("≥ " if pd.notna(lb) and bool(lb) else "") + _fmt(m, DIGITS.get("mc_mean", 1)) if pd.notna(m) else m
+                        for m, lb in zip(df.mc_mean, df.mc_lower_bound)]  # a censored mean is a bound, in the cell too
+    detail = _markdown(shown, "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
                        f"one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
                        f"so there is no mesh. {drawn}{beside}∞ with never_fail > 0: some states never fail under this "
@@ -670,8 +673,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "P(fall within k): the chance of a fall within k apexes, the mesh's from its chain (1 - s Q^k 1, "
                        f"s on the seed boxes: {mfpt_tables.start_text(starts)}; 0 where it never fails) beside the share of "
                        "rollouts (round robin over the seed states) that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
-                       "rate assumed and no censoring; k, in brackets: the largest of 10, 20, 50, 100 apexes not above the "
-                       "Monte Carlo's mean where its summary kept survival counts, else its cap. "
+                       f"rate assumed and no censoring; k, in brackets: {mfpt_tables.HORIZON_RULE} where its summary kept "
+                       "survival counts, else its cap. "
                        + (f"Monte Carlo of another case, of the same agent, strength and push distribution with a "
                           f"higher cap and at least as many rollouts, so fewer of them censored: {'; '.join(shared)}. "
                           if shared else "")
@@ -679,8 +682,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        + (mfpt_tables.POSTERIOR_NOTE if any(c.endswith(("p_fall_lo", "p_fall_mesh_lo", "restricted_lo"))
                                                             for c in df) else "")
                        + "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
-                       "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound: some "
-                       "rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
+                       "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound (≥ before mc_mean): "
+                       "some rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table).")
