@@ -81,7 +81,7 @@ rule analyse_sampled:
 
 # Monte Carlo in the true dynamics drawing only from the profile's own finite push set (the paper
 # mesh's): what that set alone changes. Run beside the fresh Monte Carlo its row reads (a sweep row may
-# read the MFPT validation's, pushset_fresh), to that one's cap; skipped (a JSON saying so) where some
+# read the MFPT validation's or a convergence case's, pushset_fresh), to that one's cap; skipped (a JSON saying so) where some
 # fresh rollout was censored: its mean is then a lower bound, no finite truth to split an error against.
 rule montecarlo_pushset:
     input:

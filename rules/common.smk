@@ -458,45 +458,59 @@ def same_distribution(p, q):
     return a["kind"] == b["kind"] == "random_xz" and {**a, "n": 0, "seed": 0} == {**b, "n": 0, "seed": 0}
 
 
-def sweep_mc_profile(agent, strength):
-    """The profile whose Monte Carlo a sweep row reads: the MFPT validation's where that is another file of the same
-    agent, strength and push distribution whose settings (``mc_settings``) reach further, a higher cap and at least as
-    many rollouts (a long-lived agent's censored rollouts then bound less), else the sweep's own."""
-    if agent != MF["agent"] or float(strength) not in MF_CAPS or RB["profile"] == MF["profile"]:
-        return RB["profile"]
-    mine, theirs = (mc_settings(SimpleNamespace(agent=agent, profile=p, strength=fmt(strength)))
-                    for p in (RB["profile"], MF["profile"]))
-    further = theirs["cap"] > mine["cap"] and theirs["rollouts"] >= mine["rollouts"]
-    return MF["profile"] if same_distribution(RB["profile"], MF["profile"]) and further else RB["profile"]
+def published_seed_of(agent):
+    """The seed agent a best agent is, by the published selection file under the convergence analyses' folder (where
+    those are published: one policy and seed set under two names), else None."""
+    p = f"{CV_ROOT}/select/{agent}.json"
+    if CV_ROOT == RES or agent not in BEST_AGENTS or not os.path.exists(p):
+        return None
+    with open(p) as f:
+        return json.load(f)["best"]
+
+
+def sweep_mc_source(agent, strength):
+    """Where a sweep row's Monte Carlo comes from: of the sweep's own file and another case's of the same agent,
+    strength and push distribution (the MFPT validation's; a convergence case's, under the agent's name or, published,
+    its seed's, ``published_seed_of``), the one whose settings (``mc_settings``) reach furthest, each step a higher
+    cap and at least as many rollouts (a long-lived agent's censored rollouts then bound less). A dict: ``path``,
+    ``rollouts``, ``cap`` and ``of``, another case's description (None for the sweep's own)."""
+    own = {"path": mc_path(agent, RB["profile"], strength), "of": None,
+           **mc_settings(SimpleNamespace(agent=agent, profile=RB["profile"], strength=fmt(strength)))}
+    names = {agent, published_seed_of(agent)} - {None}
+    cases = ([(agent, MF["profile"], None, "the MFPT validation's")]
+             if agent == MF["agent"] and float(strength) in MF_CAPS else []) + [
+        (c["agent"], c["profiles"][0], CV_ROOT, f"the convergence case {c['agent']}'s" + (
+            f" ({c['agent']} is {agent}: its seed, by {CV_ROOT}/select)" if c["agent"] != agent else ""))
+        for c in CV.get("cases", []) if float(c["strength"]) == float(strength)]
+    best = own
+    for a, p, root, what in cases:
+        if a not in names or (a, p) == (agent, RB["profile"]) or not same_distribution(RB["profile"], p):
+            continue
+        theirs = mc_settings(SimpleNamespace(agent=a, profile=p, strength=fmt(strength)))
+        if theirs["cap"] > best["cap"] and theirs["rollouts"] >= best["rollouts"]:
+            best = {"path": mc_path(a, p, strength, root=root), **theirs,
+                    "of": f"{what} ({p}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"}
+    return best
 
 
 def sweep_mc(agent, strength):
-    """A sweep row's spec entries for its Monte Carlo (``sweep_mc_profile``'s): ``montecarlo``, and where that is
+    """A sweep row's spec entries for its Monte Carlo (``sweep_mc_source``'s): ``montecarlo``, and where that is
     another case's, ``montecarlo_of``, its description."""
-    p = sweep_mc_profile(agent, strength)
-    if p == RB["profile"]:
-        return {"montecarlo": mc_path(agent, p, strength)}
-    theirs = mc_settings(SimpleNamespace(agent=agent, profile=p, strength=fmt(strength)))
-    return {"montecarlo": mc_path(agent, p, strength),
-            "montecarlo_of": f"the MFPT validation's ({p}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"}
-
-
-def fresh_profile(w):
-    """The profile of the fresh Monte Carlo a push-set Monte Carlo is run beside: the one its row reads (a sweep
-    row's ``sweep_mc_profile``), else its own."""
-    return sweep_mc_profile(w.agent, w.strength) if in_sweep(w) else w.profile
+    src = sweep_mc_source(agent, strength)
+    return {"montecarlo": src["path"], **({"montecarlo_of": src["of"]} if src["of"] else {})}
 
 
 def pushset_fresh(w):
-    """The fresh Monte Carlo a push-set Monte Carlo is run beside (``fresh_profile``'s)."""
-    return mc_path(w.agent, fresh_profile(w), w.strength)
+    """The fresh Monte Carlo a push-set Monte Carlo is run beside: the one its row reads (a sweep row's
+    ``sweep_mc_source``), else its own."""
+    return sweep_mc_source(w.agent, w.strength)["path"] if in_sweep(w) else mc_path(w.agent, w.profile, w.strength)
 
 
 def pushset_settings(w):
     """A push-set Monte Carlo's rollouts (its own row's, ``mc_settings``) and cap: the cap of the fresh Monte Carlo it
-    is run beside (``fresh_profile``), so that no rollout is censored sooner than the truth it is split against."""
-    beside = mc_settings(SimpleNamespace(agent=w.agent, profile=fresh_profile(w), strength=w.strength))
-    return {**mc_settings(w), "cap": beside["cap"]}
+    is run beside (``pushset_fresh``), so that no rollout is censored sooner than the truth it is split against."""
+    cap = sweep_mc_source(w.agent, w.strength)["cap"] if in_sweep(w) else mc_settings(w)["cap"]
+    return {**mc_settings(w), "cap": cap}
 
 
 def spec_robustness(agents=None):

@@ -127,3 +127,46 @@ def test_a_sweep_row_reads_the_mfpt_validations_monte_carlo_where_that_one_caps_
     smoke["profiles"] = {**smoke["profiles"], "random25": {**smoke["profiles"]["random25"], "high": 30.0}}
     other = robustness_spec([60, 120])
     assert "results/montecarlo/fixture/random25/x15.json" in other and "montecarlo_of" not in other
+
+
+def test_a_sweep_row_reads_a_convergence_cases_monte_carlo_of_its_agent_or_its_published_seed(tmp_path):
+    """A convergence case of the sweep's agent at a sweep strength, on another push set of the same distribution, capped
+    later (200 against the sweep's 60): the sweep's row reads its Monte Carlo and its push-set Monte Carlo runs beside
+    it, to its cap. Where the convergence analyses are published, a case of the seed agent the published selection
+    names as a best agent is that agent's too; a case capped no later, or of another seed, is not read."""
+    smoke = yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml")))
+    published = tmp_path / "published"
+    (published / "select").mkdir(parents=True)
+    (published / "select" / "best_fractal_noise.json").write_text('{"best": "fractal_noise_s0"}')
+    case = {"strength": 30, "profiles": ["random100"], "boxes": [1.0], "rollouts": 20}
+
+    def plan(cases, analyses=None):
+        p = tmp_path / "o.yaml"
+        p.write_text(yaml.safe_dump({**smoke, "robustness": {**smoke["robustness"], "profile": "random25",
+                                                               "agents": ["fixture", "best_fractal_noise"]},
+                                     "convergence": {"cases": cases, **({"analyses": analyses} if analyses else {})}}))
+        out = subprocess.run([os.path.join(BIN, "snakemake"), "-n", "-p", "--forceall", "--configfile", str(p), "--",
+                              "results/tables/robustness.md", "results/tables/mfpt_decomposition.md"], cwd=ROOT,
+                             capture_output=True, text=True,
+                             env={**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]})
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.splitlines()
+
+    lines = plan([{**case, "agent": "fixture", "cap": 200}])
+    spec = next(x for x in lines if "table --which robustness" in x)
+    assert ('"montecarlo": "results/montecarlo/fixture/random100/x30.json", "montecarlo_of": "the convergence case '
+            "fixture") in spec and "(random100, 20 rollouts, cap 200)" in spec  # the shell quotes its apostrophe
+    pushset = next(x for x in lines if "--push-set" in x and "--out results/montecarlo_pushset/fixture/random25/x30.json" in x)
+    assert "--unless-censored results/montecarlo/fixture/random100/x30.json" in pushset and "--cap 200" in pushset
+    assert "results/montecarlo/fixture/random25/x30.json" in next(
+        x for x in plan([{**case, "agent": "fixture", "cap": 60}]) if "table --which robustness" in x)
+    borrowed = published / "montecarlo" / "fractal_noise_s0" / "random100" / "x30.json"
+    borrowed.parent.mkdir(parents=True)
+    borrowed.write_text('{"status": "ok"}')
+    spec = next(x for x in plan([{**case, "agent": "fractal_noise_s0", "cap": 200}], str(published))
+                if "table --which robustness" in x)
+    assert f'"montecarlo": "{borrowed}", "montecarlo_of": "the convergence case fractal_noise_s0' in spec
+    assert "(fractal_noise_s0 is best_fractal_noise: its seed, by " in spec
+    spec = next(x for x in plan([{**case, "agent": "fractal_noise_s1", "cap": 200}], str(published))
+                if "table --which robustness" in x)
+    assert "results/montecarlo/best_fractal_noise/random25/x30.json" in spec and "fractal_noise_s1" not in spec

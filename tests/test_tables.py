@@ -57,7 +57,7 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 1 boxes." in md
     assert "the smallest p is 0.1 (standard vs standard noise, box 0.4; 0.4 after Holm); 0 of 4 tests" in md
     # 3 pairs all one way: p = 0.25 is the floor of 3 pairs, said so
-    assert ("- standard vs fractal: every seed's pair differs in the same direction at boxes 0.4, the smallest p that "
+    assert ("- standard vs fractal: every seed's pair differs in the same direction at box 0.4, the smallest p that "
             "3 pairs allow (0.25): no paired test of 3 seeds can pass 0.05.") in md
 
 
@@ -961,3 +961,18 @@ def test_the_mfpt_findings_split_the_paper_estimates_miss_at_its_push_set(tmp_pa
         {"cases": [case]})[1]
     case["montecarlo_pushset"] = {"p": write(tmp_path, "ps.json", {"status": "skipped", "why": "censored"})}
     assert "push set alone" not in mfpt_tables.validation({"cases": [case]})[1]
+
+
+def test_the_mfpt_findings_hold_the_papers_own_estimate_to_the_same_rule():
+    """The paper's 110.2 against 85 (sd 80, 2500 rollouts: SE 1.6) is 1.30 of it: outside 15 % and outside 85 ± 3.2;
+    an estimate of 90 against the same rollouts would be within 15 % but still outside the mean ± 2 SE."""
+    from fracmesh import mfpt_tables
+
+    assert mfpt_tables.paper_validation_sentence() == (
+        "- **the paper's own** (its fractal noise agent at its pushes; no interval given): 1/(1 - λ₂) = 110.2 against a "
+        "Monte Carlo mean of 85 ± 1.6 (sd 80 over 2500 rollouts), 1.30 of it: outside 15% of Monte Carlo and outside "
+        "its mean ± 2 SE, so by this table's rule no hit either.")
+    near = mfpt_tables.paper_validation_sentence(paper={**mfpt_tables.PAPER_VALIDATION, "estimate": 90.0})
+    assert "1.06 of it: within 15% of Monte Carlo and outside its mean ± 2 SE, so by this table's rule no hit" in near
+    hit = mfpt_tables.paper_validation_sentence(paper={**mfpt_tables.PAPER_VALIDATION, "estimate": 86.0})
+    assert hit.endswith("within 15% of Monte Carlo and within its mean ± 2 SE, so by this table's rule a hit.")

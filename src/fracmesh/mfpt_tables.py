@@ -423,7 +423,7 @@ def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
                      f"{case['profile']} pushes fall after {ge}{_g(ps['mean'])} apexes against {_g(mc['mean'])} with "
                      f"fresh pushes, a factor {ge}{ps['mean'] / mc['mean']:.2f} from the push set alone; the mesh "
                      f"÷ those rollouts (the rest of the ratio): {mesh}")
-    return ("**paper** estimate ÷ Monte Carlo = push set × mesh (the decomposition table below splits the mesh's part "
+    return ("- **paper** estimate ÷ Monte Carlo = push set × mesh (the decomposition table below splits the mesh's part "
             "and redraws the push set): " + "; ".join(parts) + ".") if parts else ""
 
 
@@ -442,10 +442,30 @@ def named_cases(spec: dict, two: dict[str, str] | None = None) -> list[dict]:
     return [{**c, "agent": f"{c['agent']} (= {two[c['agent']]})"} if c["agent"] in two else c for c in spec["cases"]]
 
 
+# The paper's own validation (Gillen & Byl, Sec. "Mean first passage time", Fig. mdim_monte): its fractal noise agent's
+# eigen estimate at its largest mesh against the mean and standard deviation of 2500 Monte Carlo rollouts' steps to
+# failure; it gives no interval for the estimate.
+PAPER_VALIDATION = {"estimate": 110.2, "mc_mean": 85.0, "mc_sd": 80.0, "rollouts": 2500}
+
+
+def paper_validation_sentence(tol: float = 0.15, paper: dict = PAPER_VALIDATION) -> str:
+    """The paper's own estimate held to this table's rule: its ratio to its Monte Carlo mean, that mean's standard
+    error (sd / sqrt(rollouts)), and whether it lies within ``tol`` and within the mean ± 2 SE."""
+    ratio, se = paper["estimate"] / paper["mc_mean"], paper["mc_sd"] / paper["rollouts"] ** 0.5
+    within = abs(ratio - 1) < tol
+    near = abs(paper["estimate"] - paper["mc_mean"]) <= verdict.MC_SE * se
+    return (f"- **the paper's own** (its fractal noise agent at its pushes; no interval given): 1/(1 - λ₂) = "
+            f"{paper['estimate']:g} against a Monte Carlo mean of {paper['mc_mean']:g} ± {_g(se)} (sd "
+            f"{paper['mc_sd']:g} over {paper['rollouts']} rollouts), {ratio:.2f} of it: "
+            f"{'within' if within else 'outside'} {tol:.0%} of Monte Carlo and "
+            f"{'within' if near else 'outside'} its mean ± {verdict.MC_SE:g} SE, so by this table's rule "
+            f"{'a hit' if within and near else 'no hit either'}.")
+
+
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
-    """Every MFPT estimate of the spec's cases with interval and verdict."""
+    """Every MFPT estimate of the spec's cases with interval and verdict, and the paper's own beside them."""
     rows = estimate_rows(spec["cases"])
-    sentences = findings_of(rows, spec["cases"])
+    sentences = findings_of(rows, spec["cases"]) + "\n" + paper_validation_sentence()
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
                    findings.block(sentences) + "\n\n" + note(rows))
     return _csv_frame(rows), md

@@ -61,7 +61,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
                 "solid, finer dashed, then dotted; Algorithm 1 blue, the sampled cell map purple, in every figure), and the constant-rate reading of the rollouts' falls, "
-                "1 − exp(−k r) (grey dots); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
+                "1 − exp(−k r) (grey dotted line); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
                 "rollouts' curve shifted sideways; the counts in the table's findings are pointwise at nested horizons.",
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
                             "figure above: the rollouts' share with its exact 95 % interval, each estimator's chain at "
@@ -112,8 +112,8 @@ def summary_of_findings(spec: dict) -> str:
     parts = []
     for name, heading in SECTIONS:
         if name in spec["tables"]:
-            for text in findings.collect(open(spec["tables"][name]).read()):
-                parts.append(f"**{heading}.**\n\n{text}")
+            for i, text in enumerate(findings.collect(open(spec["tables"][name]).read())):
+                parts.append(f"**{heading}{' (continued)' if i else ''}.**\n\n{text}")
     if not parts:
         return ""
     return ("Each paragraph below is generated from the table it names (the sections that follow), not written "

@@ -392,7 +392,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
     for label in dict.fromkeys(t["comparison"] for t in floor):
         ts = [t for t in floor if t["comparison"] == label]
         n, p_min = ts[0]["n"], stats.wilcoxon_floor(ts[0]["n"])
-        out.append(f"- {label}: every seed's pair differs in the same direction at boxes {_boxes([t['box'] for t in ts])}, "
+        out.append(f"- {label}: every seed's pair differs in the same direction at box{'es' if len(ts) > 1 else ''} {_boxes([t['box'] for t in ts])}, "
                    f"the smallest p that {n} pairs allow ({p_min:.3g})"
                    + (f": no paired test of {n} seeds can pass {alpha:g}" if p_min >= alpha else "") + ".")
     if returns and per is not None:
