@@ -91,6 +91,16 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     fig = plt.figure()
     figures.mfpt({"cases": [{**case, "estimators": {"paper": {"0.5": ok, "1": high}}}]}, fig)
     assert [t.get_text() for t in fig.axes[0].texts] == ["35x"]
+    assert "within 15 % of Monte Carlo" in fig.axes[0].get_legend_handles_labels()[1]
+    plt.close(fig)
+    # against a censored Monte Carlo (some of 100 reached the cap: >= 60) the ratio is a bound: no 15 % band, and a
+    # panel of arrows only has no (empty) legend
+    bounded = write(tmp_path, "b.json", {"status": "ok", "mean": 60.0, "stderr": 2.0, "n": 100, "censored": 30, "cap": 100})
+    fig = plt.figure()
+    figures.mfpt({"cases": [{**case, "montecarlo": bounded}, {**case, "montecarlo": bounded, "strength": "5",
+                                                              "estimators": {"paper": {"1": inf}}}]}, fig)
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert labels and "within 15 % of Monte Carlo" not in labels and fig.axes[1].get_legend() is None
     plt.close(fig)
 
 

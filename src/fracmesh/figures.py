@@ -193,7 +193,8 @@ def mfpt(spec: dict, fig) -> None:
                             arrowprops={"arrowstyle": "->", "color": color},
                             bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)
         ax.axhline(1.0, color="k", lw=1)
-        ax.axhspan(0.85, 1.15, color="tab:green", alpha=0.15, label="within 15 % of Monte Carlo")
+        if not bound:  # against a censored mean every ratio is an upper bound: no point can be told within 15 %
+            ax.axhspan(0.85, 1.15, color="tab:green", alpha=0.15, label="within 15 % of Monte Carlo")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(0.05, top * 1.5)
@@ -207,7 +208,8 @@ def mfpt(spec: dict, fig) -> None:
             if mc["mc_mean"] else "no Monte Carlo"
         ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}".replace(" (= ", "\n(= "), fontsize=8)  # a twin's name below
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, loc="lower left")
+        if ax.get_legend_handles_labels()[0]:  # a panel of ∞ arrows only has nothing to name
+            ax.legend(fontsize=6, loc="lower left")
     if quiet:
         fig.text(0.01, 0.01, "Nothing falls (every mesh never fails, every rollout is censored) in: "
                  + "; ".join(f"{a} x{s:g}" for a, s in quiet), fontsize=7)

@@ -60,7 +60,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; coarsest box "
-                "solid, finer dashed, then dotted; Algorithm 1 blue, the sampled cell map purple, in every figure), and the constant-rate reading of the rollouts' falls, "
+                "solid, finer dashed, then dotted; Algorithm 1 blue, the sampled cell map purple, in every figure, but a case meshed on several push sets gives each set its own colour, as its legend says), and the constant-rate reading of the rollouts' falls, "
                 "1 − exp(−k r) (grey dotted line); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
                 "rollouts' curve shifted sideways; the counts in the table's findings are pointwise at nested horizons.",
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
@@ -69,7 +69,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "convergence": "The convergence cases: mesh MFPT ÷ Monte Carlo against box size, for the paper's estimator (blue "
                    "where a case has one push set; orange and brown for the 100 and 25 pushes where it has both) and the "
                    "sampled cell map (purple); as in the MFPT figure. Each case's push set is the table's pushes column; "
-                   "a case's further push sets (config convergence.cases) are meshed at its coarsest box only.",
+                   "a case's further push sets (config convergence.cases) are meshed at its coarsest box only. Where the "
+                   "Monte Carlo is censored (≥ in the panel's title) every ratio is an upper bound (down-pointing "
+                   "markers) and the panel has no 15 % band: no point there can be told within it.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
                   "squares; a bar with an up-arrow: censored, a lower bound, with how many of the rollouts fell before the cap where some did), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "
