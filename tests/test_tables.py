@@ -976,3 +976,22 @@ def test_the_mfpt_findings_hold_the_papers_own_estimate_to_the_same_rule():
     assert "1.06 of it: within 15% of Monte Carlo and outside its mean ± 2 SE, so by this table's rule no hit" in near
     hit = mfpt_tables.paper_validation_sentence(paper={**mfpt_tables.PAPER_VALIDATION, "estimate": 86.0})
     assert hit.endswith("within 15% of Monte Carlo and within its mean ± 2 SE, so by this table's rule a hit.")
+
+
+def test_the_trust_rule_counts_why_each_sampled_estimate_fails_it():
+    """Three sampled estimates: converged with a 1.5x interval (passes), unresolved with a 4x interval, and one that
+    never fails (no finite estimate, so its interval's width is not counted as a reason) at the coarsest box."""
+    from fracmesh import mfpt_tables
+
+    def row(box, exact, ci, converged):
+        return {"estimator": "sampled", "agent": "a", "strength": 30.0, "box": box, "mfpt_exact_seeds": exact,
+                "_ci": ci, "converged": converged, "false_safe": False, "exact_over_mc": exact / 50 if exact else None,
+                "covers_mc": True}
+
+    rows = [row(1.0, None, [80.0, 900.0], None), row(0.7, 40.0, [20.0, 80.0], "unresolved"),
+            row(0.5, 50.0, [40.0, 60.0], "converged")]
+    text = mfpt_tables.trust_guide(rows)
+    assert "Of the 3 estimates above, 1 pass this rule; 1 of those have a finite Monte Carlo mean" in text
+    assert ("The 2 sampled estimates that fail it fail on: no convergence shown (not converged, unresolved, or the "
+            "coarsest box) 2, a finite estimate's interval wider than 2x 1, infinite 1 (an estimate can fail on "
+            "several).") in text

@@ -571,10 +571,11 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
     if fresh:
         why = {"no convergence shown (not converged, unresolved, or the coarsest box)":
                sum(r.get("converged") != "converged" for r in fresh),
-               f"interval wider than {NARROW:g}x": sum(not narrow(r) for r in fresh),
+               f"a finite estimate's interval wider than {NARROW:g}x": sum(r["mfpt_exact_seeds"] is not None
+                                                                          and not narrow(r) for r in fresh),
                "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
                "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
-        fared += (f" The other {len(fresh)} sampled estimates fail on: "
+        fared += (f" The {findings.count(len(fresh), 'sampled estimate')} that fail it fail on: "
                   + ", ".join(f"{k} {v}" for k, v in why.items() if v) + " (an estimate can fail on several).")
     paper = [r for r in rows if passes_checks(r) and r["estimator"].startswith("paper")]
     p_checked, p_good = _record(paper, tol)

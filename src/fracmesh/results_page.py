@@ -52,7 +52,8 @@ CAPTIONS = {  # what each figure shows, under it on the page
            "surely where the robot does.",
     "transition_matrix": "The high-resolution mesh's transition matrix: a dot where state i (row) reaches state j "
                          "(column) under some push, states in discovery order; column 0, marked, is the absorbing "
-                         "failure state.",
+                         "failure state: empty where no state of the mesh fails, which the figure's footer and the "
+                         "section's numbers then say.",
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
             "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); *paper, n draws* (where the run built "
             "mfpt.mesh_draws): the paper estimate over n draws of its push set, with the interval between draws; "
