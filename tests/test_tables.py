@@ -995,3 +995,15 @@ def test_the_trust_rule_counts_why_each_sampled_estimate_fails_it():
     assert ("The 2 sampled estimates that fail it fail on: no convergence shown (not converged, unresolved, or the "
             "coarsest box) 2, a finite estimate's interval wider than 2x 1, infinite 1 (an estimate can fail on "
             "several).") in text
+
+
+def test_the_common_scale_says_where_it_picks_another_best_seed():
+    """Standard's smallest mesh at 0.1 is seed 3 in the own scales and seed 0 in the pooled one; fractal's is seed 1 in
+    both (a tie at 10 goes to the lower seed)."""
+    own = {("standard", 0.1): {"0": 50, "3": 40}, ("fractal", 0.1): {"1": 10, "2": 10}, ("fractal", 0.2): {"1": 5}}
+    pooled = {("standard", 0.1): {"0": 30, "3": 35}, ("fractal", 0.1): {"1": 12, "2": 20}}
+    assert tables.smallest_seed_change(own, pooled, 0.1) == [
+        "- The smallest mesh at box 0.1, by which a regime's best agent is chosen (in each agent's own scale): another "
+        "seed's in the pooled scale in 1 of 2 regimes (standard s3 → s0): the best agents' analyses (Table II's, the "
+        "MFPT validation, the sweep) would describe other agents in the common scale."]
+    assert tables.smallest_seed_change(own, own, 0.1)[0].endswith("in the pooled scale in 0 of 2 regimes.")

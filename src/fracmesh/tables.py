@@ -279,8 +279,29 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         verdict += (f" At the boxes where it flips no test is significant at {alpha:g} after Holm in either scale (raw p "
                     + "–".join(f"{p:g}" for p in sorted({ps[0], ps[-1]})) + "): neither order was established, so the flip is between two orders the "
                     "data cannot tell apart.")
+    if pers:
+        out += smallest_seed_change(*pers, float(own.box.min()))
     return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
                           + "\n".join(out))
+
+
+def smallest_seed_change(own: dict, pooled: dict, box: float) -> list[str]:
+    """Per regime, the seed with the smallest mesh at ``box`` (how a best agent is chosen, in each agent's own
+    scale) in each scale, and where the pooled scale picks another (``own`` / ``pooled``: {(regime, box): {seed:
+    size}}, ties to the lower seed)."""
+    def smallest(per, r):
+        sizes = per.get((r, box)) or {}
+        return min(sizes, key=lambda k: (sizes[k], str(k))) if sizes else None
+
+    regimes = [r for (r, b) in own if b == box and (r, b) in pooled]
+    moved = [f"{r.replace('_', ' ')} s{smallest(own, r)} → s{smallest(pooled, r)}" for r in regimes
+             if smallest(own, r) != smallest(pooled, r)]
+    if not regimes:
+        return []
+    return [f"- The smallest mesh at box {box:g}, by which a regime's best agent is chosen (in each agent's own scale): "
+            f"another seed's in the pooled scale in {len(moved)} of {findings.count(len(regimes), 'regime')}"
+            + (f" ({'; '.join(moved)}): the best agents' analyses (Table II's, the MFPT validation, the sweep) would "
+               "describe other agents in the common scale." if moved else ".")]
 
 
 def _boxes(bs: list[float]) -> str:
