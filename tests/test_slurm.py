@@ -2,7 +2,7 @@
 slurmctld, slurmd on this machine), through `--profile profiles/slurm`, faults included.
 
 One target, the smoke config's MFPT validation of the fixture agent (seed states, 2 meshes, their
-analyses, 2 Monte Carlo runs, one table: 8 jobs), runs locally and on the cluster; every job must be
+analyses, 2 Monte Carlo runs and 2 on the push set alone, one table: 10 jobs), runs locally and on the cluster; every job must be
 a COMPLETED SLURM job with the rule's cpus and memory, and the outputs must equal the local ones. On
 the way a running mesh job is cancelled (and resumed from its checkpoint), the controller is
 restarted under queued jobs, and a job is given too little memory.
@@ -27,7 +27,7 @@ SNAKEMAKE = os.path.join(BIN, "snakemake")
 TARGET = "results/tables/mfpt_validation.csv"
 OVERLAY = {"threads": 2,  # the simulating rules ask for 2 cpus, the others 1: the test tells them apart
            "mesh": {"checkpoint_seconds": 1},  # checkpoints every second: a cancelled mesh resumes
-           # the paper estimator only (the DAG below counts its 8 jobs), on 100 pushes: the cancelled
+           # the paper estimator only (the DAG below counts its 10 jobs), on 100 pushes: the cancelled
            # mesh must still be running when the test finds it in the queue (on the 25-push set the
            # fixture's x15 mesh has 3 states and is done in 4 s)
            "mfpt": {"estimators": ["paper"], "profile": "random100"},
@@ -118,12 +118,12 @@ def test_every_job_ran_on_slurm_with_the_rules_resources(on_cluster, cluster):
     jobs = [j for j in sacct(cluster["env"], cluster["started"]) if j["comment"].startswith("rule_")]
     done = [j for j in jobs if j["state"] == "COMPLETED"]
     rules = {re.match(r"rule_([a-z_]+?)(_wildcards|$)", j["comment"]).group(1) for j in done}
-    assert rules == {"seed_states", "mesh", "analyse_mesh", "montecarlo", "table"}
-    assert len({j["comment"] for j in done}) == 8  # each of the target's jobs completed on the cluster
+    assert rules == {"seed_states", "mesh", "analyse_mesh", "montecarlo", "montecarlo_pushset", "table"}
+    assert len({j["comment"] for j in done}) == 10  # each of the target's jobs completed on the cluster
     prof = yaml.safe_load(open(os.path.join(ROOT, "profiles", "slurm", "config.yaml")))
     for j in done:
         rule = re.match(r"rule_([a-z_]+?)(_wildcards|$)", j["comment"]).group(1)
-        threads = 2 if rule in ("seed_states", "mesh", "montecarlo") else 1  # OVERLAY threads: 2
+        threads = 2 if rule in ("seed_states", "mesh", "montecarlo", "montecarlo_pushset") else 1  # OVERLAY threads: 2
         mem = prof["set-resources"].get(rule, {}).get("mem_mb", prof["default-resources"]["mem_mb"])
         assert (int(j["cpus"]), j["mem"]) == (threads, f"{mem}M"), j
     assert any(j["state"].startswith("CANCELLED") for j in jobs)  # the cancelled mesh ("CANCELLED by <uid>")
