@@ -99,8 +99,9 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     fig = plt.figure()
     figures.mfpt({"cases": [{**case, "montecarlo": bounded}, {**case, "montecarlo": bounded, "strength": "5",
                                                               "estimators": {"paper": {"1": inf}}}]}, fig)
-    labels = fig.axes[0].get_legend_handles_labels()[1]
-    assert labels and "within 15 % of Monte Carlo" not in labels and fig.axes[1].get_legend() is None
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]  # one legend for the figure, each entry once
+    assert labels and "within 15 % of Monte Carlo" not in labels and len(labels) == len(set(labels))
+    assert all(ax.get_legend() is None for ax in fig.axes)
     plt.close(fig)
 
 

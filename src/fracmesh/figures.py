@@ -208,8 +208,13 @@ def mfpt(spec: dict, fig) -> None:
             if mc["mc_mean"] else "no Monte Carlo"
         ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}".replace(" (= ", "\n(= "), fontsize=8)  # a twin's name below
         ax.grid(True, which="both", alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:  # a panel of ∞ arrows only has nothing to name
-            ax.legend(fontsize=6, loc="lower left")
+    named = {}  # one legend under the panels, each entry once: in a panel it covered the points
+    for ax in axes[:len(shown)]:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            named.setdefault(label, handle)
+    if named:
+        fig.legend(list(named.values()), list(named), loc="lower center", ncol=4, fontsize=7, frameon=False,
+                   bbox_to_anchor=(0.5, 0.04 if quiet else 0.0))
     if quiet:
         fig.text(0.01, 0.01, "Nothing falls (every mesh never fails, every rollout is censored) in: "
                  + "; ".join(f"{a} x{s:g}" for a, s in quiet), fontsize=7)
@@ -633,8 +638,8 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
         FIGS[which](spec, fig)
     notes = [t for t in fig.texts if t is not getattr(fig, "_supxlabel", None)]  # footnotes at the bottom edge
     bottom = 0.35 / fig.get_figheight() if notes else 0
-    if fig.legends:  # a figure-wide legend under the panels (Table I's)
-        bottom = 0.16
+    if fig.legends:  # a figure-wide legend under the panels (Table I's, the MFPT figures'), above any footnote
+        bottom = max(0.16, (0.55 + (0.2 if notes else 0)) / fig.get_figheight())
     fig.tight_layout(rect=(0, bottom, 1, 1))
     for out in (out_png, out_pdf):
         with atomic.atomic_path(out) as tmp:
