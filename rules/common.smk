@@ -1,4 +1,5 @@
 # Config validation, the grid, agent resolution, wildcard constraints and target lists.
+import functools
 import json
 import os
 import re
@@ -239,11 +240,12 @@ CODE = {
     "markov": [f"{SRC}{x}" for x in ("markov.py", "mesh.py", "cellmap.py", "experiments.py", "cli.py")],
     "sampled": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "cellmap.py", "fingerprint.py")],
     "montecarlo": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "disturbances.py", "montecarlo.py")],
-    "tables": [f"{SRC}{x}" for x in ("tables.py", "high_res.py", "dimension.py", "cli.py")],
-    "figures": [f"{SRC}{x}" for x in ("figures.py", "markov.py", "cli.py")],
-    "summary": [f"{SRC}{x}" for x in ("summary.py", "cli.py")],
+    "tables": [f"{SRC}{x}" for x in ("tables.py", "selection.py", "mfpt_tables.py", "verdict.py", "findings.py", "capped_findings.py",
+                                     "stats.py", "high_res.py", "dimension.py", "montecarlo.py", "cli.py")],
+    "figures": [f"{SRC}{x}" for x in ("figures.py", "mfpt_tables.py", "verdict.py", "markov.py", "montecarlo.py", "cli.py")],
+    "summary": [f"{SRC}{x}" for x in ("summary.py", "mfpt_tables.py", "cli.py")],
     "dims": _SIM + [f"{SRC}{x}" for x in ("experiments.py", "cli.py", "dimension.py")],
-    "select": [f"{SRC}cli.py"],
+    "select": [f"{SRC}{x}" for x in ("selection.py", "cli.py")],
     "scale": [f"{SRC}{x}" for x in ("scales.py", "agents.py", "cli.py")],
 }
 
@@ -417,6 +419,7 @@ def spec_mesh_sizes(suffix=""):
         },
         "returns": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS_OF[r]} for r in REGIMES},
         "eval_episodes": config["ars"]["hyper"].get("eval_episodes", 3),
+        "best": {"box": config["best"]["box"], "regimes": [r for r in REGIMES if r not in CONTROLS]},
     }
 
 
@@ -458,26 +461,43 @@ def same_distribution(p, q):
     return a["kind"] == b["kind"] == "random_xz" and {**a, "n": 0, "seed": 0} == {**b, "n": 0, "seed": 0}
 
 
+@functools.cache
 def published_seed_of(agent):
-    """The seed agent a best agent is, by the published selection file under the convergence analyses' folder (where
-    those are published: one policy and seed set under two names), else None."""
+    """The seed agent a best agent is by the published selection under the convergence analyses' folder, where those
+    are published and that selection is this run's to make: it chose among this run's seeds of the regime and names
+    the policy this run holds for that seed (one policy and seed set under two names). Else None."""
     p = f"{CV_ROOT}/select/{agent}.json"
-    if CV_ROOT == RES or agent not in BEST_AGENTS or not os.path.exists(p):
+    if not CV_PUBLISHED or agent not in BEST_AGENTS or not os.path.exists(p):
         return None
     with open(p) as f:
-        return json.load(f)["best"]
+        sel = json.load(f)
+    regime = agent[len("best_"):]
+    ours = {f"{regime}_s{s}" for s in SEEDS_OF.get(regime, [])}
+    return sel["best"] if set(sel.get("candidates", {})) == ours and sel.get("policy") == policy_path(sel["best"]) else None
+
+
+def published_mc_settings(path):
+    """A published Monte Carlo's rollouts and cap, read from its file (None where it is absent or not a run)."""
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        mc = json.load(f)
+    return {"rollouts": mc["n"], "cap": mc["cap"]} if mc.get("status") == "ok" else None
 
 
 def sweep_mc_source(agent, strength):
-    """Where a sweep row's Monte Carlo comes from: of the sweep's own file and another case's of the same agent,
-    strength and push distribution (the MFPT validation's; a convergence case's, under the agent's name or, published,
-    its seed's, ``published_seed_of``), the one whose settings (``mc_settings``) reach furthest, each step a higher
-    cap and at least as many rollouts (a long-lived agent's censored rollouts then bound less). A dict: ``path``,
+    """Where a sweep row's Monte Carlo comes from: the sweep's own file, or another case's of the same agent,
+    strength and push distribution whose settings reach further (a higher cap and at least as many rollouts: a
+    long-lived agent's censored rollouts then bound less). The candidates, each replacing the choice so far where it
+    reaches further than that: the MFPT validation's (``mc_settings``), then the convergence cases in config order,
+    under the agent's name or its published seed's (``published_seed_of``; a published file is read for its settings,
+    and a best agent's published files count only where its published selection is this run's). A dict: ``path``,
     ``rollouts``, ``cap`` and ``of``, another case's description (None for the sweep's own)."""
     own = {"path": mc_path(agent, RB["profile"], strength), "of": None,
            **mc_settings(SimpleNamespace(agent=agent, profile=RB["profile"], strength=fmt(strength)))}
-    names = {agent, published_seed_of(agent)} - {None}
-    cases = ([(agent, MF["profile"], None, "the MFPT validation's")]
+    seed = published_seed_of(agent)
+    names = {agent} | ({seed} if seed else set())
+    cases = ([(agent, MF["profile"], RES, "the MFPT validation's")]
              if agent == MF["agent"] and float(strength) in MF_CAPS else []) + [
         (c["agent"], c["profiles"][0], CV_ROOT, f"the convergence case {c['agent']}'s" + (
             f" ({c['agent']} is {agent}: its seed, by {CV_ROOT}/select)" if c["agent"] != agent else ""))
@@ -486,10 +506,15 @@ def sweep_mc_source(agent, strength):
     for a, p, root, what in cases:
         if a not in names or (a, p) == (agent, RB["profile"]) or not same_distribution(RB["profile"], p):
             continue
-        theirs = mc_settings(SimpleNamespace(agent=a, profile=p, strength=fmt(strength)))
-        if theirs["cap"] > best["cap"] and theirs["rollouts"] >= best["rollouts"]:
-            best = {"path": mc_path(a, p, strength, root=root), **theirs,
-                    "of": f"{what} ({p}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"}
+        path = mc_path(a, p, strength, root=root)
+        if root == CV_ROOT and CV_PUBLISHED:
+            if a in BEST_AGENTS and not seed:
+                continue  # a published best agent may be another seed than this run's
+            theirs = published_mc_settings(path)
+        else:
+            theirs = mc_settings(SimpleNamespace(agent=a, profile=p, strength=fmt(strength)))
+        if theirs and theirs["cap"] > best["cap"] and theirs["rollouts"] >= best["rollouts"]:
+            best = {"path": path, **theirs, "of": f"{what} ({p}, {theirs['rollouts']} rollouts, cap {theirs['cap']})"}
     return best
 
 
@@ -558,7 +583,9 @@ def spec_summary():
         if a in ROBUST_AGENTS:
             for s in RB["strengths"]:
                 analyses[f"{RB['profile']} x{fmt(s)} box {fmt(RB['box'])}"] = analysis_path(a, RB["profile"], s, RB["box"])
-                mc[f"{RB['profile']} x{fmt(s)}"] = mc_path(a, RB["profile"], s)
+                read = sweep_mc(a, s)  # the Monte Carlo the sweep's row reads, and whose where it is another case's
+                mc[f"{RB['profile']} x{fmt(s)}" + (f" ({read['montecarlo_of']})" if "montecarlo_of" in read else "")] = \
+                    read["montecarlo"]
         agents[a] = {"seeds": f"{RES}/seeds/{a}.npz", "analyses": analyses, "montecarlo": mc,
                      "trajectory": f"{RES}/dims/{a}.json" if a in ALL_AGENTS else None,
                      "benchmarks": [f"{BENCH}/seed_states/{a}.tsv"]
@@ -592,7 +619,7 @@ def spec_mfpt(agent=None, pushset=False):
     """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition)."""
     agent = agent or MF["agent"]
     cases = [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset) for s in MF["strengths"]]
-    return {"cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]}
+    return {"env": ENV, "cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]}
 
 
 def with_mesh_draws(case, draws):
@@ -607,6 +634,7 @@ CV = config.get("convergence", {})
 # Where the convergence runs' analyses are read from: this run's results (`make convergence` computes
 # them), or a published folder (reference/): then the table and figure are redrawn from committed files.
 CV_ROOT = (CV.get("analyses") or RES).rstrip("/")
+CV_PUBLISHED = os.path.realpath(CV_ROOT) != os.path.realpath(RES)  # analyses read from a published folder
 
 
 def spec_convergence():
@@ -619,7 +647,7 @@ def spec_convergence():
                                 pushset=False)
                       for c in CV.get("cases", [])],
             **({"choices": {b: f"{CV_ROOT}/select/{b}.json" for b in BEST_AGENTS
-                            if os.path.exists(f"{CV_ROOT}/select/{b}.json")}} if CV_ROOT != RES else {})}
+                            if os.path.exists(f"{CV_ROOT}/select/{b}.json")}} if CV_PUBLISHED else {})}
 
 
 def spec_decomposition():

@@ -137,7 +137,9 @@ def test_a_sweep_row_reads_a_convergence_cases_monte_carlo_of_its_agent_or_its_p
     smoke = yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml")))
     published = tmp_path / "published"
     (published / "select").mkdir(parents=True)
-    (published / "select" / "best_fractal_noise.json").write_text('{"best": "fractal_noise_s0"}')
+    choice = published / "select" / "best_fractal_noise.json"
+    choice.write_text('{"best": "fractal_noise_s0", "candidates": {"fractal_noise_s0": 9}, '
+                      '"policy": "results/train/ars/fractal_noise/seed0/policy.npz"}')
     case = {"strength": 30, "profiles": ["random100"], "boxes": [1.0], "rollouts": 20}
 
     def plan(cases, analyses=None):
@@ -162,11 +164,19 @@ def test_a_sweep_row_reads_a_convergence_cases_monte_carlo_of_its_agent_or_its_p
         x for x in plan([{**case, "agent": "fixture", "cap": 60}]) if "table --which robustness" in x)
     borrowed = published / "montecarlo" / "fractal_noise_s0" / "random100" / "x30.json"
     borrowed.parent.mkdir(parents=True)
-    borrowed.write_text('{"status": "ok"}')
+    borrowed.write_text('{"status": "ok", "n": 30, "cap": 300, "mean": 50.0, "censored": 0}')  # its own settings
+    lines = plan([{**case, "agent": "fractal_noise_s0", "cap": 200}], str(published))
+    spec = next(x for x in lines if "table --which robustness" in x)
+    assert f'"montecarlo": "{borrowed}", "montecarlo_of": "the convergence case fractal_noise_s0' in spec
+    assert "(fractal_noise_s0 is best_fractal_noise: its seed, by " in spec and "(random100, 30 rollouts, cap 300)" in spec
+    pushset = next(x for x in lines if "--out results/montecarlo_pushset/best_fractal_noise/random25/x30.json" in x)
+    assert f"--unless-censored {borrowed}" in pushset and "--cap 300" in pushset
+    # a published selection that chose among other seeds (or names another policy) is not this run's: not read
+    choice.write_text('{"best": "fractal_noise_s0", "candidates": {"fractal_noise_s0": 9, "fractal_noise_s1": 7}, '
+                      '"policy": "results/train/ars/fractal_noise/seed0/policy.npz"}')
     spec = next(x for x in plan([{**case, "agent": "fractal_noise_s0", "cap": 200}], str(published))
                 if "table --which robustness" in x)
-    assert f'"montecarlo": "{borrowed}", "montecarlo_of": "the convergence case fractal_noise_s0' in spec
-    assert "(fractal_noise_s0 is best_fractal_noise: its seed, by " in spec
+    assert "results/montecarlo/best_fractal_noise/random25/x30.json" in spec and "fractal_noise_s0" not in spec
     spec = next(x for x in plan([{**case, "agent": "fractal_noise_s1", "cap": 200}], str(published))
                 if "table --which robustness" in x)
     assert "results/montecarlo/best_fractal_noise/random25/x30.json" in spec and "fractal_noise_s1" not in spec

@@ -101,7 +101,7 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
                                                               "estimators": {"paper": {"1": inf}}}]}, fig)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]  # one legend for the figure, each entry once
     assert labels and "within 15 % of Monte Carlo" not in labels and len(labels) == len(set(labels))
-    assert all(ax.get_legend() is None for ax in fig.axes)
+    assert len(fig.legends) == 1 and all(ax.get_legend() is None for ax in fig.axes)
     plt.close(fig)
 
 

@@ -1,5 +1,7 @@
 """The report tables: Markdown rendering, Table I statistics, failure onset, MFPT validation."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -596,10 +598,13 @@ def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept
     assert mfpt_tables.POSTERIOR_NOTE in md
     assert "Monte Carlo of another case" not in md
     row["montecarlo_of"] = "the MFPT validation's (random100, 1000 rollouts, cap 500)"
-    assert ("Monte Carlo of another case, of the same agent, strength and push distribution with a higher cap and at "
-            "least as many rollouts, so fewer of them censored: a x20: the MFPT validation's (random100, 1000 rollouts, "
-            "cap 500).") in (
-        tables.robustness({"agents": {"a": {"20": row}}})[1])
+    md = tables.robustness({"agents": {"a": {"20": row}}})[1]
+    assert ("Monte Carlo of another case, of the same agent (by name, or by the published selection of its seed), "
+            "strength and push distribution, with a higher cap and at least as many rollouts (mc_censored says how many "
+            "still reached it): a x20: the MFPT validation's (random100, 1000 rollouts, cap 500).") in md
+    assert "| 7.2 |" in md.split("# Per agent")[-1]  # an uncensored mean is a value...
+    row["montecarlo"] = write(tmp_path, "mc2.json", {**json.load(open(mc)), "censored": 3, "lower_bound": True})
+    assert "| ≥ 7.2 |" in tables.robustness({"agents": {"a": {"20": row}}})[1]  # ...a censored one a bound
 
 
 def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():
@@ -961,6 +966,9 @@ def test_the_mfpt_findings_split_the_paper_estimates_miss_at_its_push_set(tmp_pa
         {"cases": [case]})[1]
     case["montecarlo_pushset"] = {"p": write(tmp_path, "ps.json", {"status": "skipped", "why": "censored"})}
     assert "push set alone" not in mfpt_tables.validation({"cases": [case]})[1]
+    # the paper's own estimate stands beside a Hopper's (the default robot), not beside another robot's
+    assert "the paper's own" in mfpt_tables.validation({"cases": [case]})[1]
+    assert "the paper's own" not in mfpt_tables.validation({"env": "Walker2d-v5", "cases": [case]})[1]
 
 
 def test_the_mfpt_findings_hold_the_papers_own_estimate_to_the_same_rule():
@@ -971,11 +979,12 @@ def test_the_mfpt_findings_hold_the_papers_own_estimate_to_the_same_rule():
     assert mfpt_tables.paper_validation_sentence() == (
         "- **the paper's own** (its fractal noise agent at its pushes; no interval given): 1/(1 - λ₂) = 110.2 against a "
         "Monte Carlo mean of 85 ± 1.6 (sd 80 over 2500 rollouts), 1.30 of it: outside 15% of Monte Carlo and outside "
-        "its mean ± 2 SE, so by this table's rule no hit either.")
+        "its mean ± 2 SE (the point, for want of an interval), so by this table's rule no hit.")
     near = mfpt_tables.paper_validation_sentence(paper={**mfpt_tables.PAPER_VALIDATION, "estimate": 90.0})
-    assert "1.06 of it: within 15% of Monte Carlo and outside its mean ± 2 SE, so by this table's rule no hit" in near
+    assert "1.06 of it: within 15% of Monte Carlo and outside its mean ± 2 SE (the point, for want of an interval), so by this table's rule no hit" in near
     hit = mfpt_tables.paper_validation_sentence(paper={**mfpt_tables.PAPER_VALIDATION, "estimate": 86.0})
-    assert hit.endswith("within 15% of Monte Carlo and within its mean ± 2 SE, so by this table's rule a hit.")
+    assert hit.endswith("within 15% of Monte Carlo and within its mean ± 2 SE (the point, for want of an interval), so by "
+                        "this table's rule a hit.")
 
 
 def test_the_trust_rule_counts_why_each_sampled_estimate_fails_it():
@@ -997,13 +1006,21 @@ def test_the_trust_rule_counts_why_each_sampled_estimate_fails_it():
             "several).") in text
 
 
-def test_the_common_scale_says_where_it_picks_another_best_seed():
-    """Standard's smallest mesh at 0.1 is seed 3 in the own scales and seed 0 in the pooled one; fractal's is seed 1 in
-    both (a tie at 10 goes to the lower seed)."""
-    own = {("standard", 0.1): {"0": 50, "3": 40}, ("fractal", 0.1): {"1": 10, "2": 10}, ("fractal", 0.2): {"1": 5}}
-    pooled = {("standard", 0.1): {"0": 30, "3": 35}, ("fractal", 0.1): {"1": 12, "2": 20}}
-    assert tables.smallest_seed_change(own, pooled, 0.1) == [
+def test_the_common_scale_says_where_it_picks_another_best_seed(tmp_path):
+    """Standard's smallest mesh at 0.1 is seed 3 in the own scales; in the pooled one seed 0's 30 states are capped,
+    so seed 10 (35, complete) is picked, as select-best would (complete first, then states; not seed '10' < '2' by
+    name). Fractal: seed 1 in both (a tie at 10 goes to the first seed). The control has no best agent."""
+    def regimes(sizes):
+        return {r: {s: {"0.1": write(tmp_path, f"{id(sizes)}{r}{s}.json", analysis(n, complete=c))}
+                    for s, (n, c) in seeds.items()} for r, seeds in sizes.items()}
+
+    own = regimes({"standard": {"0": (50, True), "3": (40, True), "10": (45, True)},
+                   "fractal": {"1": (10, True), "2": (10, True)}, "standard_long": {"0": (5, True), "3": (9, True)}})
+    pooled = regimes({"standard": {"0": (30, False), "3": (40, True), "10": (35, True)},
+                      "fractal": {"1": (12, True), "2": (20, True)}, "standard_long": {"0": (9, True), "3": (5, True)}})
+    best = {"box": 0.1, "regimes": ["standard", "fractal"]}
+    assert tables.smallest_seed_change(own, pooled, best) == [
         "- The smallest mesh at box 0.1, by which a regime's best agent is chosen (in each agent's own scale): another "
-        "seed's in the pooled scale in 1 of 2 regimes (standard s3 → s0): the best agents' analyses (Table II's, the "
+        "seed's in the pooled scale in 1 of 2 regimes (standard s3 → s10): the best agents' analyses (Table II's, the "
         "MFPT validation, the sweep) would describe other agents in the common scale."]
-    assert tables.smallest_seed_change(own, own, 0.1)[0].endswith("in the pooled scale in 0 of 2 regimes.")
+    assert tables.smallest_seed_change(own, own, best)[0].endswith("in the pooled scale in 0 of 2 regimes.")

@@ -240,13 +240,14 @@ def cmd_select_best(a) -> None:
     """The agent with the smallest mesh (complete meshes first, then fewest states)."""
     import shutil
 
+    from fracmesh.selection import rank
+
     rows = []
     for name, path, pol in zip(a.agents, a.analyses, a.policies, strict=True):
         with open(path) as f:
             r = json.load(f)
-        ok = r["status"] == "ok" and r["n_states"] > 0
-        rows.append(((not ok, not r["complete"], r["n_states"]), name, pol, r["n_states"]))
-    rows.sort(key=lambda t: t[0])
+        rows.append((rank(r), name, pol, r["n_states"]))
+    rows.sort(key=lambda t: t[0])  # stable: a tie goes to the first agent given
     best = rows[0]
     if best[0][0]:
         print("select-best: no agent of this regime hops; taking the first", file=sys.stderr)
@@ -318,7 +319,7 @@ def cmd_compare(a) -> None:
 
 def cmd_redraw(a) -> None:
     """Redraw a published run's tables, figures and page from its committed JSONs (fracmesh.redraw): the
-    table, figure and results-page commands of a forced dry-run plan, reading the published copies."""
+    table, figure, results-page and summary commands of a forced dry-run plan, reading the published copies."""
     from fracmesh import redraw
 
     redraw.main(a.plan, a.results, a.published)

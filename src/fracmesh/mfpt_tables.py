@@ -15,7 +15,7 @@ from typing import Any
 
 import pandas as pd
 
-from fracmesh import atomic, capped_findings, findings, stats, verdict
+from fracmesh import atomic, capped_findings, findings, robots, stats, verdict
 from fracmesh.markov import ROUNDING
 
 
@@ -68,14 +68,15 @@ POSTERIOR_NOTE = ("[lo, hi] after a mesh's P(fall within k) or E[min(T, cap)]: t
                   "(experiments.SURVIVAL_POSTERIOR_APEXES; beyond, and in analyses from before it, the point only). ")
 
 
-HORIZON_RULE = ("the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean (10 where the mean is "
-                "below 10, so that there both sides may be near 1)")
+HORIZON_RULE = ("the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean, by which neither side "
+                "is pinned at 0 (10 where the mean is below 10: there both sides may be near 1)")
 
 
 def fall_horizon(mc: dict, counts: dict | None) -> int:
     """The horizon k a table compares the chance of a fall at: the largest of the Monte Carlo's counted horizons
     (``counts``, its ``montecarlo.falls_within_of``) not above its mean apexes (at least the first), by which up to
-    1 - 1/e (63 %) of constant-rate rollouts have fallen, so that neither side is pinned at 0 or 1; the cap where
+    1 - 1/e (63 %) of constant-rate rollouts have fallen, so that neither side is pinned at 0 (below a mean of 10 both
+    may be near 1); the cap where
     the summary kept no counts (there the share fallen is known only at the cap)."""
     if not counts:
         return int(mc["cap"])
@@ -317,8 +318,7 @@ NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was b
         "a constant fall rate assumed, not measured) where some fell. P(fall within k): the chance of a fall within k apexes "
         "from the seed boxes, the estimator's chain's (1 - s Q^k 1; n/a over draws) beside the share of rollouts that "
         "fell within k, with its exact (Clopper-Pearson) 95 % interval (no rate assumed, no censoring); k, in brackets: "
-        f"{HORIZON_RULE}, so that neither side is pinned at 0 "
-        "(its cap where the summary kept no survival counts). "
+        f"{HORIZON_RULE}; its cap where the summary kept no survival counts. "
         "Verdicts: converged: the exact MFPT moved less "
         f"than {verdict.CONVERGED_TOLERANCE:.0%} from the next coarser box and both boxes' 95 % intervals lie within "
         f"±{verdict.CONVERGED_TOLERANCE:.0%} of their estimates (the move is resolved); not converged: it moved more, "
@@ -407,7 +407,7 @@ def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
     """The paper estimate ÷ Monte Carlo of each case with a push-set Monte Carlo (rollouts drawing only the mesh's own
     pushes), split into that Monte Carlo ÷ the fresh one (the push set's part) times the estimate ÷ that Monte Carlo
     (the mesh's part on its own set), box by box; a censored push-set run bounds the first from below and the second
-    from above. Empty where no case has both Monte Carlos finite-or-bounded and a finite paper estimate."""
+    from above. Empty where no case has a push-set run, a finite fresh Monte Carlo and a finite paper estimate."""
     parts = []
     for case in cases:
         ps = atomic.read_json(case["montecarlo_pushset"][case["profile"]]) if case.get("montecarlo_pushset") else {}
@@ -458,14 +458,15 @@ def paper_validation_sentence(tol: float = 0.15, paper: dict = PAPER_VALIDATION)
             f"{paper['estimate']:g} against a Monte Carlo mean of {paper['mc_mean']:g} ± {_g(se)} (sd "
             f"{paper['mc_sd']:g} over {paper['rollouts']} rollouts), {ratio:.2f} of it: "
             f"{'within' if within else 'outside'} {tol:.0%} of Monte Carlo and "
-            f"{'within' if near else 'outside'} its mean ± {verdict.MC_SE:g} SE, so by this table's rule "
-            f"{'a hit' if within and near else 'no hit either'}.")
+            f"{'within' if near else 'outside'} its mean ± {verdict.MC_SE:g} SE (the point, for want of an interval), "
+            f"so by this table's rule {'a hit' if within and near else 'no hit'}.")
 
 
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict, and the paper's own beside them."""
     rows = estimate_rows(spec["cases"])
-    sentences = findings_of(rows, spec["cases"]) + "\n" + paper_validation_sentence()
+    paper = robots.get(spec.get("env", robots.HOPPER.env_id)) == robots.HOPPER  # the paper's robot: its value beside
+    sentences = findings_of(rows, spec["cases"]) + ("\n" + paper_validation_sentence() if paper else "")
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
                    findings.block(sentences) + "\n\n" + note(rows))
     return _csv_frame(rows), md
@@ -575,7 +576,8 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
                                                                           and not narrow(r) for r in fresh),
                "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
                "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
-        fared += (f" The {findings.count(len(fresh), 'sampled estimate')} that fail it fail on: "
+        fared += (f" The {findings.count(len(fresh), 'sampled estimate')} that {'fails' if len(fresh) == 1 else 'fail'} "
+                  f"it {'fails' if len(fresh) == 1 else 'fail'} on: "
                   + ", ".join(f"{k} {v}" for k, v in why.items() if v) + " (an estimate can fail on several).")
     paper = [r for r in rows if passes_checks(r) and r["estimator"].startswith("paper")]
     p_checked, p_good = _record(paper, tol)

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fracmesh import atomic, capped_findings, findings, high_res, mfpt_tables, robots, stats, verdict
+from fracmesh import atomic, capped_findings, findings, high_res, mfpt_tables, robots, selection, stats, verdict
 from fracmesh.dimension import fit_dimension
 from fracmesh.montecarlo import fall_rate, resolution
 from fracmesh.robots import HOPPER, Robot
@@ -202,7 +202,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     title = "Table I: mesh sizes across seeds"
     if spec.get("per_agent"):
         df0, tests0, per0 = table_one_stats(spec["per_agent"], spec["boxes"], paper)
-        md += ["", scale_change_findings(df0, tests0, df, tests, pers=(per0, per))]
+        best = {"regimes": (spec["per_agent"], spec["regimes"]), "choice": spec["best"]} if spec.get("best") else None
+        md += ["", scale_change_findings(df0, tests0, df, tests, pers=(per0, per), best=best)]
         pool = atomic.read_json(spec["pool"]) if spec.get("pool") else {}
         regimes = ", ".join(dict.fromkeys(a.rsplit("_s", 1)[0] for a in pool.get("agents", [])))
         title = (f"Table I in one scale: every agent boxed in the pooled statistics of the {len(pool.get('agents', []))} "
@@ -245,10 +246,11 @@ def _common_seeds(per: dict, ra: str, rb: str) -> list[str]:
 
 
 def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.DataFrame, pooled_tests: list[dict],
-                          alpha: float = 0.05, pers: tuple[dict, dict] | None = None) -> str:
+                          alpha: float = 0.05, pers: tuple[dict, dict] | None = None, best: dict | None = None) -> str:
     """What boxing every agent in one scale changes: per comparison, at how many boxes the second regime's
-    geometric mean is below the first's in each agent's own scale and in the pooled one, and which tests
-    survive Holm in each (computed from the two tables)."""
+    geometric mean is below the first's in each agent's own scale and in the pooled one, which tests
+    survive Holm in each (computed from the two tables), and (``best``: {"regimes": (own, pooled) analyses,
+    "choice": the spec's ``best``}) where the pooled scale picks another best seed (``smallest_seed_change``)."""
     a, b = _orders(own, pers[0] if pers else None), _orders(pooled, pers[1] if pers else None)
     out, changed, flipped = [], [], set()
     for label, *_ in COMPARISONS:
@@ -279,27 +281,28 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         verdict += (f" At the boxes where it flips no test is significant at {alpha:g} after Holm in either scale (raw p "
                     + "–".join(f"{p:g}" for p in sorted({ps[0], ps[-1]})) + "): neither order was established, so the flip is between two orders the "
                     "data cannot tell apart.")
-    if pers:
-        out += smallest_seed_change(*pers, float(own.box.min()))
+    if best:
+        out += smallest_seed_change(*best["regimes"], best["choice"])
     return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
                           + "\n".join(out))
 
 
-def smallest_seed_change(own: dict, pooled: dict, box: float) -> list[str]:
-    """Per regime, the seed with the smallest mesh at ``box`` (how a best agent is chosen, in each agent's own
-    scale) in each scale, and where the pooled scale picks another (``own`` / ``pooled``: {(regime, box): {seed:
-    size}}, ties to the lower seed)."""
-    def smallest(per, r):
-        sizes = per.get((r, box)) or {}
-        return min(sizes, key=lambda k: (sizes[k], str(k))) if sizes else None
+def smallest_seed_change(own: dict, pooled: dict, best: dict) -> list[str]:
+    """Per regime that has a best agent (``best['regimes']``), the seed ``fracmesh.selection`` picks at ``best['box']``
+    in each agent's own scale (``own``: regime -> seed -> box -> analysis path) and in the pooled one (``pooled``),
+    and where the pooled scale picks another."""
+    box = str(best["box"])
 
-    regimes = [r for (r, b) in own if b == box and (r, b) in pooled]
-    moved = [f"{r.replace('_', ' ')} s{smallest(own, r)} → s{smallest(pooled, r)}" for r in regimes
-             if smallest(own, r) != smallest(pooled, r)]
+    def pick(regimes, r):
+        return selection.best_of({s: atomic.read_json(paths[box]) for s, paths in regimes[r].items()})
+
+    regimes = [r for r in best["regimes"] if r in own and r in pooled and own[r]]
     if not regimes:
         return []
-    return [f"- The smallest mesh at box {box:g}, by which a regime's best agent is chosen (in each agent's own scale): "
-            f"another seed's in the pooled scale in {len(moved)} of {findings.count(len(regimes), 'regime')}"
+    moved = [f"{r.replace('_', ' ')} s{pick(own, r)} → s{pick(pooled, r)}" for r in regimes
+             if pick(own, r) != pick(pooled, r)]
+    return [f"- The smallest mesh at box {best['box']:g}, by which a regime's best agent is chosen (in each agent's own "
+            f"scale): another seed's in the pooled scale in {len(moved)} of {findings.count(len(regimes), 'regime')}"
             + (f" ({'; '.join(moved)}): the best agents' analyses (Table II's, the MFPT validation, the sweep) would "
                "describe other agents in the common scale." if moved else ".")]
 
@@ -681,8 +684,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
              "mean over the own draw and those, with the Student-t 95 % interval of their logs (the spread between "
              "draws; ∞ where some draw's mesh never fails). " if any(c.startswith("draws_") for c in df) else "")
     shown = df.drop(columns=hidden)
-    shown["mc_mean"] = [("≥ " if pd.notna(lb) and bool(lb) else "") + _fmt(m, DIGITS.get("mc_mean", 1)) if pd.notna(m) else m
-                        for m, lb in zip(df.mc_mean, df.mc_lower_bound)]  # a censored mean is a bound, in the cell too
+    shown["mc_mean"] = [("≥ " if pd.notna(c) and c > 0 else "") + _fmt(m, DIGITS.get("mc_mean", 1)) if pd.notna(m) else m
+                        for m, c in zip(df.mc_mean, df.mc_censored)]  # a censored mean is a bound, in the cell too
     detail = _markdown(shown, "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
                        f"one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
@@ -696,8 +699,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "rollouts (round robin over the seed states) that fell within k, with its exact (Clopper-Pearson) 95 % interval: measured, with no "
                        f"rate assumed and no censoring; k, in brackets: {mfpt_tables.HORIZON_RULE} where its summary kept "
                        "survival counts, else its cap. "
-                       + (f"Monte Carlo of another case, of the same agent, strength and push distribution with a "
-                          f"higher cap and at least as many rollouts, so fewer of them censored: {'; '.join(shared)}. "
+                       + (f"Monte Carlo of another case, of the same agent (by name, or by the published selection of "
+                          f"its seed), strength and push distribution, with a higher cap and at least as many "
+                          f"rollouts (mc_censored says how many still reached it): {'; '.join(shared)}. "
                           if shared else "")
                        + (mfpt_tables.RESTRICTED_NOTE if any(c.endswith(mfpt_tables.RESTRICTED) for c in df) else "")
                        + (mfpt_tables.POSTERIOR_NOTE if any(c.endswith(("p_fall_lo", "p_fall_mesh_lo", "restricted_lo"))
