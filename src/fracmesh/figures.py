@@ -176,7 +176,8 @@ def mfpt(spec: dict, fig) -> None:
                 lo = np.array([r["exact_lo"] or np.nan for r in fin]) / mc["mc_mean"]
                 hi = np.array([r["exact_hi"] or np.nan for r in fin]) / mc["mc_mean"]
                 ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
-                            color=color, capsize=3, label=f"{est}: exact m [95 %{' between draws' if drawn else ''}]")
+                            color=color, capsize=3, label=f"{est}: exact m [95 %{' between draws' if drawn else ''}]"
+                            + (" ≤ (MC censored)" if bound else ""))
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
                     ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center",
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
