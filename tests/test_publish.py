@@ -84,6 +84,11 @@ def test_redraw_reads_the_published_copies_and_runs_nothing_else(tmp_path):
     cmds = redraw.redraw_commands(plan, exists=lambda p: p in published)
     assert [c[1] for c in cmds] == ["table", "figure", "results-page", "summary"]  # the mesh is not redrawn; pca has no mesh
     assert cmds[3][cmds[3].index("--out") + 1] == "reference/summary.md"
+    # the summary reads the published copy alone: an unpublished file is read from there (absent), no benchmarks
+    summary_plan = "fracmesh summary --spec " + shlex.quote(json.dumps({"agents": {"a": {
+        "seeds": "results/seeds/a.npz", "benchmarks": ["benchmarks/rules/mesh/a.tsv"]}}})) + " --out results/summary.md 2> l"
+    s_spec = json.loads(redraw.redraw_commands(summary_plan, exists=lambda p: False)[0][3])
+    assert s_spec["agents"]["a"] == {"seeds": "reference/seeds/a.npz", "benchmarks": []}
     names = lambda here: [c[3] for c in redraw.redraw_commands(plan, exists=lambda p: p in published | here)  # noqa: E731
                           if c[1] not in ("results-page", "summary")]
     assert names({"results/mesh/c.npz"}) == ["mesh_sizes", "new"]  # the high_res table's pca mesh b.npz is absent

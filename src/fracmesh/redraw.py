@@ -35,6 +35,13 @@ def _published(x, results: str, published: str, exists: Callable[[str], bool]):
     return x
 
 
+def _published_only(spec: dict, results: str, published: str) -> dict:
+    """A summary's spec reading the published copy alone: every results/ path its published copy (absent ones read
+    as absent), and no benchmark files (a published copy keeps none; a local run's would not be its timings)."""
+    spec = _published(spec, results, published, lambda p: True)
+    return {**spec, "agents": {a: {**v, "benchmarks": []} for a, v in spec.get("agents", {}).items()}}
+
+
 def _meshes(spec) -> list[str]:
     """The mesh files a spec reads (its ``mesh`` keys, at any depth)."""
     if isinstance(spec, dict):
@@ -66,7 +73,9 @@ def redraw_commands(plan: str, results: str = "results", published: str = "refer
     for argv in commands:
         new = argv[:2]
         for prev, arg in zip(argv[1:], argv[2:]):
-            if prev == "--spec":
+            if prev == "--spec" and argv[1] == "summary":  # only the published copy: no local run's files mixed in
+                arg = json.dumps(_published_only(json.loads(arg), results, published))
+            elif prev == "--spec":
                 arg = json.dumps(_published(json.loads(arg), results, published, there))
             elif prev.startswith("--out") and arg.startswith(results + "/"):
                 arg = published + arg[len(results):]
