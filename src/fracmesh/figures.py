@@ -140,6 +140,15 @@ def estimator_colours(labels) -> dict[str, str]:
     return out
 
 
+def _entries(axes) -> dict:
+    """{label: handle} of every labelled artist of ``axes``, each label once (its first panel's): one legend for all."""
+    named = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            named.setdefault(label, handle)
+    return named
+
+
 def mfpt(spec: dict, fig) -> None:
     """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
     colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
@@ -209,10 +218,7 @@ def mfpt(spec: dict, fig) -> None:
             if mc["mc_mean"] else "no Monte Carlo"
         ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}".replace(" (= ", "\n(= "), fontsize=8)  # a twin's name below
         ax.grid(True, which="both", alpha=0.3)
-    named = {}  # one legend under the panels, each entry once: in a panel it covered the points
-    for ax in axes[:len(shown)]:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            named.setdefault(label, handle)
+    named = _entries(axes[:len(shown)])  # one legend under the panels: in a panel it covered the points
     if named:
         fig.legend(list(named.values()), list(named), loc="lower center", ncol=4, fontsize=7, frameon=False,
                    bbox_to_anchor=(0.5, 0.04 if quiet else 0.0))
@@ -510,10 +516,7 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
     for ax in axes[::cols]:
         ax.set_ylabel(ylabel, fontsize=8)
     if data and len(axes) > len(data):  # a free panel: the legend there, off the data, of every panel's marks
-        marks = {}
-        for ax in axes[:len(data)]:
-            for h, label in zip(*ax.get_legend_handles_labels()):
-                marks.setdefault(label, h)
+        marks = _entries(axes[:len(data)])
         axes[len(data)].legend(list(marks.values()), list(marks), fontsize=7, loc="center")
     elif data:
         axes[0].legend(fontsize=6, loc=legend_at)

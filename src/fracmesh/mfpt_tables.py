@@ -465,7 +465,7 @@ def paper_validation_sentence(tol: float = 0.15, paper: dict = PAPER_VALIDATION)
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict, and the paper's own beside them."""
     rows = estimate_rows(spec["cases"])
-    paper = robots.get(spec.get("env", robots.HOPPER.env_id)) == robots.HOPPER  # the paper's robot: its value beside
+    paper = robots.of_spec(spec) == robots.HOPPER  # the paper's robot: its value beside ours
     sentences = findings_of(rows, spec["cases"]) + ("\n" + paper_validation_sentence() if paper else "")
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
                    findings.block(sentences) + "\n\n" + note(rows))
@@ -576,8 +576,8 @@ def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
                                                                           and not narrow(r) for r in fresh),
                "FALSE-SAFE": sum(bool(r.get("false_safe")) for r in fresh),
                "infinite": sum(r["mfpt_exact_seeds"] is None for r in fresh)}
-        fared += (f" The {findings.count(len(fresh), 'sampled estimate')} that {'fails' if len(fresh) == 1 else 'fail'} "
-                  f"it {'fails' if len(fresh) == 1 else 'fail'} on: "
+        verb = "fails" if len(fresh) == 1 else "fail"
+        fared += (f" The {findings.count(len(fresh), 'sampled estimate')} that {verb} it {verb} on: "
                   + ", ".join(f"{k} {v}" for k, v in why.items() if v) + " (an estimate can fail on several).")
     paper = [r for r in rows if passes_checks(r) and r["estimator"].startswith("paper")]
     p_checked, p_good = _record(paper, tol)

@@ -120,3 +120,8 @@ def get(env_id: str) -> Robot:
     if env_id not in ROBOTS:
         raise ValueError(f"unknown env {env_id!r}: one of {', '.join(ROBOTS)}")
     return ROBOTS[env_id]
+
+
+def of_spec(spec: dict) -> Robot:
+    """The robot a table's or figure's spec is for (``spec['env']``; the Hopper, the paper's, when absent)."""
+    return get(spec.get("env", HOPPER.env_id))

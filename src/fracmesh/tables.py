@@ -28,14 +28,9 @@ PAPER_MESH_SIZES = {  # Table I: mean mesh size over 10 seeds, 25 linear pushes
 PAPER_MESH_DIMS = {"standard_noise": ("1.38", "3.83"), "fractal_noise": ("1.16", "3.16")}
 
 
-def spec_robot(spec: dict) -> Robot:
-    """The robot a table's spec is for (``spec['env']``; the Hopper when absent)."""
-    return robots.get(spec.get("env", HOPPER.env_id))
-
-
 def paper_values(spec: dict, table: dict) -> dict:
     """The paper's values of a table, for a spec of its robot (Hopper); none for any other robot (``spec['env']``)."""
-    return table if spec_robot(spec) == HOPPER else {}
+    return table if robots.of_spec(spec) == HOPPER else {}
 
 
 def _sig(x: Any, digits: int = 3) -> str:
@@ -299,8 +294,8 @@ def smallest_seed_change(own: dict, pooled: dict, best: dict) -> list[str]:
     regimes = [r for r in best["regimes"] if r in own and r in pooled and own[r]]
     if not regimes:
         return []
-    moved = [f"{r.replace('_', ' ')} s{pick(own, r)} → s{pick(pooled, r)}" for r in regimes
-             if pick(own, r) != pick(pooled, r)]
+    picks = {r: (pick(own, r), pick(pooled, r)) for r in regimes}
+    moved = [f"{r.replace('_', ' ')} s{a} → s{b}" for r, (a, b) in picks.items() if a != b]
     return [f"- The smallest mesh at box {best['box']:g}, by which a regime's best agent is chosen (in each agent's own "
             f"scale): another seed's in the pooled scale in {len(moved)} of {findings.count(len(regimes), 'regime')}"
             + (f" ({'; '.join(moved)}): the best agents' analyses (Table II's, the MFPT validation, the sweep) would "
@@ -616,7 +611,7 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
 
 def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     """Mesh, MFPT and Monte Carlo per agent and push strength."""
-    robot, rows, starts = spec_robot(spec), [], []
+    robot, rows, starts = robots.of_spec(spec), [], []
     pushes = (spec.get("profile") or {}).get("n")  # the paper mesh's pushes per state
     shared = [f"{a} x{float(s):g}: {p['montecarlo_of']}" for a, per in spec["agents"].items() for s, p in per.items()
               if p.get("montecarlo_of")]
@@ -1050,7 +1045,7 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     return, whether it hops, Table I sizes, trajectory dim, and at the finest box the share of the mesh's
     transitions that fail and its exact MFPT (apexes); a sentence names the agents whose mesh fails in more than
     ``FALLING`` of them, whose small meshes count the states before a fall, not a robust gait."""
-    robot, rows, falling = spec_robot(spec), [], []
+    robot, rows, falling = robots.of_spec(spec), [], []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
