@@ -5,7 +5,8 @@ One target, the smoke config's MFPT validation of the fixture agent (seed states
 analyses, 2 Monte Carlo runs and 2 on the push set alone, one table: 10 jobs), runs locally and on the cluster; every job must be
 a COMPLETED SLURM job with the rule's cpus and memory, and the outputs must equal the local ones. On
 the way a running mesh job is cancelled (and resumed from its checkpoint), the controller is
-restarted under queued jobs, and a job is given too little memory.
+restarted under queued jobs, a job is given too little memory, and a job leaves a process behind
+that `slurm-cluster.sh down` must kill (the cluster's teardown checks that no job process outlives it).
 """
 
 import glob
@@ -50,6 +51,13 @@ def cluster(tmp_path_factory):
     for pid in pids:  # nothing the script started is left running
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
+    assert job_processes(d) == [], "processes of the cluster's jobs outlived it"
+
+
+def job_processes(d: str) -> list[int]:
+    """The pids of every live process of the cluster's jobs (those carrying its cluster name)."""
+    out = subprocess.run([SCRIPT, "job-processes", d], capture_output=True, text=True, check=True).stdout
+    return [int(pid) for pid in out.split()]
 
 
 def workflow(tmp_path_factory, name):
@@ -165,3 +173,21 @@ def test_a_job_over_its_memory_fails_naming_the_rule_and_the_limit(on_cluster, c
     slurm_log = re.search(r"log: [^\n]*?(\S+/slurm_logs/rule_analyse_mesh/\S+\.log) \(check", out)
     assert slurm_log, out[-3000:]
     assert re.search(r"exceeded memory limit \(\d+ > 41943040\)", open(slurm_log.group(1)).read())
+
+
+def test_a_process_a_cancelled_job_left_behind_is_found(cluster):
+    """A job's background process whose parent exits is reparented to init, out of its step's tracking
+    (proctrack/linuxproc): scancel does not reach it. `down` must (the cluster's teardown checks)."""
+    env, before = cluster["env"], set(job_processes(cluster["dir"]))
+
+    def ours() -> set[int]:  # this job's live processes
+        return set(job_processes(cluster["dir"])) - before
+
+    job = subprocess.run(["sbatch", "--parsable", "-c", "1", "--mem=100", "-o", os.devnull, "--wrap",
+                          "bash -c 'sleep 600 &'; sleep 600"], env=env, capture_output=True, text=True,
+                         check=True).stdout.strip()
+    wait_for("the job's two sleeps", lambda: len(ours()) >= 3)  # the batch shell and its two sleeps
+    subprocess.run(["scancel", job], env=env, check=True)
+    wait_for("the job's end", lambda: job not in subprocess.run(["squeue", "-h", "-o", "%i"], env=env,
+                                                                capture_output=True, text=True).stdout.split())
+    wait_for("the tracked processes killed, the orphan left", lambda: len(ours()) == 1, seconds=30)

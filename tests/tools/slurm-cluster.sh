@@ -4,8 +4,10 @@
 #   slurm-cluster.sh up DIR     install what is missing (Debian packages, as root), write the configs
 #                               under DIR, start munge, MariaDB, slurmdbd, slurmctld and slurmd, and
 #                               wait until the node is idle; prints `export SLURM_CONF=DIR/slurm.conf`
-#   slurm-cluster.sh down DIR   stop exactly the daemons `up` started (by the pids it recorded)
+#   slurm-cluster.sh down DIR   cancel its jobs, stop exactly the daemons `up` started (by the pids it
+#                               recorded) and kill what its jobs left running
 #   slurm-cluster.sh restart-controller DIR    stop slurmctld and start it again (a fault test)
+#   slurm-cluster.sh job-processes DIR         list the pids of every live process of its jobs
 #
 # Accounting is on (slurmdbd + MariaDB): Snakemake's SLURM executor polls job states with sacct.
 # Nothing is written outside DIR but the packages, munge's socket and /etc/slurm/slurm.conf (a link to
@@ -13,11 +15,14 @@
 # SLURM_CONF from the environment of the srun it starts inside a job, so srun reads the default path).
 # Ports 16817-16819 and 13307 on 127.0.0.1.
 set -euo pipefail
-cmd=${1:?usage: slurm-cluster.sh up|down|restart-controller DIR}
-D=$(realpath -m "${2:?usage: slurm-cluster.sh up|down|restart-controller DIR}")
+cmd=${1:?usage: slurm-cluster.sh up|down|restart-controller|job-processes DIR}
+D=$(realpath -m "${2:?usage: slurm-cluster.sh up|down|restart-controller|job-processes DIR}")
 PACKAGES="munge slurmctld slurmd slurmdbd slurm-client mariadb-server"
 NODE=$(hostname -s)
 export SLURM_CONF=$D/slurm.conf
+# a cluster name of DIR's own: every process of its jobs carries it (SLURM_CLUSTER_NAME), so `down`
+# finds them all, those that escaped their job step's tracking by being reparented to init included
+CLUSTER=fm$(printf %s "$D" | sha1sum | cut -c1-10)
 
 log() { echo "slurm-cluster: $*" >&2; }
 
@@ -48,7 +53,7 @@ write_configs() {
   cpus=$(nproc)
   mem=$(($(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024))
   cat > "$D/slurm.conf" <<EOF
-ClusterName=fracmesh
+ClusterName=$CLUSTER
 SlurmctldHost=$NODE(127.0.0.1)
 SlurmctldPort=16817
 SlurmdPort=16818
@@ -121,7 +126,7 @@ up() {
     "CREATE USER IF NOT EXISTS 'slurm'@'127.0.0.1' IDENTIFIED BY 'slurm'; GRANT ALL ON slurm_acct_db.* TO 'slurm'@'127.0.0.1';"
   start slurmdbd slurmdbd -D
   wait_for 30 slurmdbd sacctmgr -n list cluster
-  sacctmgr -i add cluster fracmesh > /dev/null 2>&1 || true
+  sacctmgr -i add cluster "$CLUSTER" > /dev/null 2>&1 || true
   if [ ! -e /etc/slurm/slurm.conf ]; then
     mkdir -p /etc/slurm && ln -s "$D/slurm.conf" /etc/slurm/slurm.conf && echo /etc/slurm/slurm.conf > "$D/pids/conf-link"
   elif [ "$(realpath /etc/slurm/slurm.conf)" != "$D/slurm.conf" ]; then
@@ -146,6 +151,14 @@ stop() {  # NAME: stop the daemon this script started, by its recorded pid
   rm -f "$f"
 }
 
+job_processes() {  # the pids of every live process of this cluster's jobs
+  local f
+  for f in /proc/[0-9]*/environ; do
+    grep -qxz "SLURM_CLUSTER_NAME=$CLUSTER" "$f" 2>/dev/null && basename "$(dirname "$f")"
+  done
+  return 0
+}
+
 down() {
   # cancel what is still queued or running, so no job outlives the cluster
   if [ -f "$D/pids/slurmctld" ] && timeout 10 scontrol ping >/dev/null 2>&1; then
@@ -157,6 +170,9 @@ down() {
   for pid in $(pgrep -x slurmstepd || true); do
     if tr '\0' '\n' < "/proc/$pid/environ" 2>/dev/null | grep -qx "SLURM_CONF=$SLURM_CONF"; then kill -9 "$pid"; fi
   done
+  # what the jobs started and left behind: a process whose parent exits is reparented to init, where
+  # proctrack/linuxproc no longer finds it, so neither scancel nor its step's end kills it
+  for pid in $(job_processes); do kill -9 "$pid" 2>/dev/null || true; done
   if [ -f "$D/pids/conf-link" ]; then rm -f "$(cat "$D/pids/conf-link")" "$D/pids/conf-link"; fi
   log "down: stopped the daemons started in $D"
 }
@@ -164,9 +180,10 @@ down() {
 case $cmd in
   up) up ;;
   down) down ;;
+  job-processes) job_processes ;;
   restart-controller)
     stop slurmctld
     start slurmctld slurmctld -D
     wait_for 60 slurmctld scontrol ping ;;
-  *) log "unknown command $cmd: up, down or restart-controller"; exit 2 ;;
+  *) log "unknown command $cmd: up, down, restart-controller or job-processes"; exit 2 ;;
 esac
