@@ -50,3 +50,11 @@ def test_decomposition_multiplies_back_to_the_total_error():
     assert sum(d[f"share {c}"] for c in verdict.CAUSES) == pytest.approx(1.0)
     assert d["dominant"] == "push set"
     assert verdict.decompose(58.4, None, 10.0, 10.0, 15.0)["dominant"] is None
+
+
+def test_the_split_at_the_push_set_is_the_decompositions_first_factor_and_the_rest():
+    push, mesh = verdict.split_at_pushset(mc_fresh=54.4, mc_pushset=439.0, estimate=1890.0)
+    assert push * mesh == pytest.approx(1890.0 / 54.4)
+    d = verdict.decompose(54.4, 439.0, 700.0, 1890.0, 2000.0)
+    assert push == pytest.approx(d["factor push set"])
+    assert mesh == pytest.approx(d["factor state discretisation"] * d["factor chain solve"])

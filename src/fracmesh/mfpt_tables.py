@@ -418,10 +418,11 @@ def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
         if ps.get("status") != "ok" or not ps.get("mean") or not verdict.mc_finite(mc) or not mine:
             continue
         ge, le = ("≥ ", "≤ ") if ps.get("lower_bound") else ("", "")
-        mesh = ", ".join(f"box {r['box']:g}: {le}{r['mfpt_exact_seeds'] / ps['mean']:.2f}" for r in mine)
+        splits = [(r["box"], *verdict.split_at_pushset(mc["mean"], ps["mean"], r["mfpt_exact_seeds"])) for r in mine]
+        mesh = ", ".join(f"box {box:g}: {le}{part:.2f}" for box, _, part in splits)
         parts.append(f"{case['agent']} x{float(case['strength']):g}: rollouts drawing only the mesh's own "
                      f"{case['profile']} pushes fall after {ge}{_g(ps['mean'])} apexes against {_g(mc['mean'])} with "
-                     f"fresh pushes, a factor {ge}{ps['mean'] / mc['mean']:.2f} from the push set alone; the mesh "
+                     f"fresh pushes, a factor {ge}{splits[0][1]:.2f} from the push set alone; the mesh "
                      f"÷ those rollouts (the rest of the ratio): {mesh}")
     return ("- **paper** estimate ÷ Monte Carlo = push set × mesh (the decomposition table below splits the mesh's part "
             "and redraws the push set): " + "; ".join(parts) + ".") if parts else ""
@@ -794,12 +795,14 @@ def bounded_sentence(df: pd.DataFrame) -> str:
     rows = df[df["pushset_lower"].notna() & df["mc_fresh"].notna() & df["exact_seeds"].notna()].to_dict("records")
     if not rows:
         return ""
-    return ("Where the push-set Monte Carlo is censored its bound bounds the split: " + "; ".join(
-        f"{_case_label(r)} ({r['profile']}) box {r['box']:g}: the exact MFPT {_g(r['exact_seeds'])} is "
-        f"×{r['exact_seeds'] / r['mc_fresh']:.3g} Monte Carlo's {_g(r['mc_fresh'])}; the push set alone makes "
-        f"≥ ×{r['pushset_lower'] / r['mc_fresh']:.3g} of it (push-set mean ≥ {_g(r['pushset_lower'])}, "
-        f"{int(r['pushset_censored'])} of {int(r['pushset_n'])} rollouts reached the cap of {int(r['pushset_cap'])}), "
-        f"the stages after it at most ×{r['exact_seeds'] / r['pushset_lower']:.3g}" for r in rows) + ".")
+    def split(r: dict) -> str:
+        push, mesh = verdict.split_at_pushset(r["mc_fresh"], r["pushset_lower"], r["exact_seeds"])
+        return (f"{_case_label(r)} ({r['profile']}) box {r['box']:g}: the exact MFPT {_g(r['exact_seeds'])} is "
+                f"×{push * mesh:.3g} Monte Carlo's {_g(r['mc_fresh'])}; the push set alone makes ≥ ×{push:.3g} of it "
+                f"(push-set mean ≥ {_g(r['pushset_lower'])}, {int(r['pushset_censored'])} of {int(r['pushset_n'])} "
+                f"rollouts reached the cap of {int(r['pushset_cap'])}), the stages after it at most ×{mesh:.3g}")
+
+    return "Where the push-set Monte Carlo is censored its bound bounds the split: " + "; ".join(map(split, rows)) + "."
 
 
 def _per_draw(r: dict, key: str) -> list:

@@ -86,6 +86,14 @@ def covers(ci: list[float] | None, mc: dict) -> bool | None:
     return bool(ci[1] >= mc["mean"] - se)
 
 
+def split_at_pushset(mc_fresh: float, mc_pushset: float, estimate: float) -> tuple[float, float]:
+    """A mesh estimate's error ÷ the fresh Monte Carlo, split at the push-set Monte Carlo (rollouts drawing only the
+    mesh's own pushes): (push set's factor mc_pushset / mc_fresh, the mesh's factor estimate / mc_pushset), whose
+    product is estimate / mc_fresh. A censored push-set mean (a lower bound) bounds the first from below and the
+    second from above. All in apexes."""
+    return mc_pushset / mc_fresh, estimate / mc_pushset
+
+
 def decompose(mc_fresh: float | None, mc_pushset: float | None, chain_mc: float | None,
               exact_seeds: float | None, eigen: float | None) -> dict[str, float | str | None]:
     """Factors of each cause (stage / previous stage), their shares of the total |log| error, and
