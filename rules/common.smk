@@ -538,25 +538,58 @@ def pushset_settings(w):
     return {**mc_settings(w), "cap": cap}
 
 
+def published_draws(agent, paths, settings=None):
+    """Whether a case's other-draw files are read from the published folder (``CV_ROOT``, convergence.analyses)
+    instead of computed in this run: where that folder is published, holds every one of ``paths`` (Monte Carlo ones,
+    with ``settings``, of those rollouts and cap, or skipped as censored) and is this run's agent's (a best agent's
+    only where its published selection is this run's, ``published_seed_of``). Read as they are: a changed push
+    profile is not seen (publish the draws of a run with it, `make reference-publish`)."""
+    if not CV_PUBLISHED or not paths or (agent in BEST_AGENTS and not published_seed_of(agent)):
+        return False
+    for p in paths:
+        if not os.path.exists(p):
+            return False
+        if settings is not None:
+            with open(p) as f:
+                mc = json.load(f)
+            if mc.get("status") != "skipped" and {"rollouts": mc.get("n"), "cap": mc.get("cap")} != settings:
+                return False
+    return True
+
+
+def drawn(paths_of, agent, settings=None):
+    """The other-draw files ``paths_of(root)`` of ``agent``: the published ones where ``published_draws``, else this
+    run's to compute."""
+    theirs = paths_of(CV_ROOT)
+    return theirs if CV_PUBLISHED and published_draws(agent, theirs, settings) else paths_of(RES)
+
+
+def draws_note(spec):
+    """``spec`` with ``draws_read_from``, the published folder, where some of its other-draw files are read from it."""
+    text = json.dumps(spec)
+    return {**spec, "draws_read_from": CV_ROOT} if CV_PUBLISHED and re.search(rf'"{re.escape(CV_ROOT)}/[^"]*/draw\d+/', text) else spec
+
+
 def spec_robustness(agents=None):
     """The robustness sweep (agent -> strength -> its paper analysis, Monte Carlo (``sweep_mc``; ``montecarlo_of``
     names another case's), other draws' analyses and the other estimators' analyses of robustness.estimators at the
     same box)."""
-    return {
+    return draws_note({
         "env": ENV,
         "profile": config["profiles"][RB["profile"]],  # for the pushes in newtons
         "agents": {
             a: {
                 fmt(s): {"analysis": analysis_path(a, RB["profile"], s, RB["box"]),
                          **sweep_mc(a, s),
-                         "draws": mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0)),
+                         "draws": drawn(lambda root: mesh_draw_paths(a, RB["profile"], s, RB["box"], RB.get("mesh_draws", 0),
+                                                                     root), a),
                          "estimates": {e: estimate_path(e, a, RB["profile"], s, RB["box"])
                                        for e in RB.get("estimators", ["paper"]) if e != "paper"}}
                 for s in RB["strengths"]
             }
             for a in (ROBUST_AGENTS if agents is None else agents)
         }
-    }
+    })
 
 
 def spec_baselines(agents=None):
@@ -619,7 +652,7 @@ def spec_mfpt(agent=None, pushset=False):
     """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition)."""
     agent = agent or MF["agent"]
     cases = [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset) for s in MF["strengths"]]
-    return {"env": ENV, "cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]}
+    return draws_note({"env": ENV, "cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]})
 
 
 def with_mesh_draws(case, draws):
@@ -627,7 +660,9 @@ def with_mesh_draws(case, draws):
     if "paper" not in case["estimators"]:
         return case
     box = max(case["estimators"]["paper"], key=float)
-    return {**case, "mesh_draws": {box: mesh_draw_paths(case["agent"], case["profile"], case["strength"], box, draws)}}
+    paths = drawn(lambda root: mesh_draw_paths(case["agent"], case["profile"], case["strength"], box, draws, root),
+                  case["agent"])
+    return {**case, "mesh_draws": {box: paths}}
 
 
 CV = config.get("convergence", {})
@@ -658,8 +693,10 @@ def spec_decomposition():
                              RB.get("mesh_draws", 0))
              for a in ROBUST_AGENTS for s in RB["strengths"]]
     for c in validation + sweep:
-        c["montecarlo_pushset_draws"] = pushset_draw_paths(c["agent"], c["profile"], c["strength"])
-    return {"cases": validation + sweep}
+        w = SimpleNamespace(agent=c["agent"], profile=c["profile"], strength=c["strength"])
+        c["montecarlo_pushset_draws"] = drawn(lambda root: pushset_draw_paths(w.agent, w.profile, w.strength, root),
+                                              w.agent, pushset_settings(w))
+    return draws_note({"cases": validation + sweep})
 
 
 def config_files():

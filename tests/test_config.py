@@ -180,3 +180,44 @@ def test_a_sweep_row_reads_a_convergence_cases_monte_carlo_of_its_agent_or_its_p
     spec = next(x for x in plan([{**case, "agent": "fractal_noise_s1", "cap": 200}], str(published))
                 if "table --which robustness" in x)
     assert "results/montecarlo/best_fractal_noise/random25/x30.json" in spec and "fractal_noise_s1" not in spec
+
+
+def test_other_draws_are_read_where_published_for_this_runs_agent_and_settings_else_computed(tmp_path):
+    """With the convergence analyses published (convergence.analyses), the sweep's other-draw mesh and push-set
+    Monte Carlo of an agent are read from there where every file is present, the Monte Carlo of this run's rollouts
+    and cap, and a best agent's only where the published selection is this run's; else the run plans its own."""
+    smoke = yaml.safe_load(open(os.path.join(ROOT, "config", "smoke.yaml")))
+    published = tmp_path / "published"
+
+    def put(rel, text):
+        (published / rel).parent.mkdir(parents=True, exist_ok=True)
+        (published / rel).write_text(text)
+
+    for agent in ("fixture", "best_fractal_noise"):
+        put(f"analysis/{agent}/random25/draw1/x15/box1.json", "{}")
+        put(f"montecarlo_pushset/{agent}/random25/draw1/x15.json", '{"status": "ok", "n": 20, "cap": 60}')
+    put("select/best_fractal_noise.json", '{"best": "fractal_noise_s0", "candidates": {"fractal_noise_s0": 9, '
+        '"fractal_noise_s1": 7}, "policy": "results/train/ars/fractal_noise/seed0/policy.npz"}')  # not this run's seeds
+
+    def plan():
+        p = tmp_path / "o.yaml"
+        p.write_text(yaml.safe_dump({**smoke, "robustness": {**smoke["robustness"], "profile": "random25", "mesh_draws": 1,
+                                                               "agents": ["fixture", "best_fractal_noise"]},
+                                     "convergence": {"cases": [], "analyses": str(published)}}))
+        out = subprocess.run([os.path.join(BIN, "snakemake"), "-n", "-p", "--forceall", "--configfile", str(p), "--",
+                              "results/tables/robustness.md", "results/tables/mfpt_decomposition.md"], cwd=ROOT,
+                             capture_output=True, text=True, env={**os.environ, "PATH": BIN + os.pathsep + os.environ["PATH"]})
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout
+
+    def planned(text, agent, strength):
+        return (f"--out results/montecarlo_pushset/{agent}/random25/draw1/x{strength}.json" in text,
+                f"results/mesh/{agent}/random25/draw1/x{strength}/box1.npz" in text)
+
+    text = plan()
+    assert planned(text, "fixture", 15) == (False, False)  # both read: no job
+    assert f"{published}/analysis/fixture/random25/draw1/x15/box1.json" in text and '"draws_read_from"' in text
+    assert planned(text, "fixture", 30) == (True, True)  # not published: computed
+    assert planned(text, "best_fractal_noise", 15) == (True, True)  # another selection's best agent: computed
+    put("montecarlo_pushset/fixture/random25/draw1/x15.json", '{"status": "ok", "n": 20, "cap": 30}')  # another cap
+    assert planned(plan(), "fixture", 15) == (True, False)

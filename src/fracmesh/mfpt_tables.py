@@ -463,13 +463,21 @@ def paper_validation_sentence(tol: float = 0.15, paper: dict = PAPER_VALIDATION)
             f"so by this table's rule {'a hit' if within and near else 'no hit'}.")
 
 
+def published_draws_sentence(spec: dict) -> str:
+    """Where the spec's other-draw files were read from a published folder (``spec['draws_read_from']``), the
+    sentence that says so (else '')."""
+    root = spec.get("draws_read_from")
+    return (f" The other draws' meshes and push-set Monte Carlo runs are read from {root}/, as an earlier run of "
+            "the same agents and settings published them, not recomputed in this run." if root else "")
+
+
 def validation(spec: dict) -> tuple[pd.DataFrame, str]:
     """Every MFPT estimate of the spec's cases with interval and verdict, and the paper's own beside them."""
     rows = estimate_rows(spec["cases"])
     paper = robots.of_spec(spec) == robots.HOPPER  # the paper's robot: its value beside ours
     sentences = findings_of(rows, spec["cases"]) + ("\n" + paper_validation_sentence() if paper else "")
     md = _markdown(_display(rows), "MFPT validation: mesh estimates against Monte Carlo",
-                   findings.block(sentences) + "\n\n" + note(rows))
+                   findings.block(sentences) + "\n\n" + note(rows) + published_draws_sentence(spec))
     return _csv_frame(rows), md
 
 
@@ -946,7 +954,8 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
             "the exact solve at the seed boxes to the quasi-stationary 1/(1 - λ₂), no part of the exact estimate's "
             "error." + "".join(" " + legend[c] for c in drawn if c in cols)
             + (" mc_pushset ≥: its rollouts were censored, a lower bound (the row's not split gives the push set's "
-               "factor it bounds)." if df["pushset_lower"].notna().any() else "") + shared_mc_note(df))
+               "factor it bounds)." if df["pushset_lower"].notna().any() else "") + shared_mc_note(df)
+            + published_draws_sentence(spec))
     return df, _markdown(show, "Where the mesh MFPT's error comes from", note)
 
 

@@ -706,7 +706,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "some rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
-                       "convergence check (see the MFPT convergence table).")
+                       "convergence check (see the MFPT convergence table)." + mfpt_tables.published_draws_sentence(spec))
     return df, onset + "\n#" + detail
 
 
