@@ -103,6 +103,13 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     assert labels and "within 15 % of Monte Carlo" not in labels and len(labels) == len(set(labels))
     assert len(fig.legends) == 1 and all(ax.get_legend() is None for ax in fig.axes)
     plt.close(fig)
+    # two estimators above the axis at one box (one never fails, one 35x): their labels sit apart, both above 1
+    fig = plt.figure()
+    figures.mfpt({"cases": [{**case, "estimators": {"paper": {"1": inf}, "sampled": {"1": high}}}]}, fig)
+    heights = {t.get_text(): t.xyann[1] for t in fig.axes[0].texts}
+    low, high_y = sorted(heights.values())
+    assert set(heights) == {"∞", "35x"} and high_y / low >= 1.5 and low > 1.0  # apart on the log axis, above 1
+    plt.close(fig)
 
 
 def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean(tmp_path):

@@ -149,6 +149,9 @@ def _entries(axes) -> dict:
     return named
 
 
+LABEL_STEP = 1.8  # the MFPT panels: how much lower each next estimator's labels of points above the axis sit
+
+
 def mfpt(spec: dict, fig) -> None:
     """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
     colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
@@ -173,11 +176,16 @@ def mfpt(spec: dict, fig) -> None:
         mc = sub[0]
         bound = bool(mc["mc_censored"])
         top = 10.0
+        above = [e for e in estimators if any(r["estimator"] == e and (
+            (r["mfpt_exact_seeds"] is None and r["never_fail"]) or (r["mfpt_exact_seeds"] is not None and mc["mc_mean"]
+                                                                    and r["mfpt_exact_seeds"] / mc["mc_mean"] > top))
+            for r in sub)]  # the estimators with labels above the axis: each at its own height, in this order
         for i, est in enumerate(estimators):
             pts = [r for r in sub if r["estimator"] == est]
             color = colours[est]
             drawn = "draws" in est  # the paper estimate over draws of its push set: its interval is between draws
             dodge = 1.03 ** (i - (len(estimators) - 1) / 2)  # estimators side by side at a shared box
+            label_y = top / 3 / LABEL_STEP ** (above.index(est) if est in above else 0)
             fin = [r for r in pts if r["mfpt_exact_seeds"] is not None]
             if fin and mc["mc_mean"]:
                 b = np.array([r["box"] for r in fin]) * dodge
@@ -188,7 +196,7 @@ def mfpt(spec: dict, fig) -> None:
                             color=color, capsize=3, label=f"{est}: exact m [95 %{' between draws' if drawn else ''}]"
                             + (" ≤ (MC censored)" if bound else ""))
                 for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
-                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, top / 2.5), ha="center",
+                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, label_y), ha="center",
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
                                 bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)  # on top of its bar, legible
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
@@ -199,7 +207,7 @@ def mfpt(spec: dict, fig) -> None:
                     ax.text(r["box"], 0.07, "incomplete\nmesh", ha="center", fontsize=6, color=color)
             inf = [r for r in pts if r["mfpt_exact_seeds"] is None and r["never_fail"]]
             for r in inf:
-                ax.annotate("∞", (r["box"] * dodge, top), xytext=(r["box"] * dodge, top / 3), ha="center", color=color,
+                ax.annotate("∞", (r["box"] * dodge, top), xytext=(r["box"] * dodge, label_y), ha="center", color=color,
                             arrowprops={"arrowstyle": "->", "color": color},
                             bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)
         ax.axhline(1.0, color="k", lw=1)
