@@ -191,15 +191,20 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     fig = plt.figure()
     figures.survival(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
-    assert [ax.get_title() for ax in shown] == ["a x30 (MC: 100, cap 100)"]
+    # the panel's numbers in its title: which line style is which box, the band's half-width, the rate
+    assert [ax.get_title() for ax in shown] == ["a x30 (MC: 100, cap 100)\nbox 0.9 solid, 0.7 dashed; band ±0.14; rate 0.066/apex"]
     bars = shown[0].containers[0]
     assert np.allclose(bars.lines[0].get_ydata(), [0.4, 0.7, 0.95, 0.99])
-    lines = {ln.get_label(): ln for ln in shown[0].lines if not ln.get_label().startswith("_")}
-    assert set(lines) == {"paper, box 0.9", "paper, box 0.7", "sampled, box 0.9", "constant rate 0.066/apex"}
-    band = next(c for c in shown[0].collections if c.get_label().startswith("the rollouts' simultaneous 95 % band"))
-    assert band.get_label() == "the rollouts' simultaneous 95 % band (±0.14)"  # sqrt(ln 40 / 200) for 100 rollouts
-    assert list(lines["paper, box 0.9"].get_xdata()) == [10, 20, 50, 100]  # not beyond the rollouts' cap
-    assert lines["paper, box 0.7"].get_linestyle() == "--" and lines["paper, box 0.9"].get_linestyle() == "-"
+    chains = [ln for ln in shown[0].lines if len(ln.get_xdata()) and ln.get_color() != "0.5" and ln.get_marker() == "o"]
+    paper, sampled = (figures.estimator_colours(["paper", "sampled"])[e] for e in ("paper", "sampled"))
+    style = {(ln.get_color(), ln.get_linestyle()): list(ln.get_xdata()) for ln in chains}
+    assert set(style) == {(paper, "-"), (paper, "--"), (sampled, "-")}  # box 0.9 solid for both estimators
+    assert style[(paper, "-")] == [10, 20, 50, 100]  # not beyond the rollouts' cap
+    # one legend under the panels, none in a panel (it covered the curves)
+    assert shown[0].get_legend() is None and len(fig.legends) == 1
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "the rollouts' simultaneous 95 % band (± in the title)", "constant rate of the rollouts' falls (in the title)",
+        "paper's chain", "sampled's chain", "Monte Carlo, share fallen [95 %]"]
     assert [t.get_text() for t in fig.texts] == [
         "No rollout fell within its cap in: c x1. No survival counts in the Monte Carlo of: b x1."]
     plt.close(fig)
@@ -209,7 +214,7 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     fig = plt.figure()
     figures.survival(spec, fig)
     a, d = [ax for ax in fig.axes if ax.axison]
-    colour = lambda ax: next(ln.get_color() for ln in ax.lines if ln.get_label() == "sampled, box 0.9")  # noqa: E731
+    colour = lambda ax: next(ln.get_color() for ln in ax.lines if ln.get_label() == "sampled's chain")  # noqa: E731
     assert colour(a) == colour(d) and d.get_ylabel() == ""  # one y label per row, on its first panel
     plt.close(fig)
 

@@ -149,6 +149,7 @@ def _entries(axes) -> dict:
     return named
 
 
+BOX_STYLES, BOX_STYLE_NAMES = ("-", "--", ":"), ("solid", "dashed", "dotted")  # survival: coarsest box to finest
 LABEL_STEP = 1.8  # the MFPT panels: how much lower each next estimator's labels of points above the axis sit
 
 
@@ -242,9 +243,10 @@ def survival(spec: dict, fig) -> None:
     """The chance of a fall within k apexes against k, one panel per MFPT case (agent, push strength): the
     share of Monte Carlo rollouts fallen within k (``falls_within`` of its summary) with its exact pointwise 95 %
     interval and its simultaneous 95 % band (grey, ``montecarlo.dkw_halfwidth``), each estimator's chain at each box (``fall_within`` of its analysis; one colour per estimator,
-    finer boxes dashed), and the constant-rate reading of the rollouts' falls, 1 - exp(-k r). Cases in which no
-    rollout fell, and those whose Monte Carlo holds no survival counts (run before it kept them), are named in a
-    sentence."""
+    one line style per box of the panel, coarsest solid), and the constant-rate reading of the rollouts' falls,
+    1 - exp(-k r). One legend under the panels (in a panel it covered the curves); each panel's numbers (its boxes'
+    line styles, band width, rate) in its title. Cases in which no rollout fell, and those whose Monte Carlo holds
+    no survival counts (run before it kept them), are named in a sentence."""
     from fracmesh.montecarlo import dkw_halfwidth, share_fallen
 
     cases = [(c, *mfpt_tables.case_survival(c)) for c in mfpt_tables.named_cases(spec)]
@@ -265,25 +267,31 @@ def survival(spec: dict, fig) -> None:
                     label="Monte Carlo, share fallen [95 %]", zorder=5)
         band = dkw_halfwidth(mc["n"])
         ax.fill_between(ks, np.clip(ci[:, 0] - band, 0, 1), np.clip(ci[:, 0] + band, 0, 1), color="0.85", zorder=0,
-                        label=f"the rollouts' simultaneous 95 % band (±{band:.2g})")
+                        label="the rollouts' simultaneous 95 % band (± in the title)")
         rate = fall_rate(mc["mean"], mc["n"], mc["censored"])[0]
         if rate:
             k = np.geomspace(ks[0], ks[-1], 50)
-            ax.plot(k, 1 - np.exp(-k * rate), ":", color="0.5", label=f"constant rate {rate:.2g}/apex")
-        for label, j, box, chain in chains:
+            ax.plot(k, 1 - np.exp(-k * rate), ":", color="0.5", label="constant rate of the rollouts' falls (in the title)")
+        boxes = sorted({box for _, _, box, _ in chains}, reverse=True)  # a line style per box of the panel
+        for label, _, box, chain in chains:
             pts = [(k, p) for k, p in chain.items() if k <= ks[-1]]
             if pts:
-                ax.plot(*zip(*pts), "o" + ("-" if j == 0 else "--" if j == 1 else ":"), color=colours[label], ms=3,
-                        label=f"{label}, box {box:g}")
+                ax.plot(*zip(*pts), "o", ls=BOX_STYLES[min(boxes.index(box), 2)], color=colours[label], ms=3)
+                ax.plot([], [], "o-", color=colours[label], ms=3, label=f"{label}'s chain")  # its colour, in the legend
         ax.set_xscale("log")
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel("apexes k")
+        styles = ", ".join(f"{b:g} {BOX_STYLE_NAMES[min(i, 2)]}" for i, b in enumerate(boxes))
         ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})".replace(
-            " (= ", "\n(= "), fontsize=8)
+            " (= ", "\n(= ") + f"\nbox {styles}; band ±{band:.2g}" + (f"; rate {rate:.2g}/apex" if rate else ""),
+            fontsize=7)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, loc="best", handlelength=3.5)  # long enough to tell solid, dashed and dotted apart
     for ax in axes[::cols]:
         ax.set_ylabel("P(fall within k apexes)")
+    named = _entries(axes[:len(shown)])
+    if named:
+        fig.legend(list(named.values()), list(named), loc="lower center", ncol=3, fontsize=7, frameon=False,
+                   bbox_to_anchor=(0.5, 0.04 if quiet or missing else 0.0))
     notes = ([f"No rollout fell within its cap in: {'; '.join(quiet)}"] if quiet else []) + (
         [f"No survival counts in the Monte Carlo of: {'; '.join(missing)}"] if missing else [])
     if notes:
