@@ -80,7 +80,8 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     fig = plt.figure()
     figures.mfpt({"cases": [case, quiet]}, fig)
     assert len(fig.axes) == 1  # the case where nothing falls is a sentence, not a panel
-    assert [t.get_text() for t in fig.axes[0].texts] == ["∞"]
+    # the mesh at box 1 never fails while all 100 rollouts fell: FALSE-SAFE, said in the panel
+    assert [t.get_text() for t in fig.axes[0].texts] == ["∞", "FALSE-SAFE: a mesh never fails (∞)\nwhile rollouts fall"]
     assert any("Nothing falls" in t.get_text() and "a x1" in t.get_text() for t in fig.texts)
     ys = [y for line in fig.axes[0].lines for y in line.get_ydata()]
     assert 9.0 / 11.0 in ys
@@ -99,6 +100,8 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     fig = plt.figure()
     figures.mfpt({"cases": [{**case, "montecarlo": bounded}, {**case, "montecarlo": bounded, "strength": "5",
                                                               "estimators": {"paper": {"1": inf}}}]}, fig)
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert texts.count("∞") == 2 and sum("FALSE-SAFE" in t for t in texts) == 2  # 70 of 100 fell: both panels
     labels = [t.get_text() for t in fig.legends[0].get_texts()]  # one legend for the figure, each entry once
     assert labels and "within 15 % of Monte Carlo" not in labels and len(labels) == len(set(labels))
     assert len(fig.legends) == 1 and all(ax.get_legend() is None for ax in fig.axes)
@@ -106,9 +109,18 @@ def test_mfpt_figure_draws_ratios_and_a_never_failing_mesh_as_an_arrow(tmp_path)
     # two estimators above the axis at one box (one never fails, one 35x): their labels sit apart, both above 1
     fig = plt.figure()
     figures.mfpt({"cases": [{**case, "estimators": {"paper": {"1": inf}, "sampled": {"1": high}}}]}, fig)
-    heights = {t.get_text(): t.xyann[1] for t in fig.axes[0].texts}
+    heights = {t.get_text(): t.xyann[1] for t in fig.axes[0].texts if hasattr(t, "xyann")}  # the arrows' labels
     low, high_y = sorted(heights.values())
     assert set(heights) == {"∞", "35x"} and high_y / low >= 1.5 and low > 1.0  # apart on the log axis, above 1
+    plt.close(fig)
+    # against a censored Monte Carlo a ratio beyond the axis is a bound: its arrow points down from the top; none of
+    # 100 rollouts fell, so a never-failing mesh there is not FALSE-SAFE
+    fig = plt.figure()
+    everyone = write(tmp_path, "e.json", {"status": "ok", "mean": 30.0, "stderr": 0.0, "n": 100, "censored": 100, "cap": 30})
+    figures.mfpt({"cases": [{**case, "montecarlo": everyone, "estimators": {"paper": {"1": high, "0.5": inf}}}]}, fig)
+    arrow = next(t for t in fig.axes[0].texts if t.get_text().startswith("≤"))
+    assert arrow.get_text() == "≤ 12.8x" and arrow.xy[1] < arrow.xyann[1]  # the tip below the text: down
+    assert not [t for t in fig.axes[0].texts if "FALSE" in t.get_text()]
     plt.close(fig)
 
 

@@ -156,8 +156,9 @@ LABEL_STEP = 1.8  # the MFPT panels: how much lower each next estimator's labels
 def mfpt(spec: dict, fig) -> None:
     """Mesh MFPT / Monte Carlo mean against box size, one panel per case (agent, push strength), one
     colour per estimator: exact MFPT at the seed boxes with its 95 % interval as an error bar, and
-    1/(1 - lambda_2) hollow. A mesh that never fails is an up-arrow at the panel's top, labelled ∞;
-    against a censored Monte Carlo (a lower bound) the ratio is an upper bound, drawn as a down-arrow.
+    1/(1 - lambda_2) hollow. A mesh that never fails is an up-arrow at the panel's top, labelled ∞ (red
+    FALSE-SAFE where rollouts fall); against a censored Monte Carlo (a lower bound) the ratio is an upper bound, drawn
+    as a down-pointing marker, and beyond the axis as an arrow down from its top.
     Cases in which nothing falls (no mesh fails, no rollout falls) are a sentence, not a panel."""
     from fracmesh import mfpt_tables
 
@@ -177,6 +178,7 @@ def mfpt(spec: dict, fig) -> None:
         mc = sub[0]
         bound = bool(mc["mc_censored"])
         top = 10.0
+        unsafe = False
         above = [e for e in estimators if any(r["estimator"] == e and (
             (r["mfpt_exact_seeds"] is None and r["never_fail"]) or (r["mfpt_exact_seeds"] is not None and mc["mc_mean"]
                                                                     and r["mfpt_exact_seeds"] / mc["mc_mean"] > top))
@@ -196,8 +198,10 @@ def mfpt(spec: dict, fig) -> None:
                 ax.errorbar(b, y, yerr=[np.clip(y - lo, 0, None), np.clip(hi - y, 0, None)], fmt="o-" if not bound else "v-",
                             color=color, capsize=3, label=f"{est}: exact m [95 %{' between draws' if drawn else ''}]"
                             + (" ≤ (MC censored)" if bound else ""))
-                for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow at its top, with the ratio
-                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", (bx, top * 1.4), xytext=(bx, label_y), ha="center",
+                for bx, v in zip(b[y > top], y[y > top]):  # above the axis: an arrow with the ratio; up: a value off
+                    # the top; down from the top: a bound (against a censored mean), the ratio anywhere below it
+                    tip, tail = ((bx, top * 1.4), (bx, label_y)) if not bound else ((bx, label_y), (bx, top * 1.3))
+                    ax.annotate(f"{'≤ ' if bound else ''}{v:.3g}x", tip, xytext=tail, ha="center", va="center",
                                 color=color, fontsize=7, arrowprops={"arrowstyle": "->", "color": color},
                                 bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)  # on top of its bar, legible
                 eig = [r for r in fin if r["mfpt_eigen"] is not None]
@@ -211,6 +215,10 @@ def mfpt(spec: dict, fig) -> None:
                 ax.annotate("∞", (r["box"] * dodge, top), xytext=(r["box"] * dodge, label_y), ha="center", color=color,
                             arrowprops={"arrowstyle": "->", "color": color},
                             bbox={"fc": "white", "ec": "none", "pad": 1.5}, zorder=10)
+            unsafe = unsafe or (bool(inf) and bool(mc["mc_n"]) and (mc["mc_censored"] or 0) < mc["mc_n"])
+        if unsafe:  # a mesh never fails while the rollouts fall: said once, in the panel's empty lower part
+            ax.text(0.5, 0.04, "FALSE-SAFE: a mesh never fails (∞)\nwhile rollouts fall", transform=ax.transAxes,
+                    ha="center", va="bottom", color="red", fontsize=7)
         ax.axhline(1.0, color="k", lw=1)
         if not bound:  # against a censored mean every ratio is an upper bound: no point can be told within 15 %
             ax.axhspan(0.85, 1.15, color="tab:green", alpha=0.15, label="within 15 % of Monte Carlo")

@@ -57,7 +57,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
             "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); *paper, n draws* (where the run built "
             "mfpt.mesh_draws): the paper estimate over n draws of its push set, with the interval between draws; "
-            "estimators side by side at a shared box; ∞ arrows: meshes that never fail; the band is ±15 % (none in a panel whose Monte Carlo is censored: there every ratio is an upper bound, down-pointing markers). A case in which nothing falls is named in a sentence, not drawn.",
+            "estimators side by side at a shared box; ∞ arrows: meshes that never fail (FALSE-SAFE in red in a panel whose rollouts fall); a ratio beyond the axis is an arrow up with its value; the band is ±15 % (none in a panel whose Monte Carlo is censored: there every ratio is an upper bound, down-pointing markers, and one beyond the axis an arrow down from the top with its ≤ value). A case in which nothing falls is named in a sentence, not drawn.",
     "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; the panel's coarsest box "
