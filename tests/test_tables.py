@@ -50,6 +50,10 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert np.isnan(df[df.regime == "fractal"].iloc[0]["p_standard_vs_standard_noise"])  # not in that test
     assert "| standard vs fractal | Wilcoxon (paired) | 0.25 / 0.5 |" in md
     assert "| standard | 0.4 | 100 | 120 | 140 |" in md
+    assert "| standard | 3 | 120.0 ± 20.0 (64.9); geo 119 [78.2, 181] |" in md
+    # a capped mesh (a lower bound) makes both means lower bounds, shown without a spread
+    spec["regimes"]["standard"]["2"]["0.4"] = write(tmp_path, "capped.json", analysis(140, complete=False))
+    assert "| standard | 3 | ≥ 120.0 (64.9); geo ≥ 119 [1 of 3 capped] |" in tables.mesh_sizes(spec)[1]
     assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
     # its interval: the t interval of the logs (4.605, 4.787, 4.942: mean 4.778, s 0.1684, t(0.975, 2) = 4.303), so
     # exp(4.778 -+ 4.303 x 0.1684 / sqrt 3) reaches beyond the three sizes, as a bootstrap of them cannot

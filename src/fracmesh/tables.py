@@ -158,10 +158,12 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         cells = []
         for b in spec["boxes"]:
             r = df[(df.regime == regime) & (df.box == float(b))].iloc[0]
-            cell = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])}); geo {_sig(r['geo_mean'])}"
-                    + (f" [{_sig(r['geo_lo'])}, {_sig(r['geo_hi'])}]" if pd.notna(r["geo_lo"]) else ""))
-            if r["incomplete"]:
-                cell += f" [{r['incomplete']} incomplete]"
+            if r["incomplete"]:  # some sizes are lower bounds: so are both means, and no spread of them bounds anything
+                cell = (f"≥ {_fmt(r['mean'])} ({_fmt(r['paper'])}); geo ≥ {_sig(r['geo_mean'])} "
+                        f"[{r['incomplete']} of {int(r['seeds'])} capped]")
+            else:
+                cell = (f"{_fmt(r['mean'])} ± {_fmt(r['std'])} ({_fmt(r['paper'])}); geo {_sig(r['geo_mean'])}"
+                        + (f" [{_sig(r['geo_lo'])}, {_sig(r['geo_hi'])}]" if pd.notna(r["geo_lo"]) else ""))
             cells.append(cell)
         n = int(df[df.regime == regime].seeds.min())
         md.append(f"| {regime} | {n} | " + " | ".join(cells) + " |")
@@ -209,7 +211,9 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
             "interval over seeds (the Student-t interval of the logs, exponentiated; a percentile bootstrap of so few "
             "seeds under-covers). An incomplete mesh (stopped by a size or time limit) counts with its "
-            "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative.\n\n"
+            "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative. "
+            "≥ [k of n capped]: k of the seeds' meshes are such bounds, so both means are lower bounds, shown without "
+            "a std or interval (a spread of bounds bounds nothing).\n\n"
             + "\n".join(md) + "\n")
     return df, text
 
