@@ -446,6 +446,15 @@ def test_robustness_shows_no_mesh_for_an_agent_that_does_not_hop(tmp_path):
     df, md = tables.robustness(spec)
     assert "| faller | 1 | n/a | n/a |" in md and "| hopper | 1 | 7 | yes |" in md
     assert "| faller | no | n/a |" in md and "| hopper | yes |" in md
+    # every rollout reached the cap: the mean is a bound and the cap's zero spread is no std or SE
+    capped = write(tmp_path, "cap.json", {"status": "ok", "mean": 100.0, "std": 0.0, "stderr": 0.0, "n": 10,
+                                          "censored": 10, "cap": 100})
+    spec["agents"]["hopper"]["1"]["montecarlo"] = capped
+    md = tables.robustness(spec)[1]
+    row = next(ln for ln in md.splitlines() if ln.startswith("| hopper | 1 |"))
+    head = next(ln for ln in md.splitlines() if ln.startswith("| agent | strength |") and "mc_std" in ln)
+    cells = dict(zip([c.strip() for c in head.split("|")], [c.strip() for c in row.split("|")]))
+    assert (cells["mc_mean"], cells["mc_std"], cells["mc_stderr"]) == ("≥ 100.0", "n/a", "n/a")
 
 
 def test_robustness_shows_each_mesh_on_other_push_set_draws_and_whether_a_false_safe_one_fails_there(tmp_path):

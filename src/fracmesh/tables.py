@@ -685,6 +685,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
     shown = df.drop(columns=hidden)
     shown["mc_mean"] = [("≥ " if pd.notna(c) and c > 0 else "") + _fmt(m, DIGITS.get("mc_mean", 1)) if pd.notna(m) else m
                         for m, c in zip(df.mc_mean, df.mc_censored)]  # a censored mean is a bound, in the cell too
+    every = (df.mc_censored == df.mc_n) & df.mc_n.notna()  # no rollout fell: a std or SE of the cap is no spread
+    for col in ("mc_std", "mc_stderr"):
+        shown[col] = [None if e else v for v, e in zip(shown[col], every)]
     detail = _markdown(shown, "Per agent and strength",
                        f"MFPT in apexes ({robot.cycle}s). push (N): the magnitudes of the pushes at that strength, "
                        f"one at every apex, held for the step map's push duration. n_states and complete n/a: the agent {no_gait(robot)}, "
@@ -707,7 +710,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                                                             for c in df) else "")
                        + "mc_lost_apex (where the Monte Carlo recorded it): how many of its failures were a lost "
                        "apex (no apex within the step map's limit while upright), not a fall. mc_lower_bound (≥ before mc_mean): "
-                       "some rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound. verdict: "
+                       "some rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound (mc_std and mc_stderr "
+                       "n/a where every rollout did: the cap has no spread). verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
                        f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table)." + mfpt_tables.published_draws_sentence(spec))
