@@ -1037,3 +1037,16 @@ def test_the_common_scale_says_where_it_picks_another_best_seed(tmp_path):
         "seed's in the pooled scale in 1 of 2 regimes (standard s3 → s10): the best agents' analyses (Table II's, the "
         "MFPT validation, the sweep) would describe other agents in the common scale."]
     assert tables.smallest_seed_change(own, own, best)[0].endswith("in the pooled scale in 0 of 2 regimes.")
+
+
+def test_table_one_reports_equal_geometric_means_as_a_tie_not_an_order(tmp_path):
+    # fractal noise's seeds are fractal's in another order: equal geometric means at 0.4, below at 0.3
+    sizes = {"standard": {"0.4": [100, 120, 140], "0.3": [200, 220, 240]}, "fractal": {"0.4": [10, 20, 30], "0.3": [40, 50, 60]},
+             "standard_noise": {"0.4": [90, 95, 99], "0.3": [190, 195, 199]},
+             "fractal_noise": {"0.4": [30, 20, 10], "0.3": [20, 25, 30]}}
+    spec = {"boxes": [0.4, 0.3], "regimes": {r: {str(s): {b: write(tmp_path, f"{r}{s}_{b}.json", analysis(v[s]))
+                                                          for b, v in by_box.items()} for s in range(3)}
+                                             for r, by_box in sizes.items()}}
+    md = tables.mesh_sizes(spec)[1]
+    assert ("- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 2 boxes; the two "
+            "are equal at 0.4.") in md

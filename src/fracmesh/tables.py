@@ -218,8 +218,13 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     return df, text
 
 
-def _orders(df: pd.DataFrame, per: dict | None = None) -> dict[tuple[str, float], bool]:
-    """{(comparison, box): whether regime b's geometric mean is below regime a's} of a Table I. With
+def _below(gb: float, ga: float) -> bool | None:
+    """Whether ``gb`` is below ``ga``; None where they are equal (a tie is no order)."""
+    return None if math.isclose(gb, ga, rel_tol=1e-9) else gb < ga
+
+
+def _orders(df: pd.DataFrame, per: dict | None = None) -> dict[tuple[str, float], bool | None]:
+    """{(comparison, box): whether regime b's geometric mean is below regime a's (None: equal)} of a Table I. With
     ``per`` ({(regime, box): {seed: n}}), a paired comparison's means are over the seeds both regimes have."""
     geo = {(r.regime, r.box): r.geo_mean for r in df.itertuples() if r.geo_mean is not None and pd.notna(r.geo_mean)}
     out = {}
@@ -232,9 +237,9 @@ def _orders(df: pd.DataFrame, per: dict | None = None) -> dict[tuple[str, float]
                 if not common:
                     continue
                 ga, gb = (float(np.exp(np.mean(np.log([per[r, b][k] for k in common])))) for r in (ra, rb))
-                out[label, b] = gb < ga
+                out[label, b] = _below(gb, ga)
             else:
-                out[label, b] = geo[rb, b] < geo[ra, b]
+                out[label, b] = _below(geo[rb, b], geo[ra, b])
     return out
 
 
@@ -256,14 +261,18 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         keys = [k for k in a if k[0] == label and k in b]
         if not keys:
             continue
-        na, nb = sum(a[k] for k in keys), sum(b[k] for k in keys)
-        flips = [k[1] for k in keys if a[k] != b[k]]
-        if flips:
+        na, nb = sum(a[k] is True for k in keys), sum(b[k] is True for k in keys)
+        flips = [k[1] for k in keys if None not in (a[k], b[k]) and a[k] != b[k]]
+        moved = [k[1] for k in keys if a[k] != b[k]]  # the flips, and an order to or from a tie
+        if moved:
             changed.append(label)
-            flipped |= {(label, x) for x in flips}
+            flipped |= {(label, x) for x in moved}
+        ties = [f"{_boxes([k[1] for k in keys if o[k] is None])} in the {name}" for o, name in
+                ((a, "own scales"), (b, "pooled scale")) if any(o[k] is None for k in keys)]
         out.append(f"- {label}: the second's geometric mean is below at {na} of {len(keys)} boxes in each agent's "
                    f"own scale, {nb} of {len(keys)} in the pooled scale"
-                   + (f" (the order flips at {_boxes(flips)})" if flips else "") + ".")
+                   + (f" (the order flips at {_boxes(flips)})" if flips else "")
+                   + (f"; the two are equal at {' and '.join(ties)}" if ties else "") + ".")
     sig = [{(t["comparison"], t["box"]) for t in ts if t["p_holm"] is not None and t["p_holm"] < alpha}
            for ts in (own_tests, pooled_tests)]
     out.append(f"- Tests significant at {alpha:g} after Holm: {len(sig[0])} in the own scales, {len(sig[1])} in the "
@@ -363,6 +372,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         if not both:
             continue
         lower = [b for b in both if orders[label, b]]
+        tied = [b for b in both if orders[label, b] is None]
         common = _common_seeds(per, ra, rb) if paired and per is not None else None
 
         def counted(regime: str, b: float) -> set[str]:  # the capped seeds that regime's compared mean counts
@@ -370,13 +380,14 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
             return c & set(common) if common is not None else c
 
         # where the smaller geometric mean counts capped meshes (lower bounds), the order may be the other way
-        unsure = [b for b in both if counted(rb if orders[label, b] else ra, b)]
+        unsure = [b for b in both if orders[label, b] is not None and counted(rb if orders[label, b] else ra, b)]
         n_a, n_b = (int(df[(df.regime == r)].seeds.max()) for r in (ra, rb))
         over = (f" (paired: over the {len(common)} seed{'s' if len(common) != 1 else ''} both have, "
                 f"{', '.join('s' + k for k in common)})" if common is not None and n_a != n_b else "")
         out.append(f"- {label}{over}: {rb.replace('_', ' ')}'s geometric mean is below {ra.replace('_', ' ')}'s at "
-                   f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower])})"
-                                                          if 0 < len(lower) < len(both) else "")
+                   f"{len(lower)} of {len(both)} boxes" + (f" (not at {_boxes([b for b in both if b not in lower + tied])})"
+                                                          if 0 < len(lower) < len(both) - len(tied) else "")
+                   + (f"; the two are equal at {_boxes(tied)}" if tied else "")
                    + (f"; at {_boxes(unsure)} the smaller one counts capped meshes, so that order is a bound only"
                       if unsure else "") + ".")
     vs = df[df.paper.notna() & df["mean"].notna()] if against_paper else df.iloc[:0]
