@@ -50,6 +50,11 @@ def test_decomposition_multiplies_back_to_the_total_error():
     assert sum(d[f"share {c}"] for c in verdict.CAUSES) == pytest.approx(1.0)
     assert d["dominant"] == "push set"
     assert verdict.decompose(58.4, None, 10.0, 10.0, 15.0)["dominant"] is None
+    # two causes of near-equal size are a tie (best_fractal x20: push set 1.664, state discretisation 1.662)
+    tie = verdict.decompose(mc_fresh=10.0, mc_pushset=16.64, chain_mc=16.64 * 1.662, exact_seeds=16.64 * 1.662 * 1.01,
+                            eigen=16.64 * 1.662 * 1.01 * 1.05)
+    assert tie["dominant"] == "push set ≈ state discretisation"
+    assert verdict.largest_cause({"a": 1.0, "b": 0.5}) == "a" and verdict.largest_cause({"a": 1.0, "b": 0.95}) == "a ≈ b"
 
 
 def test_the_split_at_the_push_set_is_the_decompositions_first_factor_and_the_rest():

@@ -768,11 +768,12 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     mass = _shares(logs)
     top = max(mass, key=mass.get)
     f = split[f"factor {top}"]
-    largest = logs.idxmax(axis=1).value_counts()
+    largest = logs.apply(lambda r: verdict.largest_cause({c[len("factor "):]: v for c, v in r.items()}), axis=1).value_counts()
     out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the "
            f"{findings.count(len(cases), 'split case')} (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
            "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
-           + ", ".join(f"{c[len('factor '):]} in {n}" for c, n in largest.items()) + f" of {len(cases)}; {top}'s factor "
+           + ", ".join(f"{c} in {n}" for c, n in largest.items()) + f" of {len(cases)} (a ≈ b: within "
+           f"{verdict.TIE:g}x of each other in |log factor|, a tie); {top}'s factor "
            f"ranges {f.min():.2f}–{f.max():.2f}. Shares: " + ", ".join(f"{c} {v:.0%}" for c, v in mass.items())
            + f". {findings.rows(len(df) - len(split))} could not be split (column not split says why)."]
     fast = [c for c in cases if c["mc_fresh"] < verdict.DEGENERATE_MC]
@@ -949,7 +950,7 @@ def decomposition(spec: dict) -> tuple[pd.DataFrame, str]:
             "chain_mc, Monte Carlo of the mesh's chain from the seed boxes, which for one representative per box "
             "is the snapped process (true dynamics from each box's representative); exact_seeds, the exact solve "
             "at the seed boxes; eigen, 1/(1 - λ₂). factor: stage / previous stage; share: |log factor| over the "
-            "sum of |log factors|. The four factors multiply to eigen ÷ mc_fresh, the paper's estimate; the first "
+            "sum of |log factors|; dominant: the cause of the largest (a ≈ b: the next within " + f"{verdict.TIE:g}" + "x of it, a tie). The four factors multiply to eigen ÷ mc_fresh, the paper's estimate; the first "
             "three to exact_seeds ÷ mc_fresh, the estimate the other MFPT tables show: start states is the step from "
             "the exact solve at the seed boxes to the quasi-stationary 1/(1 - λ₂), no part of the exact estimate's "
             "error." + "".join(" " + legend[c] for c in drawn if c in cols)

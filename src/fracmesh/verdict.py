@@ -94,6 +94,16 @@ def split_at_pushset(mc_fresh: float, mc_pushset: float, estimate: float) -> tup
     return mc_pushset / mc_fresh, estimate / mc_pushset
 
 
+TIE = 1.1  # a cause is the largest only where its |log factor| is at least this times the next one's
+
+
+def largest_cause(logs: dict[str, float]) -> str:
+    """The cause with the largest |log factor|, or 'A ≈ B' where the next one's is within ``TIE`` of it (a tie:
+    1.66 against 1.66 names no cause)."""
+    first, second = sorted(logs, key=logs.get, reverse=True)[:2]
+    return first if logs[first] >= TIE * logs[second] else f"{first} ≈ {second}"
+
+
 def decompose(mc_fresh: float | None, mc_pushset: float | None, chain_mc: float | None,
               exact_seeds: float | None, eigen: float | None) -> dict[str, float | str | None]:
     """Factors of each cause (stage / previous stage), their shares of the total |log| error, and
@@ -109,5 +119,5 @@ def decompose(mc_fresh: float | None, mc_pushset: float | None, chain_mc: float 
     complete = len(logs) == len(CAUSES) and total > 0
     for c in CAUSES:
         out[f"share {c}"] = logs[c] / total if complete else None
-    out["dominant"] = max(logs, key=logs.get) if complete else None
+    out["dominant"] = largest_cause(logs) if complete else None
     return out
