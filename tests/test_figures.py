@@ -312,3 +312,15 @@ def test_the_mesh_size_figure_draws_each_agents_fit_with_the_slope_table_two_rep
     assert np.allclose(fit.get_ydata(), [10 / b**2 for b in fit.get_xdata()], rtol=0.02)  # through the meshes
     assert ax.xaxis_inverted() and [t.get_text() for t in ax.get_xticklabels()] == ["0.05", "0.1", "0.2", "0.4", "0.8"]
     plt.close(fig)
+
+
+def test_the_same_figure_drawn_twice_has_the_same_bytes(tmp_path):
+    # a redraw that changes nothing must leave reference/figures unchanged in git: no creation date in the PDF
+    analyses = {str(b): write(tmp_path, f"{b}.json", {"status": "ok", "complete": True, "n_states": round(10 / b**2)})
+                for b in (0.4, 0.2, 0.1)}
+    outs = []
+    for k in range(2):
+        png, pdf = tmp_path / f"f{k}.png", tmp_path / f"f{k}.pdf"
+        figures.main("mesh_sizes", {"agents": {"a": analyses}}, str(png), str(pdf))
+        outs.append((png.read_bytes(), pdf.read_bytes()))
+    assert outs[0] == outs[1] and b"CreationDate" not in outs[0][1]

@@ -671,5 +671,6 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     fig.tight_layout(rect=(0, bottom, 1, 1))
     for out in (out_png, out_pdf):
         with atomic.atomic_path(out) as tmp:
-            fig.savefig(tmp, dpi=130, format=out.rsplit(".", 1)[1])
+            fmt = out.rsplit(".", 1)[1]  # no creation date in a PDF: the same figure gives the same bytes
+            fig.savefig(tmp, dpi=130, format=fmt, metadata={"CreationDate": None} if fmt == "pdf" else None)
     plt.close(fig)

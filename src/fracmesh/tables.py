@@ -1096,7 +1096,9 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                          "that end in failure (a fall or a lost apex; < 1% where some but under half a percent do), "
                          "and its exact MFPT from the seed boxes in apexes (with its 95 % "
                          "interval where the analysis drew one; ∞: the chain from the seeds can reach states that "
-                         "never fail; n/a for an incomplete "
+                         "never lead to a fall under these 25 fixed pushes; no claim of safety: other transitions "
+                         "of the same mesh may fail (the failing column), and the agent's rollouts under fresh "
+                         "random pushes may fall, as the robustness table measures; n/a for an incomplete "
                          "mesh). eval_return: 10 noiseless episodes.\n\n"
                          + findings.block("Findings (computed from this table):\n\n" + said))
 
