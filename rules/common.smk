@@ -797,6 +797,12 @@ def spec_pca():
     return {"mesh": mesh_path(p["agent"], p["profile"], p.get("strength", 1), p["box"]), "start": config["chain"]["start"]}
 
 
+def spec_transition():
+    """The transition matrices drawn: the high-resolution mesh's and, where it is another, the PCA's (one with failures)."""
+    meshes = {spec_high_res()["mesh"]: mesh_label(HR), spec_pca()["mesh"]: mesh_label(config.get("pca", HR))}
+    return {"panels": [{"mesh": m, "label": label} for m, label in meshes.items()]}
+
+
 def spec_learning():
     """The training curves (metrics.csv) of every ARS run."""
     return {"order": REGIMES, "regimes": {r: {str(s): trained_path("ars", r, s, "metrics.csv") for s in SEEDS_OF[r]}
@@ -820,7 +826,7 @@ FIGURE_SPECS = {
     "survival": spec_mfpt,
     "convergence": spec_convergence,
     "convergence_survival": spec_convergence,
-    "transition_matrix": spec_high_res,
+    "transition_matrix": spec_transition,
     "mass": spec_high_res,
     "pca": spec_pca,
     "robustness": spec_robustness,

@@ -33,16 +33,16 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     assert "Monte Carlo, censored: ≥ (arrow)" in labels and "mesh exact MFPT [95 %], own push set" in labels
     # no fall in 100 x 100 apexes: the rate is below 3.689e-4 (exact 95 %), so an MFPT above 2711 looks like never
     res = next(ln for ln in shown[0].lines if ln.get_label().startswith("Monte Carlo's resolution"))
-    assert np.allclose(res.get_ydata(), [1e4 / 3.6889], rtol=1e-4)
+    assert np.allclose(res.get_ydata(), [1e4 / 3.6889] * 2, rtol=1e-4) and res.get_xdata()[0] < 1 < res.get_xdata()[1]
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
     # five agents on a 4-wide grid, one of them false-safe (never fails at x1 while its rollouts fall): every
-    # panel without one below it has its own x label, and the false-safe panel says so
+    # panel has its own x label, and the false-safe panel says so
     spec = {"agents": {f"a{k}": {"1": {"analysis": safe if k == 2 else fails, "montecarlo": fell}} for k in range(5)}}
     fig = plt.figure()
     figures.robustness(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
-    assert [bool(ax.get_xlabel()) for ax in shown] == [False, True, True, True, True]
+    assert all(ax.get_xlabel() for ax in shown)
     assert [t.get_text() for t in shown[2].texts if "FALSE" in t.get_text()] == ["∞\nFALSE-\nSAFE"]
     assert not [t for ax in shown if ax is not shown[2] for t in ax.texts if "FALSE" in t.get_text()]
     plt.close(fig)
@@ -57,13 +57,23 @@ def test_robustness_has_a_panel_per_agent_with_arrows_for_what_is_not_a_value(tm
     figures.robustness(spec, fig)
     a0, a1, a2 = [ax for ax in fig.axes if ax.axison][:3]
     assert [t.get_text() for t in a2.texts if t.get_text()] == ["∞ 2/3\nFALSE-\nSAFE"]
-    assert [t.get_text() for t in a1.texts if t.get_text()] == ["∞ 1/3\nother\ndraws\nFALSE-\nSAFE"]
+    (only,) = [t for t in a1.texts if t.get_text()]  # only another draw never fails: over the crosses, not the circle
+    assert only.get_text() == "∞ 1/3\nFALSE-\nSAFE" and np.isclose(only.get_position()[0], figures.DODGE["draws"])
     line = next(ln for ln in a2.lines if ln.get_label() == "mesh on another push-set draw")
     assert list(line.get_ydata()) == [10.0] and np.allclose(line.get_xdata(), [figures.DODGE["draws"]])
     crosses = next(ln for ln in a0.lines if ln.get_label() == "mesh on another push-set draw")
     assert list(crosses.get_ydata()) == [10.0, 1.5e4] and "2e+04" in [t.get_text() for t in a0.texts]
     diamond = next(c for c in a0.containers if c.get_label() == "mesh over the push-set draws [95 %]")
     assert np.allclose(diamond.lines[0].get_ydata(), [(10 * 10 * 2e4) ** (1 / 3)])
+    plt.close(fig)
+    # two strengths without a fall, in 100 and in 1000 rollouts of 100 apexes: each its own resolution, over its marks
+    many = write(tmp_path, "many.json", {"status": "ok", "mean": 100.0, "stderr": 0.0, "censored": 1000, "n": 1000, "cap": 100})
+    spec = {"agents": {"hops": {"1": {"analysis": safe, "montecarlo": capped}, "10": {"analysis": safe, "montecarlo": many}}}}
+    fig = plt.figure()
+    figures.robustness(spec, fig)
+    dashes = [ln for ln in fig.axes[0].lines if ln.get_linestyle() == "--"]
+    assert [round(ln.get_ydata()[0]) for ln in dashes] == [2711, 27109]
+    assert [ln.get_xdata()[0] < s < ln.get_xdata()[1] for ln, s in zip(dashes, (1, 10))] == [True, True]
     plt.close(fig)
 
 
@@ -145,6 +155,26 @@ def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean
     assert len(bound) == 1 and list(bound[0].get_xdata()) == [0.4, 0.3]
     assert not [line for line in fra.lines if line.get_label() == "mean over capped meshes: a lower bound"]
     plt.close(fig)
+    # ten seeds at boxes 0.4 and 0.3, three of them stopped by the cap at 2500 at 0.3: one arrow there, counted "3×";
+    # the geometric mean over them is marked a bound too; the seeds of 0.4 all sit on the coarse side of 0.3's
+    sizes = {"0.4": [10 + k for k in range(10)], "0.3": [20 + k for k in range(7)] + [2500] * 3}
+    spec = {"env": "Hopper-v5", "boxes": [0.4, 0.3], "order": ["standard"],
+            "regimes": {"standard": {str(k): {b: write(tmp_path, f"ten{k}{b}.json", {"status": "ok", "n_states": v[k],
+                                                                                    "complete": v[k] < 2500})
+                                              for b, v in sizes.items()} for k in range(10)}}}
+    fig = plt.figure()
+    figures.table_one(spec, fig)
+    (ax,) = fig.axes
+    assert len([t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]) == 1
+    assert [t.get_text() for t in ax.texts if t.get_text()] == ["3×"]
+    seed_x = {round(float(b), 1): [line.get_xdata()[0] for line in ax.lines if line.get_marker() == "o"
+                                   and line.get_ydata()[0] in sizes[b]] for b in sizes}
+    assert len(seed_x[0.4]) == 10 and min(seed_x[0.4]) > max(seed_x[0.3])
+    hollow = [line for line in ax.lines if line.get_marker() == "^" and line.get_markerfacecolor() == "white"]
+    geo = next(line for line in ax.lines if line.get_label() == "geometric mean (ours)")
+    assert sorted(len(line.get_xdata()) for line in hollow) == [1, 1] and geo.get_ydata()[1] in \
+        [line.get_ydata()[0] for line in hollow]
+    plt.close(fig)
 
 
 def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_failing_and_censored_included(tmp_path):
@@ -171,7 +201,8 @@ def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_fail
     assert list(mc.lines[0].get_ydata()) == [0.0, 1.0, 1.0]
     assert not [t for t in shown[0].texts if "FALSE" in t.get_text()]  # x1's never-failing mesh: no rollout fell
     # each strength's k under its tick (no survival counts: the cap)
-    assert [t.get_text() for t in shown[0].get_xticklabels()] == ["1\nk 100", "30\nk 100", "40\nk 100"]
+    assert [t.get_text() for t in shown[0].get_xticklabels()] == ["1\n100", "30\n100", "40\n100"]
+    assert shown[0].get_xlabel().endswith("under it: k (apexes)")
     plt.close(fig)
     # two agents whose rollouts last differently long: each panel's ticks name its own k
     short = write(tmp_path, "short.json", {"status": "ok", "mean": 12.0, "stderr": 1.0, "censored": 0, "n": 100, "cap": 100,
@@ -180,8 +211,8 @@ def test_the_chance_of_a_fall_within_the_cap_is_a_point_for_every_row_never_fail
     fig = plt.figure()
     figures.fall_within(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
-    assert [t.get_text() for t in shown[1].get_xticklabels()] == ["30\nk 10"]
-    assert [t.get_text() for t in shown[0].get_xticklabels()][0] == "1\nk 100"
+    assert [t.get_text() for t in shown[1].get_xticklabels()] == ["30\n10"]
+    assert [t.get_text() for t in shown[0].get_xticklabels()][0] == "1\n100"
     assert any("No gait" in t.get_text() and "no_data" in t.get_text() for t in fig.texts)
     plt.close(fig)
 
@@ -324,3 +355,23 @@ def test_the_same_figure_drawn_twice_has_the_same_bytes(tmp_path):
         figures.main("mesh_sizes", {"agents": {"a": analyses}}, str(png), str(pdf))
         outs.append((png.read_bytes(), pdf.read_bytes()))
     assert outs[0] == outs[1] and b"CreationDate" not in outs[0][1]
+
+
+def test_the_transition_matrix_marks_the_failure_column_and_counts_the_states_that_reach_it(tmp_path):
+    from fracmesh.experiments import key_points
+    from fracmesh.mesh import Mesh, box_keys
+
+    # three states: 1 fails under one push of two, 2 under both, 3 never (it goes to 1 and to itself)
+    states = np.random.default_rng(0).normal(size=(3, 12))
+    keys = box_keys(key_points(states), np.zeros(11), np.ones(11), 0.01)
+    trans = np.array([[0, 1], [0, 0], [1, 3]], np.int32)
+    Mesh(states, keys, trans, states[:1], np.zeros((2, 2)), 0.01, np.zeros(11), np.ones(11), 3, True,
+         {"env": "Hopper-v5"}).save(tmp_path / "m.npz")
+    fig = plt.figure()
+    figures.transition_matrix({"panels": [{"mesh": str(tmp_path / "m.npz"), "label": "toy"}] * 2}, fig)
+    assert len(fig.axes) == 2
+    ax = fig.axes[0]
+    assert ax.get_title().startswith("toy\nT: 3 states; 2 of them fail with some push")
+    red = next(ln for ln in ax.lines if ln.get_color() == "red")
+    assert list(red.get_xdata()) == [0, 0, 0] and sorted(red.get_ydata()) == [0, 1, 2]  # the absorbing row 0 too
+    plt.close(fig)

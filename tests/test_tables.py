@@ -1,5 +1,6 @@
 """The report tables: Markdown rendering, Table I statistics, failure onset, MFPT validation."""
 
+import re
 import json
 
 import numpy as np
@@ -223,6 +224,10 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
             "box 0.5: 1.02 (hit), box 0.3: 1.00 (hit). The cheapest hit of each case: a x30 (box 0.5, 90 states, cost "
             "not recorded: 51 [47, 55] against 50; converged).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[8]  # the exact cell is never bare
+    # a point above its own interval (few falls seen): the per-box ratio says so, with the interval's ratios
+    above = {"0.9": analysis(10, mfpt_exact_seeds=100.0, mfpt_exact_ci=[20.0, 80.0], never_fail=0)}
+    assert ("a x30: box 0.9: 2.00 (the point above its own 95 % interval, ×0.4–1.6)." in
+            mfpt_tables.validation({"cases": [_case(tmp_path, mc, above)]})[1])
     # the chance of a fall within the Monte Carlo's cap of 500: all 100 rollouts fell, [0.964, 1]; a mesh that
     # computed it at 500 shows its own, one that did not shows n/a
     per_box["0.9"]["fall_within"] = {"apexes": [100, 500], "p": [0.7, 0.999]}
@@ -422,7 +427,7 @@ def test_decomposition_shows_the_paper_mesh_rebuilt_on_other_push_set_draws(tmp_
     case["montecarlo_pushset"] = {"p": mc("pcens.json", 60.0, censored=5)}
     md = mfpt_tables.decomposition({"cases": [case]})[1]
     # own: no finite push-set factor; draws 0.31 / 0.80, 0.32 / 0.90 (the censored third left out): x1.1
-    assert "nan" not in md.split("| case |")[1] and "| a x30 box 0.9 | 0.30 | 0.31, 0.32, 1.20 | " in md and "| ×1.1 | ×4.0 |" in md
+    assert not re.search(r"\bnan\b", md.split("| case |")[1]) and "| a x30 box 0.9 | 0.30 | 0.31, 0.32, 1.20 | " in md and "| ×1.1 | ×4.0 |" in md
     # an agent that falls at once is in the table but not in the counts; two cases on one profile share one draw
     fast = {**_case(tmp_path, mc("fast.json", 1.5), {"1": analysis(3, mfpt_exact_seeds=1.5, never_fail=0)}), "agent": "fast"}
     fast["mesh_draws"] = {"1": [write(tmp_path, "f1.json", analysis(3, mfpt_exact_seeds=1.5, never_fail=0))]}
@@ -677,6 +682,10 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     assert ("within them in 0; its 95 % interval (1 row) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(
         tables.failure_onset(df), df)
+    df["exact_hi"] = [None, 15.0, None, None, None]  # the point 18 above its own interval [8, 15]: the interval's ratio
+    assert ("mesh ÷ MC ranges 2–2 (the point lies above its own 95 % interval in 1 row, its ratio an overstatement: the "
+            "interval's, a x10: ×0.889–1.67), above it") in tables.onset_findings(tables.failure_onset(df), df)
+    df["exact_hi"] = [None, 30.0, None, None, None]
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
     assert "in 0 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them in 1;" in tables.onset_findings(
         tables.failure_onset(df), df)

@@ -53,11 +53,20 @@ def mesh_sizes(spec: dict, ax) -> None:
     ax.grid(True, which="major", alpha=0.3)
 
 
+def _spread(boxes: list, k: int, n: int) -> float:
+    """The factor that sets seed ``k`` of ``n`` beside its box on a log axis: the seeds of a box span a third of the
+    log gap to the nearest other box, so no two boxes' seeds interleave."""
+    logs = np.log(sorted(float(b) for b in boxes))
+    span = np.min(np.diff(logs)) / 3 if len(logs) > 1 else 0.1
+    return float(np.exp(span * (k / (n - 1) - 0.5))) if n > 1 else 1.0
+
+
 def table_one(spec: dict, fig) -> None:
     """Table I as points: per regime a panel of each seed's mesh size against box size (log axes; seeds
     spread a little along x so equal sizes stay visible), an incomplete mesh (a lower bound) as an
-    up-arrow, our arithmetic mean as a solid line against the paper's (Hopper only) dashed, a mean that
-    counts capped meshes marked ▲ (a lower bound), and the geometric mean dotted. ``spec`` is Table I's
+    up-arrow (one per size, with a count where several seeds stop at the same cap), our arithmetic mean as a solid
+    line against the paper's (Hopper only) dashed, the geometric mean dotted, and either mean that counts capped
+    meshes marked with a hollow triangle (a lower bound). ``spec`` is Table I's
     (``tables.mesh_sizes``)."""
     from fracmesh.tables import PAPER_MESH_SIZES, paper_values
 
@@ -72,16 +81,22 @@ def table_one(spec: dict, fig) -> None:
         for b in boxes:
             box = float(b)
             rs = [atomic.read_json(paths[str(b)]) for paths in seeds]
+            bounds: dict[int, list[float]] = {}  # capped meshes by size: one arrow each size, with their count
             for k, r in enumerate(rs):
                 if r["status"] != "ok" or r["n_states"] <= 0:
                     continue
-                x, n = box * (1 + 0.04 * (k - (len(rs) - 1) / 2)), r["n_states"]
+                x, n = box * _spread(boxes, k, len(rs)), r["n_states"]
                 if r["complete"]:
                     ax.plot([x], [n], "o", color=f"C{i}", alpha=0.6, mfc="none")
                 else:
-                    ax.annotate("", (x, n * 1.8), xytext=(x, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
-                    ax.plot([x], [n], "^", color=f"C{i}")
+                    bounds.setdefault(n, []).append(x)
                 top = max(top, n)
+            for n, at in bounds.items():
+                x = float(np.exp(np.mean(np.log(at))))
+                ax.annotate("", (x, n * 1.8), xytext=(x, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
+                ax.plot([x], [n], "^", color=f"C{i}")
+                if len(at) > 1:
+                    ax.text(x / 1.03, n * 1.25, f"{len(at)}×", color=f"C{i}", fontsize=7, ha="left", va="bottom")
             ok = [r for r in rs if r["status"] == "ok" and r["n_states"] > 0]
             mean.append(float(np.mean([r["n_states"] for r in ok])) if ok else np.nan)
             geo.append(float(np.exp(np.mean(np.log([r["n_states"] for r in ok])))) if ok else np.nan)
@@ -91,6 +106,8 @@ def table_one(spec: dict, fig) -> None:
         ax.plot([x for x, c in zip(xs, capped) if c], [m for m, c in zip(mean, capped) if c], "^", color=f"C{i}",
                 ms=9, mfc="white", label="mean over capped meshes: a lower bound" if any(capped) else None)
         ax.plot(xs, geo, ":", color=f"C{i}", lw=1, label="geometric mean (ours)")
+        ax.plot([x for x, c in zip(xs, capped) if c], [g for g, c in zip(geo, capped) if c], "^", color=f"C{i}",
+                ms=6, mfc="white")  # a lower bound too
         if regime in paper:
             pb = sorted(paper[regime], reverse=True)
             ax.plot(pb, [paper[regime][b] for b in pb], "k--", label="paper's mean")
@@ -106,9 +123,9 @@ def table_one(spec: dict, fig) -> None:
     from matplotlib.lines import Line2D
 
     key = [Line2D([], [], color="0.3", marker="o", mfc="none", ls="", label="a seed's mesh"),
-           Line2D([], [], color="0.3", marker="^", ls="", label="a seed's mesh stopped by the size cap (≥, arrow)"),
+           Line2D([], [], color="0.3", marker="^", ls="", label="a seed's mesh stopped by the size cap (≥, arrow; k×: k seeds)"),
            Line2D([], [], color="0.3", ls="-", label="mean (ours)"),
-           Line2D([], [], color="0.3", marker="^", mfc="white", ms=9, ls="", label="a mean over capped meshes (≥)"),
+           Line2D([], [], color="0.3", marker="^", mfc="white", ms=9, ls="", label="a mean over capped meshes (≥; big: arithmetic, small: geometric)"),
            Line2D([], [], color="0.3", ls=":", label="geometric mean (ours)"),
            Line2D([], [], color="k", ls="--", label="paper's mean")]
     fig.legend(handles=key, loc="lower center", ncol=3, fontsize=7, frameon=False)
@@ -228,6 +245,9 @@ def mfpt(spec: dict, fig) -> None:
         boxes = sorted({r["box"] for r in sub}, reverse=True)
         ax.set_xlim(boxes[0] * 1.25, boxes[-1] / 1.25)  # coarse to fine, left to right
         ax.set_xticks(boxes, [f"{b:g}" for b in boxes])
+        reach = 1.03 ** ((len(estimators) - 1) / 2) * 1.02  # a box's marks side by side: one grey band per box
+        for box in {r["box"] for r in sub}:
+            ax.axvspan(box / reach, box * reach, color="0.9", zorder=0, lw=0)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("box size (training σ units), finer →")
         ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
@@ -309,21 +329,28 @@ def survival(spec: dict, fig) -> None:
                      ha="center", transform=axes[0].transAxes)
 
 
-def transition_matrix(spec: dict, ax) -> None:
-    """Sparsity pattern of T (all non-zeros alike)."""
-    m = Mesh.load(spec["mesh"])
-    if m.n_states == 0:
-        ax.text(0.5, 0.5, "agent does not hop: no mesh", ha="center")
-        return
-    T = markov.transition_matrix(m)
-    ax.spy(T, markersize=max(0.05, 200 / max(T.shape[0], 1)), color="k")
-    col0 = T[1:, 0].nnz
-    ax.axvline(0, color="red", lw=2, alpha=0.5)
-    ax.xaxis.set_label_position("top")
-    ax.set_xlabel("to state j (discovery order)")
-    ax.set_ylabel("from state i (discovery order)")
-    ax.set_title(f"T: {m.n_states} states, box {m.box_size:g}; {col0} states fail with some push\n"
-                 "red line: column 0, the absorbing failure state", fontsize=9, y=-0.14)
+def transition_matrix(spec: dict, fig) -> None:
+    """Sparsity pattern of T (all non-zeros alike), one panel per mesh of ``spec["panels"]`` ([{"mesh": path,
+    "label": words}]: the high-resolution mesh, and the PCA's, which has failures); column 0, the absorbing
+    failure state, shaded red with its non-zeros in red."""
+    panels = spec["panels"]
+    for ax, p in zip(np.atleast_1d(fig.subplots(1, len(panels), squeeze=False)).ravel(), panels):
+        m = Mesh.load(p["mesh"])
+        if m.n_states == 0:
+            ax.text(0.5, 0.5, "agent does not hop: no mesh", ha="center")
+            continue
+        T = markov.transition_matrix(m)
+        size = max(0.05, 200 / max(T.shape[0], 1))
+        ax.spy(T, markersize=size, color="k")
+        fails = T[:, 0].nonzero()[0]
+        width = max(1.0, 0.012 * T.shape[0])  # the failure column, wide enough to see beside the spine
+        ax.axvspan(-0.5, -0.5 + width, color="red", alpha=0.2, lw=0)
+        ax.plot(np.zeros(len(fails)), fails, "s", color="red", ms=max(size, 1.5), mew=0)
+        ax.xaxis.set_label_position("top")
+        ax.set_xlabel("to state j (discovery order); j = 0: failure", fontsize=8)
+        ax.set_ylabel("from state i (discovery order)", fontsize=8)
+        ax.set_title(f"{p['label']}\nT: {m.n_states} states; {len(fails) - (0 in fails)} of them fail with some push "
+                     "(red, column 0)", fontsize=8, y=-0.16)
 
 
 def mass(spec: dict, ax) -> None:
@@ -396,7 +423,7 @@ def pca(spec: dict, fig) -> None:
         flux = (m.transitions == 0).sum(axis=1).astype(float)
     red = failure_states(m, spec["start"])
     fails = flux > 0
-    ax.scatter(*pc[~fails].T, s=2, c="0.6", alpha=0.4, label="no failing push")
+    ax.scatter(*pc[~fails].T, s=7, c="0.45", alpha=0.7, label="no failing push")
     if fails.any():
         c = flux[fails] / flux.sum()
         pts = ax.scatter(*pc[fails].T, s=8, c=c, cmap="inferno_r", norm=mcolors.LogNorm(c.max() * 1e-6, c.max(), clip=True),
@@ -436,10 +463,11 @@ def robustness(spec: dict, fig) -> None:
             if verdict.mc_falls(mc[i]):  # some fell before the cap: how many, beside the bound
                 ax.text(x[i] / 1.04, mc[i]["mean"], f"{mc[i]['n'] - mc[i]['censored']}/{mc[i]['n']}\nfell", ha="right",
                         va="center", fontsize=5, color="tab:green")
-        quiet = [(mc[i]["cap"], mc[i]["n"]) for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
-        if quiet:  # no fall in n x cap apexes: the rate's exact 95 % bound; MFPTs above its inverse look like never
-            ax.axhline(max(resolution(n, c) for c, n in quiet), color="0.4", ls="--", lw=0.8,
-                       label="Monte Carlo's resolution: above it, not told from never")
+        quiet = [i for i in ok if mc[i].get("censored") == mc[i].get("n") and mc[i].get("cap")]
+        for k, i in enumerate(quiet):  # no fall in n x cap apexes at this strength: the rate's exact 95 % bound's
+            # inverse, a dash over this strength's marks (strengths differ in rollouts); above it looks like never
+            ax.plot([x[i] / 1.12, x[i] * 1.3], [resolution(mc[i]["n"], mc[i]["cap"])] * 2, color="0.4", ls="--", lw=0.8,
+                    label="Monte Carlo's resolution: above it, not told from never" if k == 0 else None)
         own = mfpt_tables.draw_mfpts(an)
         _exact_bars(ax, x, an, DODGE["own"], "o", ESTIMATOR_COLOURS["paper"], "mesh exact MFPT [95 %], own push set")
         colours = estimator_colours(["paper", *est])
@@ -472,8 +500,7 @@ def robustness(spec: dict, fig) -> None:
             unsafe = verdict.mc_falls(mc[i])  # rollouts fall where some draw's mesh says never: false-safe
             mine = math.isinf(own[i] or 0)  # the own mesh never fails (blue), or only other draws (orange)
             color = "red" if unsafe else "tab:blue" if mine else "tab:orange"
-            label = ("∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("" if mine else "\nother\ndraws")
-                     + ("\nFALSE-\nSAFE" if unsafe else ""))
+            label = "∞" + (f" {n_inf}/{len(ms)}" if drawn[i] else "") + ("\nFALSE-\nSAFE" if unsafe else "")
             ax.text(x[i] * DODGE["own" if mine else "draws"], top * 3.5, label, ha="center", va="center", color=color, fontsize=6)
         ax.set_yscale("log")
         ax.set_ylim(0.8, top * 12)
@@ -535,8 +562,7 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
         ax.axis("off")
     for k, ax in enumerate(axes[:len(data)]):
         ax.xaxis.set_tick_params(labelbottom=True)  # every panel reads on its own (sharex hides inner ticks)
-        if k + cols >= len(data):  # the lowest panel of its column: the axis label
-            ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
+        ax.set_xlabel("push strength (x the paper's N)", fontsize=8)
     for ax in axes[::cols]:
         ax.set_ylabel(ylabel, fontsize=8)
     if data and len(axes) > len(data):  # a free panel: the legend there, off the data, of every panel's marks
@@ -587,9 +613,12 @@ def fall_within(spec: dict, fig) -> None:
         _false_safe_marks(ax, [(x[i] * DODGE["own"], an[i], mc[i]) for i in ok], 0.22)
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")
-    for ax, (agent, x, *_) in zip(axes, data):  # each strength's k under its tick
-        ax.set_xticks(x, [f"{v:g}" + (f"\nk {horizons[agent][v]:g}" if v in horizons[agent] else "") for v in x])
+    for ax, (agent, x, *_) in zip(axes, data):  # each strength's k under its tick (a number alone: "k 500" and
+        # "k 50" under x20 and x30 ran into each other), said in the axis label
+        ax.set_xticks(x, [f"{v:g}" + (f"\n{horizons[agent][v]:g}" if v in horizons[agent] else "") for v in x])
         ax.tick_params(axis="x", labelsize=7)
+        if horizons[agent]:
+            ax.set_xlabel("push strength (x the paper's N)\nunder it: k (apexes)", fontsize=8)
 
 
 def _false_safe_marks(ax, marks: list[tuple[float, dict, dict]], height: float) -> None:
@@ -639,11 +668,12 @@ def learning_curves(spec: dict, fig) -> None:
     ax_d.set_ylabel("$D_m$ of full-length rollouts")
     ax_d.grid(True, alpha=0.3)
     if ax_d.lines:
+        ax_d.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
         ax_d.legend(fontsize=7)
 
 
-AXES = {"mesh_sizes": mesh_sizes, "transition_matrix": transition_matrix, "mass": mass}
-FIGS = {"table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness,
+AXES = {"mesh_sizes": mesh_sizes, "mass": mass}
+FIGS = {"transition_matrix": transition_matrix, "table_one": table_one, "mfpt": mfpt, "convergence": mfpt, "pca": pca, "learning_curves": learning_curves, "robustness": robustness,
         "fall_within": fall_within, "survival": survival, "convergence_survival": survival}
 
 
@@ -655,7 +685,7 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
     wide = which in ("learning_curves", "table_one", *SWEEP_FIGURES) or (
-        which in CASE_FIGURES and len(spec.get("cases", [])) > 1)
+        which in CASE_FIGURES and len(spec.get("cases", [])) > 1) or len(spec.get("panels", [])) > 1
     panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in CASE_FIGURES \
         else len(spec.get("agents", {})) if which in SWEEP_FIGURES else 1
     height = 3.2 * -(-panels // 4) + 0.6 if which in (*SWEEP_FIGURES, *CASE_FIGURES) else 4.5

@@ -488,14 +488,19 @@ def _hit(r: dict, tol: float) -> bool:
 
 def _ratios_by_box(rs: list[dict], tol: float) -> str:
     """'box 1 (random25): 0.63, box 0.9: 0.76 (hit), ...': each estimate of one case ÷ Monte Carlo, coarsest box
-    first (the profile named where the case has several), a never-failing one as ∞."""
+    first (the profile named where the case has several), a never-failing one as ∞, and where the point lies above its
+    own interval, the ratios of the interval's ends."""
     several = len({r["profile"] for r in rs}) > 1
     parts = []
     for r in sorted(rs, key=lambda r: (r["profile"], -r["box"])):
         ratio = "∞" if r["exact_over_mc"] is None and r["never_fail"] else (
             "n/a" if r["exact_over_mc"] is None else f"{r['exact_over_mc']:.2f}")
+        ci, m = r.get("_ci"), r["mfpt_exact_seeds"]
+        above = m is not None and ci and ci[1] is not None and m > ci[1] and r["mc_mean"]
         parts.append(f"box {r['box']:g}" + (f" ({r['profile']})" if several else "") + f": {ratio}"
-                     + (" (hit)" if _hit(r, tol) else ""))
+                     + (" (hit)" if _hit(r, tol) else "")
+                     + (f" (the point above its own 95 % interval, ×{ci[0] / r['mc_mean']:.3g}–{ci[1] / r['mc_mean']:.3g})"
+                        if above else ""))
     return ", ".join(parts)
 
 

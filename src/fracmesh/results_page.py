@@ -50,14 +50,14 @@ CAPTIONS = {  # what each figure shows, under it on the page
            "red: the fewest states that carry 99 % of the failures. The flux is the mesh chain's: where that chain's "
            "MFPT is far from the rollouts' (the MFPT tables give this mesh's), it ranks where the mesh fails, not "
            "surely where the robot does.",
-    "transition_matrix": "The high-resolution mesh's transition matrix: a dot where state i (row) reaches state j "
-                         "(column) under some push, states in discovery order; column 0, marked, is the absorbing "
-                         "failure state: empty where no state of the mesh fails, which the figure's footer and the "
-                         "section's numbers then say.",
+    "transition_matrix": "Transition matrices: a dot where state i (row) reaches state j (column) under some push, "
+                         "states in discovery order; column 0, shaded red with its dots in red, is the absorbing failure "
+                         "state. Left the high-resolution mesh's (empty column 0 where none of its states fails, as "
+                         "the panel's footer then says), right the failure PCA's mesh, which has failures.",
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "
             "with its 95 % posterior interval (filled), 1/(1 − λ₂) (hollow); *paper, n draws* (where the run built "
             "mfpt.mesh_draws): the paper estimate over n draws of its push set, with the interval between draws; "
-            "estimators side by side at a shared box; ∞ arrows: meshes that never fail (FALSE-SAFE in red in a panel whose rollouts fall); a ratio beyond the axis is an arrow up with its value; the band is ±15 % (none in a panel whose Monte Carlo is censored: there every ratio is an upper bound, down-pointing markers, and one beyond the axis an arrow down from the top with its ≤ value). A case in which nothing falls is named in a sentence, not drawn.",
+            "estimators side by side at a shared box, within its grey band; ∞ arrows: meshes that never fail (FALSE-SAFE in red in a panel whose rollouts fall); a ratio beyond the axis is an arrow up with its value; the band is ±15 % (none in a panel whose Monte Carlo is censored: there every ratio is an upper bound, down-pointing markers, and one beyond the axis an arrow down from the top with its ≤ value). A case in which nothing falls is named in a sentence, not drawn.",
     "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; the panel's coarsest box "
@@ -79,10 +79,10 @@ CAPTIONS = {  # what each figure shows, under it on the page
                   "the estimate over the draws of the push set with its interval between draws (orange diamonds) and "
                   "each other draw (orange crosses); the markers stand right of their strength, side by side. Grey strip "
                   "above the axis: a draw beyond it (with its value) and ∞ where some draw's mesh never fails, with how "
-                  "many of the draws (k/n; blue: the own mesh among them, orange: other draws only); red and FALSE-SAFE "
-                  "where the rollouts fall there. Purple hexagons, rightmost (robustness.estimators): the sampled cell "
+                  "many of the draws (k/n; over the circles and blue: the own mesh among them, over the crosses and orange: "
+                  "other draws only); red and FALSE-SAFE where the rollouts fall there. Purple hexagons, rightmost (robustness.estimators): the sampled cell "
                   "map's exact MFPT at the same box with its 95 % interval, its ∞ in the strip where it never fails. Dashed "
-                  "grey: the Monte Carlo's resolution where some strength saw no fall (the inverse of the fall rate's exact "
+                  "grey, over each strength that saw no fall: the Monte Carlo's resolution there (the inverse of the fall rate's exact "
                   "95 % bound, rollouts × cap / 3.69 apexes): an estimate above it cannot be told from never by these "
                   "rollouts.",
     "fall_within": "The chance of a fall within k apexes (k under each strength's tick: the table's) against push strength, "

@@ -954,8 +954,8 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                 f"{verdict.DEGENERATE_MC:g} apexes or more ({findings.rows(len(slow))}): it is "
                 + _sides(slow[col], None, None, slow)
                 + (f"; its 95 % interval ({findings.rows(len(ci))}) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
-                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}, "
-                + sign_text(ratio)
+                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}"
+                + _points_above_their_interval(ci, col, hi, lo) + ", " + sign_text(ratio)
                 + ("" if est else " (every row's mesh is built on the same draw of the profile's pushes, so its rows "
                    "share that draw's error: the sign test treats them as independent, the draws below do not)"))
         if "draws_over" in slow and not est:
@@ -998,6 +998,18 @@ def sign_text(ratio: pd.Series) -> str:
     if not n:
         return "every row exactly at Monte Carlo's mean"
     return f"above it in {above} of {n} rows (sign test, two-sided p = {binomtest(above, n).pvalue:.2g})"
+
+
+def _points_above_their_interval(ci: pd.DataFrame, col: str, hi: str, lo: str) -> str:
+    """' (x: its point lies above its own 95 % interval, ×a–b of MC; ...)' for the rows whose exact MFPT is above the
+    upper end of its posterior interval (few falls seen: the prior's weight on failure pulls the draws down), whose
+    ratio the interval bounds, not the point; '' where there are none."""
+    above = ci[ci[col] > ci[hi]] if hi in ci else ci.iloc[:0]
+    if above.empty:
+        return ""
+    each = [f"{label}: ×{r[lo] / r.mc_mean:.3g}–{r[hi] / r.mc_mean:.3g}" for label, (_, r) in zip(_labels(above), above.iterrows())]
+    return (f" (the point lies above its own 95 % interval in {findings.rows(len(above))}, its ratio an overstatement: "
+            f"the interval's, {'; '.join(each)})")
 
 
 def _labels(rows: pd.DataFrame) -> list[str]:
