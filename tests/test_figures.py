@@ -155,9 +155,9 @@ def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean
     assert len(bound) == 1 and list(bound[0].get_xdata()) == [0.4, 0.3]
     assert not [line for line in fra.lines if line.get_label() == "mean over capped meshes: a lower bound"]
     plt.close(fig)
-    # ten seeds at boxes 0.4 and 0.3, three of them stopped by the cap at 2500 at 0.3: one arrow there, counted "3×";
+    # ten seeds at boxes 0.4 and 0.3, three of them stopped by the cap (just past 2500) at 0.3: one arrow, "3×";
     # the geometric mean over them is marked a bound too; the seeds of 0.4 all sit on the coarse side of 0.3's
-    sizes = {"0.4": [10 + k for k in range(10)], "0.3": [20 + k for k in range(7)] + [2500] * 3}
+    sizes = {"0.4": [10 + k for k in range(10)], "0.3": [20 + k for k in range(7)] + [2523, 2500, 2510]}
     spec = {"env": "Hopper-v5", "boxes": [0.4, 0.3], "order": ["standard"],
             "regimes": {"standard": {str(k): {b: write(tmp_path, f"ten{k}{b}.json", {"status": "ok", "n_states": v[k],
                                                                                     "complete": v[k] < 2500})
@@ -167,6 +167,8 @@ def test_table_one_draws_each_seed_a_capped_mesh_as_an_arrow_and_the_papers_mean
     (ax,) = fig.axes
     assert len([t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]) == 1
     assert [t.get_text() for t in ax.texts if t.get_text()] == ["3×"]
+    assert [line.get_ydata()[0] for line in ax.lines if line.get_marker() == "^" and line.get_markerfacecolor() != "white"] \
+        == [2500]  # at the least of the three bounds
     seed_x = {round(float(b), 1): [line.get_xdata()[0] for line in ax.lines if line.get_marker() == "o"
                                    and line.get_ydata()[0] in sizes[b]] for b in sizes}
     assert len(seed_x[0.4]) == 10 and min(seed_x[0.4]) > max(seed_x[0.3])

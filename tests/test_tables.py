@@ -521,7 +521,7 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     assert ("- The sampled mesh's exact MFPT against Monte Carlo, where both are finite and the rollouts last 2 apexes or "
             "more (1 row): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
             "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 row)") in md
-    assert "sampled ÷ MC ranges 1.17–1.17, above it in 1 of 1 rows (sign test, two-sided p = 1)." in md
+    assert "sampled ÷ MC is 1.17 [×0.833–1.61], above it in 1 of 1 rows (sign test, two-sided p = 1)." in md
     # the sampled mesh never failing where rollouts fall is FALSE-SAFE too, in its own verdict and sentence
     row["estimates"]["sampled"] = write(tmp_path, "s2.json", paper)
     df, md = tables.robustness({"agents": {"a": {"10": row}}})
@@ -675,7 +675,7 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
             "apexes or more (1 row): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
-            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC ranges 2–2, above it in 1 of 1 rows (sign test, "
+            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC is 2, above it in 1 of 1 rows (sign test, "
             "two-sided p = 1) (every row's mesh is built on the same draw of the profile's pushes, so its rows share "
             "that draw's error: the sign test treats them as independent, the draws below do not). No row") in text
     df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
@@ -683,7 +683,7 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(
         tables.failure_onset(df), df)
     df["exact_hi"] = [None, 15.0, None, None, None]  # the point 18 above its own interval [8, 15]: the interval's ratio
-    assert ("mesh ÷ MC ranges 2–2 (the point lies above its own 95 % interval in 1 row, its ratio an overstatement: the "
+    assert ("mesh ÷ MC is 2 [×0.889–1.67] (the point lies above its own 95 % interval in 1 row, its ratio an overstatement: the "
             "interval's, a x10: ×0.889–1.67), above it") in tables.onset_findings(tables.failure_onset(df), df)
     df["exact_hi"] = [None, 30.0, None, None, None]
     df["mc_stderr"] = 5.0  # 18 against 9 ± 2 x 5: within Monte Carlo's own noise
@@ -710,6 +710,9 @@ def test_the_sweep_counts_agents_that_fall_at_once_apart_flags_bounded_ratios_an
             "Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe side), below its mean - 2 SE in 0, within them "
             "in 1, its interval between draws above Monte Carlo's mean + 2 standard errors in 0") in text
     assert "meeting them in 2; ÷ MC ranges 1.13–1.29" in text
+    # the extremes of the own draw's ratios (11.7 / 7.8 = 1.5, 27 / 22.1 = 1.22) with their intervals' ratios
+    df["exact_lo"], df["exact_hi"] = [13.0, 5.0, nan, nan], [60.0, 20.0, nan, nan]
+    assert "mesh ÷ MC ranges 1.22 [×0.588–2.71]–1.5 [×0.641–2.56], above it" in "\n".join(tables.mesh_against_mc(df))
     assert ("- The 1 row whose rollouts fall within 2 apexes on average (sac x1): the mesh is above Monte Carlo's mean + "
             "2 standard errors in 1") in text
     # 14 of 100 censored at 100: fit 43.8 x 100 / 86 = 50.9, its interval far below 1895

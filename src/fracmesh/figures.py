@@ -64,7 +64,7 @@ def _spread(boxes: list, k: int, n: int) -> float:
 def table_one(spec: dict, fig) -> None:
     """Table I as points: per regime a panel of each seed's mesh size against box size (log axes; seeds
     spread a little along x so equal sizes stay visible), an incomplete mesh (a lower bound) as an
-    up-arrow (one per size, with a count where several seeds stop at the same cap), our arithmetic mean as a solid
+    up-arrow (one per box at the least of their sizes, with a count where several seeds stop at the cap), our arithmetic mean as a solid
     line against the paper's (Hopper only) dashed, the geometric mean dotted, and either mean that counts capped
     meshes marked with a hollow triangle (a lower bound). ``spec`` is Table I's
     (``tables.mesh_sizes``)."""
@@ -81,7 +81,7 @@ def table_one(spec: dict, fig) -> None:
         for b in boxes:
             box = float(b)
             rs = [atomic.read_json(paths[str(b)]) for paths in seeds]
-            bounds: dict[int, list[float]] = {}  # capped meshes by size: one arrow each size, with their count
+            bounds: list[tuple[float, int]] = []  # the capped meshes (x, size): one arrow, at the least, with their count
             for k, r in enumerate(rs):
                 if r["status"] != "ok" or r["n_states"] <= 0:
                     continue
@@ -89,14 +89,14 @@ def table_one(spec: dict, fig) -> None:
                 if r["complete"]:
                     ax.plot([x], [n], "o", color=f"C{i}", alpha=0.6, mfc="none")
                 else:
-                    bounds.setdefault(n, []).append(x)
+                    bounds.append((x, n))
                 top = max(top, n)
-            for n, at in bounds.items():
-                x = float(np.exp(np.mean(np.log(at))))
+            if bounds:  # the cap stops each a little past it: one mark, at the least of their sizes
+                x, n = float(np.exp(np.mean(np.log([b[0] for b in bounds])))), min(b[1] for b in bounds)
                 ax.annotate("", (x, n * 1.8), xytext=(x, n), arrowprops={"arrowstyle": "->", "color": f"C{i}"})
                 ax.plot([x], [n], "^", color=f"C{i}")
-                if len(at) > 1:
-                    ax.text(x / 1.03, n * 1.25, f"{len(at)}×", color=f"C{i}", fontsize=7, ha="left", va="bottom")
+                if len(bounds) > 1:
+                    ax.text(x / 1.03, n * 1.25, f"{len(bounds)}×", color=f"C{i}", fontsize=7, ha="left", va="bottom")
             ok = [r for r in rs if r["status"] == "ok" and r["n_states"] > 0]
             mean.append(float(np.mean([r["n_states"] for r in ok])) if ok else np.nan)
             geo.append(float(np.exp(np.mean(np.log([r["n_states"] for r in ok])))) if ok else np.nan)
@@ -343,7 +343,7 @@ def transition_matrix(spec: dict, fig) -> None:
         size = max(0.05, 200 / max(T.shape[0], 1))
         ax.spy(T, markersize=size, color="k")
         fails = T[:, 0].nonzero()[0]
-        width = max(1.0, 0.012 * T.shape[0])  # the failure column, wide enough to see beside the spine
+        width = max(1.0, 0.03 * T.shape[0])  # the failure column, wide enough to see beside the spine
         ax.axvspan(-0.5, -0.5 + width, color="red", alpha=0.2, lw=0)
         ax.plot(np.zeros(len(fails)), fails, "s", color="red", ms=max(size, 1.5), mew=0)
         ax.xaxis.set_label_position("top")

@@ -954,7 +954,7 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                 f"{verdict.DEGENERATE_MC:g} apexes or more ({findings.rows(len(slow))}): it is "
                 + _sides(slow[col], None, None, slow)
                 + (f"; its 95 % interval ({findings.rows(len(ci))}) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
-                + f"; {'mesh' if not est else est} ÷ MC ranges {ratio.min():.3g}–{ratio.max():.3g}"
+                + f"; {'mesh' if not est else est} ÷ MC " + _ratio_range(ratio, ci, lo, hi)
                 + _points_above_their_interval(ci, col, hi, lo) + ", " + sign_text(ratio)
                 + ("" if est else " (every row's mesh is built on the same draw of the profile's pushes, so its rows "
                    "share that draw's error: the sign test treats them as independent, the draws below do not)"))
@@ -998,6 +998,18 @@ def sign_text(ratio: pd.Series) -> str:
     if not n:
         return "every row exactly at Monte Carlo's mean"
     return f"above it in {above} of {n} rows (sign test, two-sided p = {binomtest(above, n).pvalue:.2g})"
+
+
+def _ratio_range(ratio: pd.Series, ci: pd.DataFrame, lo: str, hi: str) -> str:
+    """'ranges a–b': the smallest and largest estimate ÷ MC, each with its 95 % interval's ratios where it has one
+    ('ranges 1.15 [×0.9–1.5]–34.9 [×0.66–47.4]': an extreme with a wide interval is not a measured extreme); 'is a'
+    for one row."""
+    def end(i) -> str:
+        r = ci.loc[i] if i in ci.index else None
+        return f"{ratio[i]:.3g}" + (f" [×{r[lo] / r.mc_mean:.3g}–{r[hi] / r.mc_mean:.3g}]" if r is not None else "")
+    if len(ratio) == 1:
+        return f"is {end(ratio.index[0])}"
+    return f"ranges {end(ratio.idxmin())}–{end(ratio.idxmax())}"
 
 
 def _points_above_their_interval(ci: pd.DataFrame, col: str, hi: str, lo: str) -> str:
