@@ -20,7 +20,10 @@ def test_wrapped_sb3_policy_matches_predict(tmp_path, algo):
     pol = SB3Policy.load(out)
     obs = np.random.default_rng(0).normal(size=(37, 11))
     expected, _ = pol.model.predict(pol.normalize(obs).astype(np.float32), deterministic=True)
-    np.testing.assert_allclose(pol.act(obs, np.zeros(37, int)), expected, rtol=0, atol=0)
+    got = pol.act(obs, np.zeros(37, int))
+    np.testing.assert_allclose(got, expected, rtol=0, atol=2e-5)  # float64 numpy against float32 torch
+    # a row's action does not depend on the batch it is in (torch's batched product: 244 of 257 rows differed)
+    assert np.array_equal(np.concatenate([pol.act(obs[i:i + 1], np.zeros(1, int)) for i in range(37)]), got)
     if algo == "ppo":  # mesh statistics from VecNormalize
         np.testing.assert_allclose(pol.mu, pol.norm.mean)
     else:  # from its own rollouts

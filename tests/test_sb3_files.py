@@ -108,7 +108,9 @@ def test_every_algorithm_round_trips(tmp_path, algo):
     assert pol.algo == algo
     obs = np.random.default_rng(0).normal(size=(9, 11))
     expected, _ = model.predict(obs.astype(np.float32), deterministic=True)
-    np.testing.assert_array_equal(pol.act(obs, np.zeros(9, int)), np.asarray(expected, np.float64))
+    got = pol.act(obs, np.zeros(9, int))  # numpy row by row (fracmesh.sb3_actor) against torch's batch
+    np.testing.assert_allclose(got, np.asarray(expected, np.float64), rtol=0, atol=2e-5)
+    assert np.array_equal(np.concatenate([pol.act(obs[i:i + 1], np.zeros(1, int)) for i in range(9)]), got)
 
 
 def test_wrong_spaces_named_in_one_line(tmp_path):

@@ -26,6 +26,19 @@ def test_wilcoxon_exact_floor_and_ties():
     assert stats.wilcoxon([1, 2], [1, 2]) == 1.0 and stats.wilcoxon([1], [2]) is None
 
 
+def test_spearman_p_is_exact_for_a_handful_of_pairs():
+    # n = 5, ranks (5, 3, 4, 1, 2): sum d^2 = 36, rho = 1 - 6 x 36 / 120 = -0.8; of the 120 pairings, the 16 with
+    # sum d^2 <= 4 or >= 36 have |rho| >= 0.8 (counted by hand from the distribution of sum d^2): p = 16/120
+    rho, p, exact = stats.spearman([1, 2, 3, 4, 5], [5, 3, 4, 1, 2])
+    assert exact and rho == pytest.approx(-0.8) and p == pytest.approx(16 / 120)
+    # a perfect order of 5: only the order and its reverse, 2 of 120
+    assert stats.spearman([1, 2, 3, 4, 5], [9, 8, 7, 6, 5])[1] == pytest.approx(2 / 120)
+    # above the enumeration limit: scipy's t approximation, flagged as such
+    x = list(range(stats.EXACT_SPEARMAN_MAX_N + 1))
+    rho, p, exact = stats.spearman(x, x[::-1])
+    assert not exact and rho == pytest.approx(-1.0) and p < 1e-6
+
+
 def test_geometric_mean_interval_is_the_t_interval_of_the_logs():
     # logs of 1, e^2: mean 1, sd sqrt(2), t_{0.975,1} = 12.706: e^(1 ± 12.706)
     g, lo, hi = stats.geometric_mean_ci([1.0, math.e ** 2])

@@ -81,16 +81,17 @@ def test_table_one_shows_each_seeds_return_and_how_it_goes_with_mesh_size(tmp_pa
             spec["returns"][r][str(s)] = str(p)
     md = tables.mesh_sizes(spec)[1]
     assert "| standard | return | 3000 | 2000 | 1000 |" in md and "| fractal | return | 3500 | 3400 | 3300 |" in md
-    assert ("- Evaluation return against mesh size at box 0.4 over the 6 agents: Spearman rho = -1.00 (p = 0): "
+    assert ("- Evaluation return against mesh size at box 0.4 over the 6 agents: Spearman rho = -1.00 (p = 0.0028): "
             "smaller meshes go with higher returns (agents of one seed") in md
-    assert "; within each regime: rho = standard -1.00, fractal -1.00." in md
+    # exact permutation p: 2 of 6! pairings over the 6 agents, 2 of 3! within a regime of 3
+    assert "; within each regime: rho = standard -1.00 (p = 0.33), fractal -1.00 (p = 0.33) (exact permutation p)." in md
     assert ("rank by return (1: highest): standard s0 (3000, 1 of 3); fractal s0 (3500, 1 of 3).") in md
     # the smallest fractal mesh on the lowest-return seed, and no relation over the 6 agents
     spec["returns"]["fractal"]["0"] = str(tmp_path / "low.csv")
     (tmp_path / "low.csv").write_text("epoch,eval_return\n1,900\n")
     md = tables.mesh_sizes(spec)[1]
     assert "fractal s0 (900, 3 of 3)" in md and "no monotone relation detected at 0.05 (" in md
-    assert "within each regime: rho = standard -1.00, fractal 0.50." in md
+    assert "within each regime: rho = standard -1.00 (p = 0.33), fractal 0.50 (p = 1)" in md
 
 
 def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_papers_side(tmp_path):
@@ -765,6 +766,9 @@ def test_pooled_table_one_says_what_the_common_scale_changes(tmp_path):
         {"boxes": [0.4], "regimes": spec["per_agent"]})[1]
     assert ("- standard vs fractal: the second's geometric mean is below at 1 of 1 boxes in each agent's own scale, "
             "0 of 1 in the pooled scale (the order flips at 0.4).") in md
+    # both scales ask the one question: Holm over their 2 tests together doubles the smallest p (0.25)
+    assert ("- Tests significant at 0.05 after Holm: 0 in the own scales, 0 in the pooled scale; with Holm over both "
+            "scales' 2 tests as one family (the same questions asked in two scales): 0, the smallest adjusted p 0.5.") in md
     spec["per_agent"] = spec["regimes"]
     assert "The common scale changes no comparison's order at any box." in tables.mesh_sizes(spec)[1]
     # the table rule's name for it (rules/common.smk TABLE_SPECS) is one the table command knows

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from fracmesh import atomic, sb3_files
+from fracmesh import atomic, sb3_actor, sb3_files
 from fracmesh.robots import HOPPER, Robot
 from fracmesh.sb3_files import ObsNorm
 
@@ -166,9 +166,10 @@ def read_normalization(path: str) -> ObsNorm | None:
 class SB3Policy:
     """A trained SB3 / sb3-contrib model as a batched deterministic fracmesh policy.
 
-    ``act`` runs one batched ``policy.predict`` for all simulations (``rows`` is ignored) on
+    ``act`` evaluates the model's deterministic action for all simulations (``rows`` is ignored) on
     observations normalised by ``norm`` (VecNormalize's statistics, None if the model was
-    trained without). ``mu``/``sigma`` (11,) key the mesh boxes; ``algo`` names the algorithm.
+    trained without), in numpy row by row (``fracmesh.sb3_actor``: torch's batched product gives a row
+    bits that depend on its batch). ``mu``/``sigma`` (11,) key the mesh boxes; ``algo`` names the algorithm.
     """
 
     model: Any
@@ -176,13 +177,13 @@ class SB3Policy:
     norm: ObsNorm | None
     mu: np.ndarray
     sigma: np.ndarray
+    actor: sb3_actor.Actor
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         return obs if self.norm is None else self.norm(obs)
 
     def act(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        actions, _ = self.model.policy.predict(self.normalize(obs).astype(np.float32), deterministic=True)
-        return np.asarray(actions, dtype=np.float64).reshape(len(obs), -1)
+        return self.actor(self.normalize(obs)).reshape(len(obs), -1)
 
     @classmethod
     def load(cls, model_zip: str, normalization: str | None = None, robot: Robot = HOPPER) -> "SB3Policy":
@@ -208,7 +209,7 @@ class SB3Policy:
         norm = read_normalization(path) if path else None
         if norm is not None and norm.mean.shape != (robot.obs_dim,):
             raise ValueError(f"{path}: statistics of shape {norm.mean.shape}, {robot.env_id} observes ({robot.obs_dim},)")
-        pol = cls(model, algo, norm, np.zeros(robot.obs_dim), np.ones(robot.obs_dim))
+        pol = cls(model, algo, norm, np.zeros(robot.obs_dim), np.ones(robot.obs_dim), sb3_actor.actor(model.policy))
         if norm is not None:
             pol.mu, pol.sigma = norm.mean.copy(), np.sqrt(norm.var + norm.epsilon)
         else:

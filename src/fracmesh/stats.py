@@ -1,6 +1,7 @@
 """Small-sample statistics for tables of a handful of seeds or draws: rank tests (Mann-Whitney U for
 independent samples, the exact Wilcoxon signed-rank for paired ones, and the smallest p the latter can
-give), Holm's correction over a family, and Student-t intervals of a mean and of a geometric mean (the
+give), Spearman's rank correlation with an exact permutation p for a handful of pairs, Holm's correction
+over a family, and Student-t intervals of a mean and of a geometric mean (the
 t interval of the logs). Values are plain lists of floats; p-values two-sided, intervals 95 %.
 """
 
@@ -40,6 +41,27 @@ def wilcoxon_floor(n: int) -> float:
 def at_wilcoxon_floor(p: float | None, n: int) -> bool:
     """Whether a paired p is that floor (all n pairs in one direction)."""
     return p is not None and p <= wilcoxon_floor(n) * (1 + 1e-9)
+
+
+EXACT_SPEARMAN_MAX_N = 8  # 8! = 40320 pairings: enumerated; above, the t approximation
+
+
+def spearman(x: list[float], y: list[float]) -> tuple[float, float, bool]:
+    """(rho, two-sided p, exact) of Spearman's rank correlation of n pairs: p is the exact permutation p, the
+    share of all n! pairings with |rho| at least the observed one, where n <= ``EXACT_SPEARMAN_MAX_N`` (the
+    t approximation scipy uses is 0.104 against the exact 0.133 at n = 5, rho = -0.8), else scipy's."""
+    from itertools import permutations
+
+    from scipy.stats import rankdata, spearmanr
+
+    rho = float(spearmanr(x, y)[0])
+    n = len(x)
+    if n > EXACT_SPEARMAN_MAX_N:
+        return rho, float(spearmanr(x, y)[1]), False
+    rx, ry = rankdata(x) - (n + 1) / 2, rankdata(y) - (n + 1) / 2
+    perms = np.array(list(permutations(range(n))))
+    rhos = (ry[perms] @ rx) / np.sqrt((rx @ rx) * (ry @ ry))
+    return rho, float(np.mean(np.abs(rhos) >= abs(rho) - 1e-12)), True
 
 
 def holm(ps: list[float | None]) -> list[float | None]:

@@ -279,7 +279,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
                "pooled scale" + (f" (only pooled: {'; '.join(f'{c} at {x:g}' for c, x in sorted(sig[1] - sig[0]))})"
                                  if sig[1] - sig[0] else "")
                + (f" (only own: {'; '.join(f'{c} at {x:g}' for c, x in sorted(sig[0] - sig[1]))})"
-                  if sig[0] - sig[1] else "") + ".")
+                  if sig[0] - sig[1] else "") + _joint_holm(own_tests + pooled_tests, alpha) + ".")
     verdict = ("The common scale changes the order of " + ", ".join(changed) + "." if changed
                else "The common scale changes no comparison's order at any box.")
     at_flips = [t for ts in (own_tests, pooled_tests) for t in ts if (t["comparison"], t["box"]) in flipped
@@ -293,6 +293,16 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         out += smallest_seed_change(*best["regimes"], best["choice"])
     return findings.block("What the common scale changes (computed from both tables):\n\n" + verdict + "\n\n"
                           + "\n".join(out))
+
+
+def _joint_holm(tests: list[dict], alpha: float) -> str:
+    """Holm over both scales' tests as one family (both tables ask the same questions, so a reader who takes the
+    better of the two has tested twice): how many pass ``alpha`` and the smallest adjusted p."""
+    adj = [p for p in stats.holm([t["p_value"] for t in tests]) if p is not None]
+    if not adj:
+        return ""
+    return (f"; with Holm over both scales' {len(adj)} tests as one family (the same questions asked in two scales): "
+            f"{sum(p < alpha for p in adj)}, the smallest adjusted p {min(adj):.2g}")
 
 
 def smallest_seed_change(own: dict, pooled: dict, best: dict) -> list[str]:
@@ -329,22 +339,22 @@ def final_returns(metrics: dict[str, dict[str, str]]) -> dict[str, dict[str, flo
 def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float) -> list[str]:
     """Sentences on evaluation return against mesh size at ``box`` (per: {(regime, box): {seed: n}}):
     Spearman's rho over every agent that has both, and where each regime's smallest-mesh seed ranks by return."""
-    from scipy.stats import spearmanr
-
     at_box = {r: sizes for (r, b), sizes in per.items() if b == box and r in returns}
     by_regime = {r: [(n, returns[r][k]) for k, n in sizes.items() if k in returns[r]] for r, sizes in at_box.items()}
     pairs = [x for v in by_regime.values() for x in v]
     out = []
     if len(pairs) >= 3:
-        rho, p = spearmanr(*zip(*pairs))
-        within = [f"{r.replace('_', ' ')} {spearmanr(*zip(*v))[0]:.2f}" for r, v in by_regime.items()
-                  if len(v) >= 3 and len({n for n, _ in v}) > 1]
+        rho, p, _ = stats.spearman(*zip(*pairs))
+        within = [f"{r.replace('_', ' ')} {rr:.2f} (p = {pp:.2g})" for r, v in by_regime.items()
+                  if len(v) >= 3 and len({n for n, _ in v}) > 1 for rr, pp, _ in [stats.spearman(*zip(*v))]]
+        exact = all(len(v) <= stats.EXACT_SPEARMAN_MAX_N for v in by_regime.values())
         out.append(f"- Evaluation return against mesh size at box {box:g} over the {len(pairs)} agents: Spearman "
                    f"rho = {rho:.2f} (p = {p:.2g}): " + ("no monotone relation detected at 0.05" if p >= 0.05 else
                                                           ("larger meshes go with higher returns" if rho > 0
                                                            else "smaller meshes go with higher returns"))
                    + " (agents of one seed share a start, so they are not independent; capped meshes count with "
-                   "their size so far)" + (f"; within each regime: rho = {', '.join(within)}" if within else "") + ".")
+                   "their size so far)" + (f"; within each regime: rho = {', '.join(within)}"
+                                            + (" (exact permutation p)" if exact else "") if within else "") + ".")
     ranks = []
     for r, sizes in at_box.items():
         if len(sizes) < 2:
