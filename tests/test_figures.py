@@ -376,4 +376,8 @@ def test_the_transition_matrix_marks_the_failure_column_and_counts_the_states_th
     assert ax.get_title().startswith("toy\nT: 3 states; 2 of them fail with some push")
     red = next(ln for ln in ax.lines if ln.get_color() == "red")
     assert list(red.get_xdata()) == [0, 0, 0] and sorted(red.get_ydata()) == [0, 1, 2]  # the absorbing row 0 too
+    # the shading is column 0 alone (a wider band put other states' dots inside it)
+    band = [p for p in ax.patches if p.get_facecolor()[0] == 1.0 and p.get_facecolor()[1] == 0.0]
+    assert len(band) == 1 and band[0].get_x() == -0.5 and band[0].get_width() == 1.0
+    assert red.get_markersize() >= 3
     plt.close(fig)

@@ -39,6 +39,23 @@ def test_spearman_p_is_exact_for_a_handful_of_pairs():
     assert not exact and rho == pytest.approx(-1.0) and p < 1e-6
 
 
+def test_rank_tests_of_samples_with_lower_bounds_count_unknown_orders_as_ties():
+    # a capped value (a lower bound) is surely above only a smaller complete value; two capped ones: unknown
+    assert [stats.order_known(5, True, 3, False), stats.order_known(5, True, 6, False),
+            stats.order_known(5, True, 9, True), stats.order_known(2, False, 3, False)] == [1, 0, 0, -1]
+    # Gehan: without bounds it is Mann-Whitney (2 + 2 values, U = 1: exact p 4/6); with 5 a lower bound its order
+    # against 6 is unknown, and of the 6 splits by hand every one is as extreme as the observed one: p = 1
+    assert stats.gehan([1, 5], [3, 6], [False, False], [False, False]) == pytest.approx(stats.mann_whitney([1, 5], [3, 6]))
+    assert stats.mann_whitney([1, 5], [3, 6]) == pytest.approx(2 / 3)
+    assert stats.gehan([1, 5], [3, 6], [False, True], [False, False]) == pytest.approx(1.0)
+    # fully separated even with the bound (5 >= 5 is above 1 and 2): 2 of 6 splits
+    assert stats.gehan([7, 5], [1, 2], [False, True], [False, False]) == pytest.approx(1 / 3)
+    # paired: two capped, or a capped one below its pair, leave one known pair of three: exact p = 1 (was 0.5)
+    a, b = [100, 2500, 2600], [200, 2500, 2700]
+    assert stats.wilcoxon(a, b) == pytest.approx(0.5)
+    assert stats.wilcoxon_censored(a, b, [False, True, True], [False, True, False]) == pytest.approx(1.0)
+
+
 def test_geometric_mean_interval_is_the_t_interval_of_the_logs():
     # logs of 1, e^2: mean 1, sd sqrt(2), t_{0.975,1} = 12.706: e^(1 ± 12.706)
     g, lo, hi = stats.geometric_mean_ci([1.0, math.e ** 2])

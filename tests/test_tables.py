@@ -54,7 +54,16 @@ def test_table_one_per_seed_values_std_and_p_values(tmp_path):
     assert "| standard | 3 | 120.0 ± 20.0 (64.9); geo 119 [78.2, 181] |" in md
     # a capped mesh (a lower bound) makes both means lower bounds, shown without a spread
     spec["regimes"]["standard"]["2"]["0.4"] = write(tmp_path, "capped.json", analysis(140, complete=False))
-    assert "| standard | 3 | ≥ 120.0 (64.9); geo ≥ 119 [1 of 3 capped] |" in tables.mesh_sizes(spec)[1]
+    md = tables.mesh_sizes(spec)[1]
+    assert "| standard | 3 | ≥ 120.0 (64.9); geo ≥ 119 [1 of 3 capped] |" in md
+    # per seed it is marked a bound, and the tests it enters say so (its order against 30 and 99 is known)
+    assert "| standard | 0.4 | 100 | 120 | ≥ 140 |" in md
+    assert "| standard vs fractal | Wilcoxon (paired) | 0.25 / 0.5 ‡ |" in md
+    assert "| standard vs standard noise | Mann-Whitney | 0.1 / 0.4 ‡ |" in md
+    # a bound below its pair's size leaves that pair's order unknown: a tie, so 2 known pairs of 3 (p = 0.5; as
+    # if 140 were the size, the pair's -860 the largest rank, p would be 1)
+    spec["regimes"]["fractal"]["2"]["0.4"] = write(tmp_path, "big.json", analysis(1000))
+    assert "| standard vs fractal | Wilcoxon (paired) | 0.5 / " in tables.mesh_sizes(spec)[1]
     assert std["geo_mean"] == pytest.approx((100 * 120 * 140) ** (1 / 3))
     # its interval: the t interval of the logs (4.605, 4.787, 4.942: mean 4.778, s 0.1684, t(0.975, 2) = 4.303), so
     # exp(4.778 -+ 4.303 x 0.1684 / sqrt 3) reaches beyond the three sizes, as a bootstrap of them cannot
@@ -522,7 +531,8 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     assert ("- The sampled mesh's exact MFPT against Monte Carlo, where both are finite and the rollouts last 2 apexes or "
             "more (1 row): it is above Monte Carlo's mean + 2 standard errors in 0 (optimistic, the unsafe side), below "
             "its mean - 2 SE in 0, within them in 1; its 95 % interval (1 row)") in md
-    assert "sampled ÷ MC is 1.17 [×0.833–1.61], above it in 1 of 1 rows (sign test, two-sided p = 1)." in md
+    assert ("sampled ÷ MC is 1.17 [×0.833–1.61], above it in 1 of 1 rows (rows of one agent share it: not independent, "
+            "the count is not a test).") in md
     # the sampled mesh never failing where rollouts fall is FALSE-SAFE too, in its own verdict and sentence
     row["estimates"]["sampled"] = write(tmp_path, "s2.json", paper)
     df, md = tables.robustness({"agents": {"a": {"10": row}}})
@@ -628,8 +638,9 @@ def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept
 
 def test_the_sign_test_counts_the_side_of_monte_carlo_each_estimate_falls_on():
     # 7 of 7 above: two-sided p = 2 / 2^7 = 0.0156; rows exactly at 1 are left out
-    assert tables.sign_text(pd.Series([1.2] * 7)) == "above it in 7 of 7 rows (sign test, two-sided p = 0.016)"
-    assert tables.sign_text(pd.Series([1.2, 0.8, 1.0])) == "above it in 1 of 2 rows (sign test, two-sided p = 1)"
+    # dependent rows (one agent's strengths, one push draw): a count, no test
+    assert tables.sign_text(pd.Series([1.2] * 7)) == "above it in 7 of 7 rows"
+    assert tables.sign_text(pd.Series([1.2, 0.8, 1.0])) == "above it in 1 of 2 rows"
 
 
 def test_mesh_cell_flags_incomplete_meshes():
@@ -676,9 +687,10 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- The mesh's exact MFPT on its own push set against Monte Carlo, where both are finite and the rollouts last 2 "
             "apexes or more (1 row): it is above Monte Carlo's mean + 2 standard errors in 1 (optimistic, the unsafe "
-            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC is 2, above it in 1 of 1 rows (sign test, "
-            "two-sided p = 1) (every row's mesh is built on the same draw of the profile's pushes, so its rows share "
-            "that draw's error: the sign test treats them as independent, the draws below do not). No row") in text
+            "side), below its mean - 2 SE in 0, within them in 0; mesh ÷ MC is 2, above it in 1 of 1 rows (rows of one "
+            "agent share it, and every row's mesh is built on the same draw of the profile's pushes, so they share that "
+            "draw's error: the rows are not independent, and the count is not a test; the draws below vary the draw). "
+            "No row") in text
     df["exact_lo"], df["exact_hi"] = [None, 8.0, None, None, None], [None, 30.0, None, None, None]  # [8, 30] meets 9 ± 4
     assert ("within them in 0; its 95 % interval (1 row) above Monte Carlo's mean + 2 standard errors in 0 (optimistic, "
             "the unsafe side), below its mean - 2 SE in 0, meeting them in 1; mesh ÷ MC") in tables.onset_findings(

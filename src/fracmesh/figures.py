@@ -332,7 +332,7 @@ def survival(spec: dict, fig) -> None:
 def transition_matrix(spec: dict, fig) -> None:
     """Sparsity pattern of T (all non-zeros alike), one panel per mesh of ``spec["panels"]`` ([{"mesh": path,
     "label": words}]: the high-resolution mesh, and the PCA's, which has failures); column 0, the absorbing
-    failure state, shaded red with its non-zeros in red."""
+    failure state, shaded red (that one column) with its non-zeros as larger red dots."""
     panels = spec["panels"]
     for ax, p in zip(np.atleast_1d(fig.subplots(1, len(panels), squeeze=False)).ravel(), panels):
         m = Mesh.load(p["mesh"])
@@ -343,14 +343,13 @@ def transition_matrix(spec: dict, fig) -> None:
         size = max(0.05, 200 / max(T.shape[0], 1))
         ax.spy(T, markersize=size, color="k")
         fails = T[:, 0].nonzero()[0]
-        width = max(1.0, 0.03 * T.shape[0])  # the failure column, wide enough to see beside the spine
-        ax.axvspan(-0.5, -0.5 + width, color="red", alpha=0.2, lw=0)
-        ax.plot(np.zeros(len(fails)), fails, "s", color="red", ms=max(size, 1.5), mew=0)
+        ax.axvspan(-0.5, 0.5, color="red", alpha=0.3, lw=0)  # column 0 alone: no other state's column shaded
+        ax.plot(np.zeros(len(fails)), fails, "o", color="red", ms=max(3 * size, 3.0), mew=0)  # larger than T's dots
         ax.xaxis.set_label_position("top")
         ax.set_xlabel("to state j (discovery order); j = 0: failure", fontsize=8)
         ax.set_ylabel("from state i (discovery order)", fontsize=8)
         ax.set_title(f"{p['label']}\nT: {m.n_states} states; {len(fails) - (0 in fails)} of them fail with some push "
-                     "(red, column 0)", fontsize=8, y=-0.16)
+                     "(red dots, column 0)", fontsize=8, y=-0.16)
 
 
 def mass(spec: dict, ax) -> None:

@@ -51,7 +51,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
            "MFPT is far from the rollouts' (the MFPT tables give this mesh's), it ranks where the mesh fails, not "
            "surely where the robot does.",
     "transition_matrix": "Transition matrices: a dot where state i (row) reaches state j (column) under some push, "
-                         "states in discovery order; column 0, shaded red with its dots in red, is the absorbing failure "
+                         "states in discovery order; column 0 (shaded red, its non-zeros as larger red dots) is the absorbing failure "
                          "state. Left the high-resolution mesh's (empty column 0 where none of its states fails, as "
                          "the panel's footer then says), right the failure PCA's mesh, which has failures.",
     "mfpt": "Mesh MFPT ÷ Monte Carlo mean against box size, per case and estimator: exact MFPT at the seed boxes "

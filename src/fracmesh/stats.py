@@ -1,11 +1,14 @@
 """Small-sample statistics for tables of a handful of seeds or draws: rank tests (Mann-Whitney U for
 independent samples, the exact Wilcoxon signed-rank for paired ones, and the smallest p the latter can
-give), Spearman's rank correlation with an exact permutation p for a handful of pairs, Holm's correction
+give; both also for samples holding lower bounds, a capped mesh: Gehan's generalised Wilcoxon and the
+signed-rank test with unknown orders as ties), Spearman's rank correlation with an exact permutation p for a handful of pairs, Holm's correction
 over a family, and Student-t intervals of a mean and of a geometric mean (the
 t interval of the logs). Values are plain lists of floats; p-values two-sided, intervals 95 %.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -30,6 +33,46 @@ def wilcoxon(a: list[float], b: list[float]) -> float | None:
     if not np.any(d):
         return 1.0
     return float(_w(a, b, alternative="two-sided", zero_method="wilcox").pvalue)
+
+
+def order_known(x: float, x_capped: bool, y: float, y_capped: bool) -> int:
+    """+1 / -1 where x is surely above / below y, 0 where the order is unknown: a capped value is a lower bound
+    (its true value is at least x), so it is surely above only a smaller complete value, and two capped values
+    have no known order."""
+    if x_capped and y_capped:
+        return 0
+    if x_capped:
+        return 1 if x > y else 0
+    if y_capped:
+        return -1 if y > x else 0
+    return int(np.sign(x - y))
+
+
+def wilcoxon_censored(a: list[float], b: list[float], a_capped: list[bool], b_capped: list[bool]) -> float | None:
+    """``wilcoxon`` of pairs some of whose values are lower bounds (a capped mesh): a pair whose order is unknown
+    (``order_known``: both capped, or the capped one the smaller) counts as a tie, dropped as the test drops ties;
+    a pair whose order is known keeps its difference (its size a bound: ranks are approximate)."""
+    d = [x - y if order_known(x, xc, y, yc) else 0.0 for x, y, xc, yc in zip(a, b, a_capped, b_capped)]
+    return wilcoxon(d, [0.0] * len(d))
+
+
+def gehan(a: list[float], b: list[float], a_capped: list[bool], b_capped: list[bool]) -> float | None:
+    """Two-sided p of Gehan's generalised Wilcoxon test of two independent samples with lower bounds: the statistic
+    sums ``order_known`` over all cross pairs (Mann-Whitney's U, centred, where nothing is capped), its p the exact
+    share of the C(n_a + n_b, n_a) splits of the pooled values (with their flags) whose |statistic| is at least
+    the observed one; None with fewer than 2 in either sample."""
+    from itertools import combinations
+
+    if len(a) < 2 or len(b) < 2:
+        return None
+    v, c = list(a) + list(b), list(a_capped) + list(b_capped)
+    n, na = len(v), len(a)
+    S = np.array([[order_known(v[i], c[i], v[j], c[j]) for j in range(n)] for i in range(n)], float)
+    X = np.zeros((math.comb(n, na), n))  # one row a split: 1 for the values it puts in the first sample
+    for k, idx in enumerate(combinations(range(n), na)):
+        X[k, list(idx)] = 1.0
+    stat = np.abs(X @ S.sum(axis=1) - np.einsum("kn,nm,km->k", X, S, X))  # sum over i in A, j not in A of S_ij
+    return float(np.mean(stat >= stat[0] - 1e-9))  # row 0 is the observed split (the first n_a values)
 
 
 def wilcoxon_floor(n: int) -> float:

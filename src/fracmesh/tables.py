@@ -107,11 +107,11 @@ def _seed_sizes(seeds: dict[str, dict[str, str]], box: Any) -> tuple[dict[str, i
 def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFrame, list[dict], dict]:
     """Table I's rows (regime x box: mean, std, geometric mean with its t interval on logs, per-seed sizes),
     its tests (COMPARISONS x box, Holm over all of them) and the per-seed sizes {(regime, box): {seed: n}}."""
-    rows, per = [], {}
+    rows, per, capped = [], {}, {}
     for regime, seeds in regimes.items():
         for box in boxes:
             sizes, incomplete, no_hop = _seed_sizes(seeds, box)
-            per[regime, float(box)] = sizes
+            per[regime, float(box)], capped[regime, float(box)] = sizes, set(incomplete)
             v = list(sizes.values())
             g = stats.geometric_mean_ci(v)
             rows.append({"regime": regime, "box": float(box), "mean": np.mean(v) if v else None,
@@ -128,11 +128,18 @@ def table_one_stats(regimes: dict, boxes: list, paper: dict) -> tuple[pd.DataFra
             if (ra, float(b)) not in per or (rb, float(b)) not in per:
                 continue
             a_, b_ = per[ra, float(b)], per[rb, float(b)]
+            ca, cb = capped[ra, float(b)], capped[rb, float(b)]
             common = [k for k in a_ if k in b_]
-            p = (stats.wilcoxon([a_[k] for k in common], [b_[k] for k in common]) if paired
-                 else stats.mann_whitney(list(a_.values()), list(b_.values())))
+            bounds = bool(({k for k in common} if paired else set(a_) | set(b_)) & (ca | cb))
+            if paired:
+                p = (stats.wilcoxon_censored([a_[k] for k in common], [b_[k] for k in common], [k in ca for k in common],
+                                             [k in cb for k in common]) if bounds
+                     else stats.wilcoxon([a_[k] for k in common], [b_[k] for k in common]))
+            else:
+                p = (stats.gehan(list(a_.values()), list(b_.values()), [k in ca for k in a_], [k in cb for k in b_])
+                     if bounds else stats.mann_whitney(list(a_.values()), list(b_.values())))
             tests.append({"comparison": label, "a": ra, "b": rb, "box": float(b), "paired": paired,
-                          "n": len(common) if paired else f"{len(a_)}+{len(b_)}", "p_value": p})
+                          "n": len(common) if paired else f"{len(a_)}+{len(b_)}", "p_value": p, "bounds": bounds})
     for t, h in zip(tests, stats.holm([t["p_value"] for t in tests])):
         t["p_holm"] = h
     for label, ra, rb, _ in COMPARISONS:
@@ -176,8 +183,10 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
     for regime, seeds in spec["regimes"].items():
         for b in spec["boxes"]:
             sizes = per[regime, float(b)]
+            bound = set(str(df[(df.regime == regime) & (df.box == float(b))].iloc[0].incomplete_seeds).split())
             md.append(f"| {regime} | {b:g} | " + " | ".join(
-                str(sizes.get(k, "no hop")) if k in map(str, seeds) else "-" for k in all_seeds) + " |")
+                ("-" if k not in map(str, seeds) else "no hop" if k not in sizes
+                 else f"≥ {sizes[k]}" if k in bound else str(sizes[k])) for k in all_seeds) + " |")
         if returns and regime in returns:
             md.append(f"| {regime} | return | " + " | ".join(
                 f"{returns[regime][k]:.0f}" if k in returns[regime] else "-" for k in all_seeds) + " |")
@@ -186,14 +195,18 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
         md += ["", f"Two-sided tests between regimes, p raw / Holm-adjusted over the {n_tests} tests of this table "
                "that have a p (n/a: fewer than 2 seeds to compare) "
                "(paired: Wilcoxon signed-rank over the seeds both regimes have, where both agents of seed k start "
-               "from seed k's standard agent or one is fine-tuned from the other; unpaired: Mann-Whitney U):", "",
+               "from seed k's standard agent or one is fine-tuned from the other; unpaired: Mann-Whitney U; ‡: the "
+               "samples hold capped meshes, lower bounds: a pair whose order they leave unknown, both capped or the "
+               "capped one the smaller, is a tie in the paired test and scores 0 in the unpaired one, Gehan's "
+               "generalised Wilcoxon with its exact permutation p):", "",
                "| comparison | test | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
                "|---|---|" + "---|" * len(spec["boxes"])]
         for label, *_, paired in COMPARISONS:
             ts = [t for t in tests if t["comparison"] == label]
             if ts:
                 md.append(f"| {label} | {'Wilcoxon (paired)' if paired else 'Mann-Whitney'} | " + " | ".join(
-                    "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}" for t in ts) + " |")
+                    "n/a" if t["p_value"] is None else f"{t['p_value']:.3g} / {t['p_holm']:.3g}"
+                    + (" ‡" if t.get("bounds") else "") for t in ts) + " |")
     if tests:
         md += ["", table_one_findings(df, tests, per=per, returns=returns, against_paper=not spec.get("per_agent"))]
     title = "Table I: mesh sizes across seeds"
@@ -211,7 +224,7 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
             "interval over seeds (the Student-t interval of the logs, exponentiated; a percentile bootstrap of so few "
             "seeds under-covers). An incomplete mesh (stopped by a size or time limit) counts with its "
-            "size so far, a lower bound: in the tests too, which makes a test that it is the larger conservative. "
+            "size so far, a lower bound (≥ n per seed; the tests treat it as one, ‡ below). "
             "≥ [k of n capped]: k of the seeds' meshes are such bounds, so both means are lower bounds, shown without "
             "a std or interval (a spread of bounds bounds nothing).\n\n"
             + "\n".join(md) + "\n")
@@ -966,8 +979,10 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
                 + (f"; its 95 % interval ({findings.rows(len(ci))}) " + _sides(ci[col], ci[lo], ci[hi], ci) if len(ci) else "")
                 + f"; {'mesh' if not est else est} ÷ MC " + _ratio_range(ratio, ci, lo, hi)
                 + _points_above_their_interval(ci, col, hi, lo) + ", " + sign_text(ratio)
-                + ("" if est else " (every row's mesh is built on the same draw of the profile's pushes, so its rows "
-                   "share that draw's error: the sign test treats them as independent, the draws below do not)"))
+                + (" (rows of one agent share it, and every row's mesh is built on the same draw of the profile's "
+                   "pushes, so they share that draw's error: the rows are not independent, and the count is not a "
+                   "test; the draws below vary the draw)" if not est else
+                   " (rows of one agent share it: not independent, the count is not a test)"))
         if "draws_over" in slow and not est:
             over = slow[slow.draws_over.notna()]
             fin = over[np.isfinite(over.draws_over) & over.draws_over_lo.notna()]
@@ -1000,14 +1015,12 @@ def mesh_against_mc(df: pd.DataFrame, est: str = "") -> list[str]:
 
 
 def sign_text(ratio: pd.Series) -> str:
-    """Which side of Monte Carlo the estimates fall on, whatever their noise: 'above it in a of n rows (sign test,
-    two-sided p = ...)', the exact binomial test of a and n against 1/2 (rows exactly at 1 left out)."""
-    from scipy.stats import binomtest
-
+    """Which side of Monte Carlo the estimates fall on, whatever their noise: 'above it in a of n rows' (rows
+    exactly at 1 left out). No sign test: a sweep's rows share agents and push draws, so they are not independent."""
     above, n = int((ratio > 1).sum()), int((ratio != 1).sum())
     if not n:
         return "every row exactly at Monte Carlo's mean"
-    return f"above it in {above} of {n} rows (sign test, two-sided p = {binomtest(above, n).pvalue:.2g})"
+    return f"above it in {above} of {n} rows"
 
 
 def _ratio_range(ratio: pd.Series, ci: pd.DataFrame, lo: str, hi: str) -> str:
@@ -1133,7 +1146,9 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                          "never lead to a fall under these 25 fixed pushes; no claim of safety: other transitions "
                          "of the same mesh may fail (the failing column), and the agent's rollouts under fresh "
                          "random pushes may fall, as the robustness table measures; n/a for an incomplete "
-                         "mesh). eval_return: 10 noiseless episodes.\n\n"
+                         "mesh). eval_return: the mean of 10 noiseless episodes from the seed-state run's starts (Table I's return "
+                         "rows are another measurement, the last training epoch's 3 evaluation episodes, so an agent's "
+                         "two returns differ slightly).\n\n"
                          + findings.block("Findings (computed from this table):\n\n" + said))
 
 
