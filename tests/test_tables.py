@@ -671,6 +671,19 @@ def test_table_csv_is_equal_across_last_bit_noise(tmp_path):
     assert one == two and "0.9962974216" in one
 
 
+def test_a_rare_first_fall_is_said_to_be_possibly_chance_and_all_fallen_strengths_order_by_mean():
+    # a: 2 of 100 fall at x5 (against 0 of 100, Fisher's two-sided p = 0.497), b: first at x20; at x20 both fall
+    # every time, b sooner (10 apexes) than a (23.5): the other order
+    df = pd.DataFrame({"agent": ["a", "a", "b", "b"], "strength": [5.0, 20.0, 5.0, 20.0],
+                       "n_states": [2.0, 5.0, 3.0, 4.0], "failure_fraction": [0.0, 0.1, 0.0, 0.2],
+                       "mc_mean": [99.0, 23.5, 100.0, 10.0], "mc_n": [100] * 4, "mc_censored": [98, 0, 100, 0],
+                       "verdict": ["-"] * 4})
+    text = tables.onset_findings(tables.failure_onset(df), df)
+    assert ("- Rollouts first fall at: a x5 (2 of 100 rollouts; against 0 of 100, Fisher's p = 0.5: a fall this rare "
+            "could be chance); b x20 (100 of 100 rollouts).") in text
+    assert "the order by how long they last can differ: mean apexes to a fall, soonest first, x20: b 10, a 23.5." in text
+
+
 def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     df = pd.DataFrame({"agent": ["a"] * 2 + ["b"] * 2 + ["c"], "strength": [1.0, 10.0, 1.0, 10.0, 1.0],
                        "n_states": [2.0, 5.0, 3.0, 4.0, 3.0], "failure_fraction": [0.0, 0.1, 0.0, 0.0, 0.0],

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy.stats import fisher_exact
 
 from fracmesh import atomic, capped_findings, findings, high_res, mfpt_tables, robots, selection, stats, verdict
 from fracmesh.dimension import fit_dimension
@@ -897,6 +898,15 @@ def draws_false_safe(own: dict, drawn: list[dict], mc: dict) -> str:
     return f"FALSE-SAFE on {unsafe} of {len(drawn) + 1} draws" if unsafe else ""
 
 
+def mean_order(df: pd.DataFrame) -> str:
+    """' xS: a m, b m, ...' per strength where at least two agents' rollouts all fell (uncensored means, fewest
+    apexes first), or '.' if none."""
+    done = df[df.mc_mean.notna() & (df.mc_censored == 0)]
+    parts = [f" x{s:g}: " + ", ".join(f"{r.agent} {r.mc_mean:.3g}" for r in g.sort_values("mc_mean").itertuples())
+             for s, g in done.groupby("strength") if len(g) > 1]
+    return (" mean apexes to a fall, soonest first," + ";".join(parts) + ".") if parts else "."
+
+
 def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     """The sweep's sentences, from its rows: the order in which the agents' rollouts first fall, and
     where a mesh says never while the rollouts fall (false-safe)."""
@@ -906,13 +916,19 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
 
     def fell(agent: str, strength: float) -> str:
         r = at.get((agent, strength))
-        return f" ({r.mc_n - r.mc_censored:g} of {r.mc_n:g} rollouts)" if r is not None and pd.notna(r.mc_n) else ""
+        if r is None or pd.isna(r.mc_n):
+            return ""
+        k, n = int(r.mc_n - r.mc_censored), int(r.mc_n)
+        p = fisher_exact([[k, n - k], [0, n]])[1]  # against as many rollouts none of which fell
+        return f" ({k} of {n} rollouts" + (f"; against 0 of {n}, Fisher's p = {p:.2g}: a fall this rare could be "
+                                           "chance" if p >= 0.05 else "") + ")"
 
     out = ["- Rollouts first fall at: " + ("; ".join(f"{r.agent} x{r.rollouts_fall_from:g}"
                                                       + fell(r.agent, r.rollouts_fall_from) for r in falls.itertuples())
                                             or "no strength tried")
            + (". An order of these agents, each one seed (a best agent is its regime's smallest-mesh seed), not of "
-              "their regimes." if len(falls) > 1 else ".")]
+              "their regimes, on the strengths tried; where pushes fell them all, the order by how long they last "
+              "can differ:" + mean_order(df) if len(falls) > 1 else ".")]
     if never:
         out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
     fs = df[false_safe_mask(df)]
