@@ -179,7 +179,8 @@ def test_a_point_above_its_own_posterior_interval_is_flagged(tmp_path):
     mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 54.4, "stderr": 1.7, "n": 1000, "censored": 0, "cap": 500})
     per_box = {"0.9": analysis(114, mfpt_exact_seeds=1910.0, mfpt_exact_ci=[34.2, 1620.0], never_fail=0)}
     md = mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
-    assert "| point above its interval |" in md
+    # and how far it is: 1910 / 54.4 = 35x Monte Carlo, the interval's ends 1620 / 34.2 = 47x apart
+    assert "| 35x MC, interval 47x wide, point above its interval |" in md
     per_box["0.9"] = analysis(114, mfpt_exact_seeds=60.0, mfpt_exact_ci=[34.2, 1620.0], never_fail=0)
     assert "point above its interval |" not in mfpt_tables.validation({"cases": [_case(tmp_path, mc, per_box)]})[1]
 
@@ -518,7 +519,8 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     df, md = tables.robustness({"agents": {"a": {"10": row}}})
     assert df["sampled_mfpt"].tolist() == [21.0] and df["sampled_p_fall"].tolist() == [0.38]
     assert "| sampled n_states | sampled mfpt_exact [95 %] | sampled P(fall within k) | sampled verdict |" in md
-    assert "| 30 | 21 [15, 29] | 0.38 | - |" in md and "| FALSE-SAFE, interval misses MC |" in md
+    # its interval meets Monte Carlo, but 21 is 17 % above 18: outside the 15 % band, said so
+    assert "| 30 | 21 [15, 29] | 0.38 | 1.2x MC |" in md and "| FALSE-SAFE, interval misses MC |" in md
     assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at none." in md
     # where each starts to fail: the paper mesh never at x10, the sampled one (a failing transition) there
     assert "| agent | hops | mesh_fails_from | sampled mesh_fails_from | rollouts_fall_from |" in md
@@ -868,7 +870,8 @@ def test_a_mesh_that_fails_on_its_own_pushes_but_never_on_another_draw_is_false_
     fails = write(tmp_path, "fails.json", analysis(61, mfpt_exact_seeds=111.0, mfpt_exact_ci=[60.0, 200.0], never_fail=0))
     spec = {"agents": {"a": {"30": {"analysis": own, "montecarlo": mc, "draws": [fails, never]}}}}
     df, md = tables.robustness(spec)
-    assert df.verdict.tolist() == ["FALSE-SAFE on 1 of 3 draws"]
+    # the own interval [36, 2580] is 72x wide; the censored Monte Carlo (a lower bound 43.8) bounds no ratio of 1895
+    assert df.verdict.tolist() == ["interval 72x wide, FALSE-SAFE on 1 of 3 draws"]
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): none." in md
     assert "- FALSE-SAFE on another draw of the push set only (the own mesh fails, some other draw's never does, " \
            "rollouts fall): a x30 (1 of 3 draws)." in md
@@ -876,7 +879,7 @@ def test_a_mesh_that_fails_on_its_own_pushes_but_never_on_another_draw_is_false_
     # every draw fails: no clause, and the estimate over the draws is finite
     spec["agents"]["a"]["30"]["draws"] = [fails, fails]
     df, md = tables.robustness(spec)
-    assert df.verdict.tolist() == ["-"] and "FALSE-SAFE on" not in md and pd.notna(df.draws_over[0])
+    assert df.verdict.tolist() == ["interval 72x wide"] and "FALSE-SAFE on" not in md and pd.notna(df.draws_over[0])
 
 
 def test_the_sweep_gives_falls_per_apex_from_monte_carlo_with_or_without_a_fall(tmp_path):

@@ -63,3 +63,14 @@ def test_the_split_at_the_push_set_is_the_decompositions_first_factor_and_the_re
     d = verdict.decompose(54.4, 439.0, 700.0, 1890.0, 2000.0)
     assert push == pytest.approx(d["factor push set"])
     assert mesh == pytest.approx(d["factor state discretisation"] * d["factor chain solve"])
+
+
+def test_accuracy_says_how_far_an_estimate_is_from_monte_carlo_whatever_its_interval():
+    mc = {"status": "ok", "mean": 10.0, "stderr": 0.5, "n": 100, "censored": 0}
+    assert verdict.accuracy(11.0, [9.0, 13.0], mc) == []  # within 15 %, a narrow interval: nothing to say
+    assert verdict.accuracy(26.4, [8.0, 60.0], mc) == ["2.6x MC"]  # its interval meets MC, the point is 2.6x
+    assert verdict.accuracy(3.0, [1.0, 70.0], mc) == ["0.3x MC", "interval 70x wide"]
+    assert verdict.accuracy(None, [1.0, 70.0], mc) == []  # never fails: FALSE-SAFE says it, no ratio, no width
+    # a censored mean is a lower bound: an estimate below it is surely low, one above it may be right
+    low = {**mc, "censored": 40}
+    assert verdict.accuracy(4.0, None, low) == ["≤ 0.4x MC"] and verdict.accuracy(40.0, None, low) == []

@@ -159,6 +159,7 @@ def flags(row: dict) -> str:
         out.append(row["converged"] if row["converged"] != "unresolved" else "convergence unresolved")
     if row.get("covers_mc") is False:
         out.append("interval misses MC")
+    out += row.get("accuracy") or []  # verdict.accuracy: how far from Monte Carlo, how wide the interval
     m, ci = row.get("mfpt_exact_seeds"), row.get("_ci")
     if m is not None and ci and ci[1] is not None and m > ci[1]:  # few falls seen: the prior's failure weight
         out.append("point above its interval")
@@ -194,6 +195,7 @@ def estimate_rows(cases: list[dict]) -> list[dict]:
                     "exact_over_mc": exact / mc["mean"] if exact and verdict.mc_finite(mc) else None,
                     "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
                     "false_safe": verdict.false_safe(r, mc), **_fall_within(r if ok else {}, mc),
+                    "accuracy": verdict.accuracy(exact, r.get("mfpt_exact_ci") if ok else None, mc),
                     **_restricted(r if ok else {}, mc),
                     "_mc_text": mc_text(mc), "_ci": r.get("mfpt_exact_ci") if ok else None,
                     "_eigen_ci": r.get("mfpt_eigen_ci") if ok else None, "_start": chain_start(r) if ok else None,
@@ -248,6 +250,7 @@ def over_draws_row(case: dict, box: str, paths: list[str], mc: dict) -> dict:
             "exact_over_mc": exact[0] / mc["mean"] if fin and verdict.mc_finite(mc) else None,
             "covers_mc": verdict.covers(ci, mc), "false_safe": bool(exact and not fin and verdict.mc_falls(mc)),
             "converged": None, **_fall_within({}, mc), "_mc_text": mc_text(mc), "_ci": ci,
+            "accuracy": verdict.accuracy(exact[0] if fin else None, ci, mc),
             "_eigen_ci": [eigen[1], eigen[2]] if eigen[0] is not None else None}
 
 
@@ -325,7 +328,8 @@ NOTE = ("Apexes to failure. pushes: the config profile (push set) the mesh was b
         "and the two intervals do not meet; convergence unresolved: neither (the intervals are wider than the move "
         "can be told by); FALSE-SAFE: the mesh has states "
         "that never fail while Monte Carlo rollouts fall; interval misses MC: the 95 % interval does not meet the "
-        f"Monte Carlo mean ± {verdict.MC_SE:g} standard errors (or stays below its lower bound). The point estimate "
+        f"Monte Carlo mean ± {verdict.MC_SE:g} standard errors (or stays below its lower bound); " + verdict.ACCURACY_NOTE
+        + "The point estimate "
         "solves the chain of the observed counts, the interval the posterior's: where a mesh saw few falls, the "
         "prior's failure weight pulls the interval below the point, and the point then says little (verdict: point "
         "above its interval).")

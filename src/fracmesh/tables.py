@@ -693,6 +693,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          "verdict": ", ".join(v for v in (mfpt_tables.flags({
                              "false_safe": verdict.false_safe(r, mc),
                              "covers_mc": verdict.covers(r.get("mfpt_exact_ci"), mc) if ok else None,
+                             "accuracy": verdict.accuracy(r.get("mfpt_exact_seeds"), r.get("mfpt_exact_ci"), mc) if ok else [],
                              "complete": r.get("complete", True) if hops else True}), draws_false_safe(r, drawn, mc))
                              if v and v != "-") or "-",
                          **{k: v for e, a in estimates.items() for k, v in estimate_cells(e, a, mc).items()}})
@@ -748,7 +749,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                        "some rollouts reached the cap (censored), so the Monte Carlo mean is a lower bound (mc_std and mc_stderr "
                        "n/a where every rollout did: the cap has no spread). verdict: "
                        "FALSE-SAFE where the mesh never fails while rollouts fall; interval misses MC where the "
-                       f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors. This sweep meshes one coarse box: no "
+                       f"interval does not meet the Monte Carlo mean ± {verdict.MC_SE:g} standard errors; " + verdict.ACCURACY_NOTE
+                       + "This sweep meshes one coarse box: no "
                        "convergence check (see the MFPT convergence table)." + mfpt_tables.published_draws_sentence(spec))
     return df, onset + "\n#" + detail
 
@@ -786,6 +788,8 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
                 f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
                                                   "covers_mc": verdict.covers(ci, mc) if ok else None,
+                                                  "accuracy": verdict.accuracy(r.get("mfpt_exact_seeds"), ci, mc)
+                                                  if ok else [],
                                                   "complete": r.get("complete", True) if hops else True})}
 
 

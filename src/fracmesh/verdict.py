@@ -86,6 +86,34 @@ def covers(ci: list[float] | None, mc: dict) -> bool | None:
     return bool(ci[1] >= mc["mean"] - se)
 
 
+WITHIN_MC = 0.15  # an estimate within this share of an uncensored Monte Carlo mean is on it (the pages' 15 % band)
+WIDE_INTERVAL = 10.0  # a 95 % interval whose ends are this far apart (hi / lo) says little about the MFPT
+
+
+def accuracy(estimate: float | None, ci: list[float] | None, mc: dict) -> list[str]:
+    """Words on how far an estimate is from Monte Carlo, whatever its interval: '2.6x MC' / '0.30x MC' where it
+    lies outside ±``WITHIN_MC`` of an uncensored mean (a censored mean bounds only an estimate below it:
+    '≤ 0.5x MC'), and 'interval 70x wide' where a finite estimate's interval ends are ``WIDE_INTERVAL`` or more apart
+    (a mesh that never fails is FALSE-SAFE or safe, not wide), so that a
+    verdict '-' (the interval meets Monte Carlo) is not read as an estimate close to it."""
+    out = []
+    if finite(estimate) and mc.get("status") == "ok" and finite(mc.get("mean")) and mc["mean"] > 0:
+        r = estimate / mc["mean"]
+        if mc_finite(mc) and abs(math.log(r)) > math.log(1 + WITHIN_MC):
+            out.append(f"{r:.2g}x MC")
+        elif not mc_finite(mc) and r < 1 / (1 + WITHIN_MC):
+            out.append(f"≤ {r:.2g}x MC")
+    if finite(estimate) and ci and all(finite(c) for c in ci) and ci[0] > 0 and ci[1] / ci[0] >= WIDE_INTERVAL:
+        out.append(f"interval {ci[1] / ci[0]:.2g}x wide")
+    return out
+
+
+ACCURACY_NOTE = (f"r x MC: the exact MFPT is r times the Monte Carlo mean, outside ±{WITHIN_MC:.0%} of it, whatever its "
+                 "interval (≤ r x MC: below a censored mean, a lower bound, by at least that); interval N x wide: its "
+                 f"95 % interval's ends are N ≥ {WIDE_INTERVAL:g} times apart, so that its meeting Monte Carlo says "
+                 "little. ")
+
+
 def split_at_pushset(mc_fresh: float, mc_pushset: float, estimate: float) -> tuple[float, float]:
     """A mesh estimate's error ÷ the fresh Monte Carlo, split at the push-set Monte Carlo (rollouts drawing only the
     mesh's own pushes): (push set's factor mc_pushset / mc_fresh, the mesh's factor estimate / mc_pushset), whose
