@@ -233,7 +233,8 @@ def test_mfpt_validation_shows_every_estimate_with_interval_and_verdict(tmp_path
     assert ("- **paper**: within 15% of Monte Carlo, interval covering it, at 3 of its 4 estimates, in 1 of 1 cases "
             "(1 of them at a converged box); estimate ÷ Monte Carlo per box: a x30: box 0.9: 0.40, box 0.7: 0.96 (hit), "
             "box 0.5: 1.02 (hit), box 0.3: 1.00 (hit). The cheapest hit of each case: a x30 (box 0.5, 90 states, cost "
-            "not recorded: 51 [47, 55] against 50; converged).") in md
+            "not recorded: 51 [47, 55] against 50; converged) (a box found by looking at Monte Carlo: without it, a "
+            "user has only the case's spread across boxes, the ratios above).") in md
     assert "n/a" not in md.split("\n")[4].split("|")[8]  # the exact cell is never bare
     # a point above its own interval (few falls seen): the per-box ratio says so, with the interval's ratios
     above = {"0.9": analysis(10, mfpt_exact_seeds=100.0, mfpt_exact_ci=[20.0, 80.0], never_fail=0)}

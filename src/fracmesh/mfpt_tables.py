@@ -539,7 +539,9 @@ def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
                    f"estimates, in {len(hits)} of {len(cases)} cases"
                    + (f" ({n_conv} of them at a converged box)" if hits else "")
                    + (f"; estimate ÷ Monte Carlo per box: {'; '.join(per_case)}" if cases else "")
-                   + (". The cheapest hit of each case: " + "; ".join(hits) if hits else "") + ".")
+                   + (". The cheapest hit of each case: " + "; ".join(hits) + " (a box found by looking at Monte "
+                      "Carlo: without it, a user has only the case's spread across boxes, the ratios above)"
+                      if hits else "") + ".")
     fs = [r for r in rows if r["false_safe"]]
     if fs:
         out.append("- **False-safe** (never fails, rollouts fall): " + "; ".join(
