@@ -281,6 +281,14 @@ def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fal
     ax = next(ax for ax in fig.axes if ax.axison)
     assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
     plt.close(fig)
+    # the own mesh fails, another draw's never does: that draw's cross is marked, as the table's "FALSE-SAFE on 1 of 2"
+    fails = write(tmp_path, "fails.json", {"status": "ok", "complete": True, "never_fail": 0, "mfpt_exact_seeds": 40.0,
+                                           "fall_within": {"apexes": [100], "p": [0.9]}})
+    fig = plt.figure()
+    figures.fall_within({"agents": {"a": {"10": {"analysis": fails, "montecarlo": fell, "draws": [never]}}}}, fig)
+    ax = next(ax for ax in fig.axes if ax.axison)
+    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
+    plt.close(fig)
 
 
 def test_the_sweep_figures_draw_another_estimators_mesh_beside_the_papers_in_its_fixed_colour(tmp_path):

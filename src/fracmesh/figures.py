@@ -579,7 +579,8 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
 def fall_within(spec: dict, fig) -> None:
     """The chance of a fall within k apexes (``mfpt_tables.fall_horizon``) against push strength, one panel per agent
     (the robustness sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its
-    own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), each other draw's, and each other
+    own push set; 0 where it never fails, FALSE-SAFE where rollouts fall), each other draw's (FALSE-SAFE the same way,
+    as the table's "FALSE-SAFE on k of n draws"), and each other
     estimator's at the same box (hexagons; FALSE-SAFE wherever it never fails and rollouts fall, within k or later). A probability, so
     censored rollouts and never-failing meshes are points like the others."""
     data, axes = _sweep_panels(spec, fig, sharex=False)  # each panel's ticks name its own k
@@ -599,6 +600,7 @@ def fall_within(spec: dict, fig) -> None:
                  if c.get("p_fall_mesh") is not None]
         if other:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
+        _false_safe_marks(ax, [(x[i] * DODGE["draws"], d, mc[i]) for i in ok for d in drawn[i]], 0.55)  # as the table's
         colours = estimator_colours(["paper", *est])
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             pts = {i: c["p_fall_mesh"] for i in ok
