@@ -832,8 +832,9 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
     assert "- reachable dim: n = 3, p = 0.25 (Holm 0.5)" in md
     assert ("- reachable dim: fractal noise's mean 2.5 is below standard noise's 3.5 (p = 0.25, Holm 0.5; every seed's "
             "pair in the same direction, the smallest p 3 pairs allow).") in md
-    assert ("- fractal noise reachable dim against the paper's 3.16 (its best seed): outside our seeds' range [2, 3], "
-            "inside our mean's 95 % t interval [1.26, 3.74].") in md
+    # one seed of the paper's against our 3 (2, 2.5, 3): the prediction interval 2.5 ± 4.303 x 0.5 x sqrt(4/3)
+    assert ("- fractal noise reachable dim against the paper's 3.16 (its best seed, at its own pushes and boxes): outside "
+            "our seeds' range [2, 3], inside the 95 % prediction interval of one more of our seeds [0.0159, 4.98]") in md
     assert "| fractal_noise | 3 | 1.25 [" in md and "(1.16) |" in md  # trajectory mean with the paper's beside it
     assert [line.endswith("| 4 of 4 |") for line in md.splitlines() if line.startswith("| fractal_noise_s1 |")] == [True]
     best = [line for line in md.splitlines() if line.startswith("| best_fractal_noise |")]  # the best agent's row too
@@ -853,13 +854,13 @@ def test_table_two_on_every_seed_recovers_known_dimensions_and_tests_seed_by_see
             "means there.") in md
     assert ("- best_fractal_noise (it is fractal_noise_s1; random100 pushes, 4 boxes 0.4–0.1: Table II's setting, over "
             "a narrower box range than the paper's): trajectory dim") in md
-    assert "trajectory dim 1.2 ± 0.01 against the paper's 1.16 (4.0 se above)" in md
+    assert "trajectory dim 1.2 ± 0.01 against the paper's 1.16 (4.0 se above, the least-squares se, which understates)" in md
     # within half a unit of the paper's last printed digit (1.16: +- 0.005) no z is shown: its rounding decides
     spec["agents"]["best_fractal_noise"] = {**agent("best2", 2.326), "regime": "fractal_noise"}  # trajectory 1.163
     assert "trajectory dim 1.16 ± 0.01 against the paper's 1.16 (within the paper's rounding)" in tables.mesh_dims(spec)[1]
     # a value printed with a trailing zero keeps its decimals: 1.160 is rounded to +- 0.0005, and 1.163 is 0.3 se above
     monkeypatch.setitem(tables.PAPER_MESH_DIMS, "fractal_noise", ("1.160", "3.16"))
-    assert "trajectory dim 1.16 ± 0.01 against the paper's 1.160 (0.3 se above)" in tables.mesh_dims(spec)[1]
+    assert "trajectory dim 1.16 ± 0.01 against the paper's 1.160 (0.3 se above, the least-squares se" in tables.mesh_dims(spec)[1]
     # a paper value equal to our range's end as printed is at its edge, not outside it
     assert tables._against(1.16, 1.16026, 1.34) == "at the edge of" and tables._against(1.15, 1.16026, 1.34) == "outside"
 

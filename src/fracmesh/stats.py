@@ -137,6 +137,16 @@ def t_interval(v: list[float], min_var: float = 0.0) -> tuple[float, float, floa
     return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
 
 
+def t_prediction_interval(v: list[float]) -> tuple[float, float] | None:
+    """The 95 % Student-t prediction interval of one more value from the values' population: mean ± t_{0.975, n-1}
+    s sqrt(1 + 1/n) (where a single other seed, not a mean, is set against n seeds); None below 2 values."""
+    if len(v) < 2:
+        return None
+    x = np.asarray(v, float)
+    h = t_ppf(len(x)) * float(x.std(ddof=1)) * np.sqrt(1 + 1 / len(x))
+    return float(x.mean() - h), float(x.mean() + h)
+
+
 def geometric_mean_ci(v: list[float], min_log_var: float = 0.0) -> tuple[float, float | None, float | None] | None:
     """Geometric mean of positive values and its 95 % interval: the Student-t interval of their logs (their
     variance never below ``min_log_var``), exponentiated (a percentile bootstrap of 5 seeds under-covers: it

@@ -545,7 +545,7 @@ def best_against_paper(df: pd.DataFrame, spec: dict) -> list[str]:
             z = (ours - p) / se if se and not pd.isna(se) and se > 0 else None
             digits = len(printed.partition(".")[2])  # the paper's printed decimals: half a unit is its rounding
             side = ("" if z is None else " (within the paper's rounding)" if abs(ours - p) <= 0.5 * 10.0**-digits
-                    else f" ({abs(z):.1f} se {'below' if z < 0 else 'above'})")
+                    else f" ({abs(z):.1f} se {'below' if z < 0 else 'above'}, the least-squares se, which understates)")
             parts.append(f"{name} {_sig(ours)} ± {_sig(se, 2)} against the paper's {printed}{side}")
         if parts:
             out.append(f"- {r.agent} ({where}: Table II's setting, over a narrower box range than the paper's): "
@@ -598,13 +598,14 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
     lines += ["", "| regime | n | trajectory dim: mean [95 % t] (paper's best seed) | reachable dim: mean [95 % t] "
               "(paper's best seed) |",
               "|---|---|---|---|"]
-    means, ranges, summary = {}, {}, []
+    means, ranges, predicted, summary = {}, {}, {}, []
     for regime in order or per_seed:
         g = seeds[seeds.regime == regime]
         cells, row = [], {"kind": "regime mean", "agent": regime, "regime": regime, "n": len(g)}
         for i, col in enumerate(("trajectory_dim", "reachable_dim")):
             m = stats.t_interval(g[col].dropna().tolist())
             means[regime, col] = m
+            predicted[regime, col] = stats.t_prediction_interval(g[col].dropna().tolist())
             ranges[regime, col] = (g[col].min(), g[col].max())
             p = paper.get(regime, (None, None))[i]
             cells.append(("n/a" if m is None else f"{_sig(m[0])} [{_sig(m[1])}, {_sig(m[2])}]") + f" ({p or 'n/a'})")
@@ -640,10 +641,13 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                 m, printed = means.get((regime, col)), paper.get(regime, (None, None))[i]
                 if m and printed is not None:
                     lo, hi, p = *ranges[regime, col], float(printed)
+                    q = predicted[regime, col]
                     facts.append(f"- {regime.replace('_', ' ')} {col.replace('_', ' ')} against the paper's {printed} (its best "
-                                 "seed): " + _against(p, lo, hi) + f" our seeds' range [{_sig(lo)}, "
-                                 f"{_sig(hi)}], " + _against(p, m[1], m[2])
-                                 + f" our mean's 95 % t interval [{_sig(m[1])}, {_sig(m[2])}].")
+                                 "seed, at its own pushes and boxes): " + _against(p, lo, hi) + f" our seeds' range "
+                                 f"[{_sig(lo)}, {_sig(hi)}], " + _against(p, *q) + f" the 95 % prediction interval of "
+                                 f"one more of our seeds [{_sig(q[0])}, {_sig(q[1])}] (one seed against our seeds, not "
+                                 "a mean: mean ± t s √(1 + 1/n)); the settings differ, which moves a dimension by as "
+                                 "much as the regimes do (the lines on one agent in two settings).")
         lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join((first or []) + facts))]
     return out, "\n".join(lines) + "\n"
 
