@@ -389,11 +389,15 @@ def test_decomposition_weighs_each_case_once_sets_aside_instant_falls_and_shows_
     # other draws: 29.2, 17.5 and a censored 52.6 of 58.4 -> 0.50, 0.30, >= 0.90 (draw order); the mesh's own 0.35 lies among them
     assert "a x30 0.35 against 0.50, 0.30, ≥ 0.90" in md
     assert "above every other draw's in 0, below every other draw's in 0, and within their range in 1 of 1 cases." in md
+    assert "its mesh was built on" not in md
     # every other draw more benign than the mesh's own: the own set is the extreme one, and the page says what follows
     case["montecarlo_pushset_draws"] = [write(tmp_path, f"e{i}.json", {"status": "ok", "mean": m, "stderr": 1.0, "n": 500,
                                                                        "censored": 0, "cap": 500}) for i, m in enumerate([30, 35, 40])]
     md = mfpt_tables.decomposition({"cases": [case, fast]})[1]
     assert "below every other draw's in 1, and within their range in 0 of 1 cases: the mesh's own set is the most extreme" in md
+    # and the headline share says it is that one draw's (not said above, where the own draw lay among the others)
+    assert ("counts once, its boxes' mean), each on the one draw of pushes its mesh was built on, whose push-set factor "
+            "is the most extreme of the case's draws in 1 of 1 cases with other draws (below)") in md
     assert "| factor push set | push set, other draws | factor state discretisation |" in md
 
 

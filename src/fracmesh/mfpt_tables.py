@@ -780,8 +780,15 @@ def dominant_sentence(df: pd.DataFrame) -> str:
     top = max(mass, key=mass.get)
     f = split[f"factor {top}"]
     largest = logs.apply(lambda r: verdict.largest_cause({c[len("factor "):]: v for c, v in r.items()}), axis=1).value_counts()
+    drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
+    above = sum(c["factor push set"] > c["draws_max"] for c in drawn)
+    below = sum(c["factor push set"] < c["draws_min"] for c in drawn)
     out = [f"Largest cause: **{top}**, with {mass[top]:.0%} of the summed |log factor| over the "
-           f"{findings.count(len(cases), 'split case')} (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean). "
+           f"{findings.count(len(cases), 'split case')} (agent, push profile and strength; a case split at several boxes counts once, its boxes' mean)"
+           + (f", each on the one draw of pushes its mesh was built on, whose push-set factor is the most extreme of "
+              f"the case's draws in {above + below} of {len(drawn)} cases with other draws (below): a share of that "
+              "draw's luck as much as of finite push sets" if drawn and above + below > len(drawn) / 2 else "")
+           + ". "
            "A gross total: factors of opposite sign partly cancel in the net error. The largest factor of each case: "
            + ", ".join(f"{c} in {n}" for c, n in largest.items()) + f" of {len(cases)} (a ≈ b: within "
            f"{verdict.TIE:g}x of each other in |log factor|, a tie); {top}'s factor "
@@ -793,10 +800,7 @@ def dominant_sentence(df: pd.DataFrame) -> str:
         out.append(f"Without the {findings.count(len(fast), 'case')} whose rollouts fall within {verdict.DEGENERATE_MC:g} apexes on average "
                    f"({', '.join(map(_case_label, fast))}), where the chain has little to estimate: "
                    + ", ".join(f"{c} {v:.0%}" for c, v in m.items()) + f" (largest: {max(m, key=m.get)}).")
-    drawn = [c for c in cases if c["draws_min"] is not None and pd.notna(c["draws_min"])]
     if drawn:
-        above = sum(c["factor push set"] > c["draws_max"] for c in drawn)
-        below = sum(c["factor push set"] < c["draws_min"] for c in drawn)
         out.append("The push-set factor of the mesh's own push set against other draws of the same distribution "
                    "(each with its own push-set Monte Carlo): " + "; ".join(
                        f"{_case_label(c)} {c['factor push set']:.2f} against {c['push set, other draws']}" for c in drawn)
