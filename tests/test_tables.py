@@ -527,6 +527,11 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     # its interval meets Monte Carlo, but 21 is 17 % above 18: outside the 15 % band, said so
     assert "| 30 | 21 [15, 29] | 0.38 | 1.2x MC |" in md and "| FALSE-SAFE, interval misses MC |" in md
     assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at none." in md
+    # what each cost: the sampled map 3e5 policy steps against the paper mesh's 1e5 at this row
+    paper["policy_steps"], sampled["policy_steps"] = 1e5, 3e5
+    row = {**row, "analysis": write(tmp_path, "p2.json", paper), "estimates": {"sampled": write(tmp_path, "s2.json", sampled)}}
+    assert ("It simulated 3x the paper mesh's policy steps (median 3, 1 row): the two are compared at unequal cost."
+            in tables.robustness({"agents": {"a": {"10": row}}})[1])
     # where each starts to fail: the paper mesh never at x10, the sampled one (a failing transition) there
     assert "| agent | hops | mesh_fails_from | sampled mesh_fails_from | rollouts_fall_from |" in md
     assert "| a | yes | n/a | 10 | 10 |" in md

@@ -691,6 +691,7 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                          **mfpt_tables.fall_within_cells(r if ok else {}, mc),
                          **mfpt_tables.restricted_cells(r if ok else {}, mc),
                          "mesh_transitions": r["n_states"] * pushes if hops and pushes else None,
+                         "policy_steps": r.get("policy_steps") if hops else None,
                          "mc_mean": mc.get("mean"), "mc_std": mc.get("std"), "mc_stderr": mc.get("stderr"),
                          "mc_n": mc.get("n"), "mc_censored": mc.get("censored"), "mc_cap": mc.get("cap"),
                          "mc_lower_bound": mc.get("lower_bound"), "mc_lost_apex": mc.get("lost_apex"),
@@ -762,8 +763,8 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
 # The robustness table's numeric columns behind its text cells (in its CSV, not its Markdown); an estimator's, after its name
 ROBUSTNESS_NUMBERS = ("mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
                       "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions",
-                      "restricted_mesh", "restricted_over_mc", "start_differs")
-ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction", "restricted", "start_differs",
+                      "restricted_mesh", "restricted_over_mc", "start_differs", "policy_steps")
+ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction", "restricted", "start_differs", "policy_steps",
                     "p_fall_lo", "p_fall_hi", "restricted_lo", "restricted_hi")
 
 
@@ -781,6 +782,7 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
     return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
             f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
             f"{name}_failure_fraction": r.get("failure_fraction") if hops else None,
+            f"{name}_policy_steps": r.get("policy_steps") if hops else None,
             f"{name} n_states": r.get("n_states") if hops else None,
             f"{name} mfpt_exact [95 %]": mfpt_tables.mfpt_text(r.get("mfpt_exact_seeds"), ci, r.get("never_fail"))
                                          if ok else "n/a",
@@ -915,6 +917,20 @@ def mean_order(df: pd.DataFrame) -> str:
     return (" mean apexes to a fall, soonest first," + ";".join(parts) + ".") if parts else "."
 
 
+def cost_ratio_text(df: pd.DataFrame, est: str) -> str:
+    """' It simulated a–b x the paper mesh's policy steps (median m, n rows)': what another estimator's mesh cost
+    beside the paper's at the same rows (a comparison of the two is one of unequal compute), '' without the counts."""
+    if "policy_steps" not in df or f"{est}_policy_steps" not in df:
+        return ""
+    both = df[(df.policy_steps.fillna(0) > 0) & (df[f"{est}_policy_steps"].fillna(0) > 0)]
+    if both.empty:
+        return ""
+    r = both[f"{est}_policy_steps"] / both.policy_steps
+    span = f"{r.iloc[0]:.2g}x" if len(r) == 1 else f"{r.min():.2g}–{r.max():.2g}x"
+    return (f" It simulated {span} the paper mesh's policy steps (median {r.median():.2g}, {findings.rows(len(r))}): "
+            "the two are compared at unequal cost.")
+
+
 def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     """The sweep's sentences, from its rows: the order in which the agents' rollouts first fall, and
     where a mesh says never while the rollouts fall (false-safe)."""
@@ -954,7 +970,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
     for est in estimators_of(df):
         unsafe = df[false_safe_mask(df, est)]
         out.append(f"- The {est} mesh at the same box (the columns after the paper's): FALSE-SAFE at "
-                   + ("; ".join(_labels(unsafe)) or "none") + ".")
+                   + ("; ".join(_labels(unsafe)) or "none") + "." + cost_ratio_text(df, est))
         out += fall_within_findings(df, est) + capped_findings.sentences(df, est) + mesh_against_mc(df, est)
     capped = df[df.mc_n.notna() & df.mc_cap.notna()] if "mc_cap" in df else df.iloc[:0]
     if len(capped):
