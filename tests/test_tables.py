@@ -989,8 +989,14 @@ def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(t
     assert df["mfpt_0.1"].tolist() == ["1.5 [1.4, 1.7]", "∞ (never fails; ≥ 310)", "n/a"]
     assert ("- Falling under Table I's pushes (more than 50% of the finest mesh's transitions fail): faller (92% at 0.1, "
             "MFPT 1.5 [1.4, 1.7] apexes). Their small meshes") in md
+    assert "Falling with no push" not in md and set(df.gait) == {"hops"}
     del spec["agents"]["faller"]
     assert "fail): none." in tables.baselines(spec)[1]
+    # an agent whose undisturbed trajectory ends in a fall hops, then falls: said in its gait and a sentence
+    spec["agents"]["safe"]["trajectory"] = write(tmp_path, "slow_t.json", {"trajectory_dim": 1.4, "fell": True, "length": 1075})
+    df, md = tables.baselines(spec)
+    assert df.set_index("agent").gait["safe"] == "hops, then falls unpushed"
+    assert "- Falling with no push at all (the trajectory-dimension run's undisturbed episode ends in a fall): safe (after 1075 " in md
 
 
 def test_a_convergence_case_of_a_best_agents_seed_is_named_as_both(tmp_path):

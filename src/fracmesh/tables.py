@@ -1151,13 +1151,18 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     return, whether it hops, Table I sizes, trajectory dim, and at the finest box the share of the mesh's
     transitions that fail and its exact MFPT (apexes); a sentence names the agents whose mesh fails in more than
     ``FALLING`` of them, whose small meshes count the states before a fall, not a robust gait."""
-    robot, rows, falling = robots.of_spec(spec), [], []
+    robot, rows, falling, unpushed = robots.of_spec(spec), [], [], []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
+        traj = atomic.read_json(a["trajectory"])
+        fell = meta["status"] == "ok" and traj.get("fell")  # its undisturbed trajectory ends in a fall
         row = {"agent": agent, "source": a["source"], "algorithm": algorithm_of(a["policy"], robot),
                "eval_return": meta["eval_return"],
-               "gait": robot.moves if meta["status"] == "ok" else f"no steady {robot.cycle}",
-               "trajectory_dim": atomic.read_json(a["trajectory"]).get("trajectory_dim")}
+               "gait": (f"{robot.moves}, then falls unpushed" if fell else robot.moves) if meta["status"] == "ok"
+               else f"no steady {robot.cycle}",
+               "trajectory_dim": traj.get("trajectory_dim")}
+        if fell:
+            unpushed.append(f"{agent} (after {traj.get('length', 'n/a')} policy steps)")
         read = {box: atomic.read_json(path) for box, path in a["analyses"].items()}
         for box, r in read.items():
             row[f"mesh_{box}"] = mesh_cell(r)
@@ -1176,6 +1181,11 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     said = (f"- Falling under Table I's pushes (more than {FALLING:.0%} of the finest mesh's transitions fail): "
             + ("; ".join(falling) + ". Their small meshes count the few states before a failure, not a robust gait: do "
                "not rank them with the others by mesh size." if falling else "none."))
+    if unpushed:
+        said += ("\n- Falling with no push at all (the trajectory-dimension run's undisturbed episode ends in a fall): "
+                 + "; ".join(unpushed) + ". Their gait is a descent, not a limit cycle: a mesh MFPT or Monte Carlo of them "
+                 "measures that descent, not robustness to pushes (a mesh that snaps the descent back onto its seed "
+                 "boxes never fails: FALSE-SAFE for a reason other than its pushes).")
     return df, _markdown(df, "All agents through the same analysis",
                          f"Mesh sizes under the Table I profile (n/a: the agent {no_gait(robot)}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "
