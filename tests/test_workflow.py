@@ -83,10 +83,15 @@ def test_reference_plans_no_training_from_the_published_agents(workdir):
     counts = job_counts(snakemake(workdir, "-n", "all", "--configfile", "config/reference.yaml", "--quiet", "rules").stdout)
     assert "train_ars" not in counts and "train_sb3" not in counts
     assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) * 4 and counts["results_page"] == 1
-    # the MFPT validation's coarsest paper meshes and the sweep's on other draws of their push set, and their analyses
+    # the MFPT validation's coarsest paper meshes and the sweep's on other draws of their push set, and their analyses:
+    # each case's draws either planned (meshes and analyses) or, where every one is published under reference/
+    # (convergence.analyses), read from there
     mf, rb = cfg["mfpt"], cfg["robustness"]
-    drawn = len(mf["strengths"]) * mf["mesh_draws"] + len(rb["agents"]) * len(rb["strengths"]) * rb["mesh_draws"]
-    assert counts["mesh_draw"] == counts["analyse_mesh_draw"] == drawn
+    cases = ([(mf["agent"], mf["profile"], s, max(mf["boxes"]), mf["mesh_draws"]) for s in mf["strengths"]]
+             + [(a, rb["profile"], s, rb["box"], rb["mesh_draws"]) for a in rb["agents"] for s in rb["strengths"]])
+    planned = sum(n for a, prof, s, b, n in cases if not all(os.path.exists(os.path.join(
+        ROOT, "reference", "analysis", a, prof, f"draw{d}", f"x{s:g}", f"box{b:g}.json")) for d in range(1, n + 1)))
+    assert counts.get("mesh_draw", 0) == counts.get("analyse_mesh_draw", 0) == planned
 
 
 @pytest.fixture(scope="module")
