@@ -285,9 +285,9 @@ def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fal
     fails = write(tmp_path, "fails.json", {"status": "ok", "complete": True, "never_fail": 0, "mfpt_exact_seeds": 40.0,
                                            "fall_within": {"apexes": [100], "p": [0.9]}})
     fig = plt.figure()
-    figures.fall_within({"agents": {"a": {"10": {"analysis": fails, "montecarlo": fell, "draws": [never]}}}}, fig)
+    figures.fall_within({"agents": {"a": {"10": {"analysis": fails, "montecarlo": fell, "draws": [never, fails, never]}}}}, fig)
     ax = next(ax for ax in fig.axes if ax.axison)
-    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE"]
+    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE\n2/3\ndraws"]  # one mark
     plt.close(fig)
 
 

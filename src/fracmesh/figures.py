@@ -600,7 +600,12 @@ def fall_within(spec: dict, fig) -> None:
                  if c.get("p_fall_mesh") is not None]
         if other:
             ax.plot(*zip(*other), "x", color="tab:orange", ms=4, label="mesh on another push-set draw")
-        _false_safe_marks(ax, [(x[i] * DODGE["draws"], d, mc[i]) for i in ok for d in drawn[i]], 0.55)  # as the table's
+        for i in ok:  # one mark per strength for its other draws, with how many never fail: the table's "on k of n"
+            k = sum(bool(verdict.false_safe(d, mc[i])) for d in drawn[i])
+            if k:
+                ax.annotate(f"FALSE-\nSAFE\n{k}/{len(drawn[i])}\ndraws", (x[i] * DODGE["draws"], 0.0),
+                            xytext=(x[i] * DODGE["draws"], 0.5), ha="center", fontsize=6, color="red",
+                            arrowprops={"arrowstyle": "->", "color": "red"})
         colours = estimator_colours(["paper", *est])
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             pts = {i: c["p_fall_mesh"] for i in ok
