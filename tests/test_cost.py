@@ -1,6 +1,7 @@
 """Cost before a run (plan) and after it (cost table), on cases with known answers."""
 
 import json
+import os
 
 import pytest
 
@@ -126,6 +127,9 @@ def test_cost_table_rates_against_the_bound(tmp_path):
     assert ars["policy_steps"] == 600 and ars["wall_s"] == 4.0  # fine-tuning counts on from its base agent
     assert "| mesh | 1 | 3e+03 | 0.0 | 1500 | 75 % |" in md
     assert "Total wall time of these jobs: 0.1 min" in md  # 2 s mesh + 4 s training
+    # the run it measured is dated by its last timing file: a published copy says which run it was
+    os.utime(tmp_path / "a.tsv", (1765843200, 1765843200))  # 2025-12-16 00:00 UTC
+    assert "Physics bound measured in this run (its jobs finished by 2025-12-1" in cost.table(spec)[1]
 
 
 def test_cost_table_leaves_the_training_of_published_agents_out_of_the_total(tmp_path):

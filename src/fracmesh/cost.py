@@ -41,6 +41,16 @@ def _ars_wall(metrics: str) -> float | None:
         return sum(float(r["wall_s"]) for r in csv.DictReader(f))
 
 
+def _finished(spec: dict) -> str:
+    """' (its jobs finished by YYYY-MM-DD)': the date of the run's last per-rule timing (a Snakemake benchmark file,
+    never committed, so written by this run), so that a published cost table says which run it measured."""
+    import datetime
+
+    times = [os.path.getmtime(j["benchmark"]) for jobs in spec["stages"].values() for j in jobs
+             if j.get("benchmark") and os.path.exists(j["benchmark"])]
+    return f" (its jobs finished by {datetime.date.fromtimestamp(max(times)).isoformat()})" if times else ""
+
+
 def table(spec: dict) -> tuple[list[dict], str]:
     """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, per stage a list of jobs
     {output, benchmark} (ARS: {metrics, base_metrics}), and ``earlier``: the stages that ran before this run
@@ -67,7 +77,7 @@ def table(spec: dict) -> tuple[list[dict], str]:
         rows.append({"stage": stage, "jobs": counted, "policy_steps": steps, "wall_s": wall, "steps_per_s": rate,
                      "of_bound": rate / (spec["threads"] * bound) if rate else None})
     md = ["# Cost of this run", "",
-          f"Physics bound measured in this run: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop of "
+          f"Physics bound measured in this run{_finished(spec)}: {bound:.0f} policy steps/s per core (bare `mj_step(nstep=4)` loop of "
           f"{measured.get('env', HOPPER.env_id)}); "
           f"jobs ran on {spec['threads']} threads, so the ceiling is {spec['threads'] * bound:.0f} steps/s.", "",
           "| stage | jobs | policy steps | wall (min) | steps/s | of the bound |", "|---|---|---|---|---|---|"]
