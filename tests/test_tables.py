@@ -996,7 +996,8 @@ def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(t
     spec["agents"]["safe"]["trajectory"] = write(tmp_path, "slow_t.json", {"trajectory_dim": 1.4, "fell": True, "length": 1075})
     df, md = tables.baselines(spec)
     assert df.set_index("agent").gait["safe"] == "hops, then falls unpushed"
-    assert "- Falling with no push at all (the trajectory-dimension run's undisturbed episode ends in a fall): safe (after 1075 " in md
+    assert ("- Falling with no push at all (the trajectory-dimension run's undisturbed episode, from its one start, ends in "
+            "a fall): safe (its episode fell after 1075 steps).") in md
 
 
 def test_a_convergence_case_of_a_best_agents_seed_is_named_as_both(tmp_path):

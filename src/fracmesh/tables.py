@@ -198,8 +198,10 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
                "(paired: Wilcoxon signed-rank over the seeds both regimes have, where both agents of seed k start "
                "from seed k's standard agent or one is fine-tuned from the other; unpaired: Mann-Whitney U; ‡: the "
                "samples hold capped meshes, lower bounds: a pair whose order they leave unknown, both capped or the "
-               "capped one the smaller, is a tie in the paired test and scores 0 in the unpaired one, Gehan's "
-               "generalised Wilcoxon with its exact permutation p):", "",
+               "capped one the smaller, is a tie in the paired test, dropped as it drops ties (so fewer pairs count, "
+               "and the smallest p the pairs allow rises), and scores 0 in the unpaired one, Gehan's generalised "
+               "Wilcoxon with its exact permutation p; the unpaired tests without ‡ are scipy's Mann-Whitney, exact "
+               "for small samples without ties, else its normal approximation):", "",
                "| comparison | test | " + " | ".join(f"d = {b:g}" for b in spec["boxes"]) + " |",
                "|---|---|" + "---|" * len(spec["boxes"])]
         for label, *_, paired in COMPARISONS:
@@ -225,7 +227,8 @@ def mesh_sizes(spec: dict) -> tuple[pd.DataFrame, str]:
             "hops, 25 linear pushes; the paper's value in parentheses; geo: the geometric mean with its 95 % "
             "interval over seeds (the Student-t interval of the logs, exponentiated; a percentile bootstrap of so few "
             "seeds under-covers). An incomplete mesh (stopped by a size or time limit) counts with its "
-            "size so far, a lower bound (≥ n per seed; the tests treat it as one, ‡ below). "
+            "size so far, a lower bound (≥ n per seed; the rank tests between regimes treat it as one, ‡ below; the "
+            "Spearman correlation with return counts it at its size so far). "
             "≥ [k of n capped]: k of the seeds' meshes are such bounds, so both means are lower bounds, shown without "
             "a std or interval (a spread of bounds bounds nothing).\n\n"
             + "\n".join(md) + "\n")
@@ -280,7 +283,7 @@ def scale_change_findings(own: pd.DataFrame, own_tests: list[dict], pooled: pd.D
         moved = [k[1] for k in keys if a[k] != b[k]]  # the flips, and an order to or from a tie
         if moved:
             changed.append(label)
-            flipped |= {(label, x) for x in moved}
+            flipped |= {(label, x) for x in flips}  # a strict flip, not a move to or from a tie
         ties = [f"{_boxes([k[1] for k in keys if o[k] is None])} in the {name}" for o, name in
                 ((a, "own scales"), (b, "pooled scale")) if any(o[k] is None for k in keys)]
         out.append(f"- {label}: the second's geometric mean is below at {na} of {len(keys)} boxes in each agent's "
@@ -646,8 +649,9 @@ def _dims_per_seed(df: pd.DataFrame, per_seed: dict, paper: dict, order: list[st
                                  "seed, at its own pushes and boxes): " + _against(p, lo, hi) + f" our seeds' range "
                                  f"[{_sig(lo)}, {_sig(hi)}], " + _against(p, *q) + f" the 95 % prediction interval of "
                                  f"one more of our seeds [{_sig(q[0])}, {_sig(q[1])}] (one seed against our seeds, not "
-                                 "a mean: mean ± t s √(1 + 1/n)); the settings differ, which moves a dimension by as "
-                                 "much as the regimes do (the lines on one agent in two settings).")
+                                 "a mean: mean ± t s √(1 + 1/n); the paper's is its best of 10, chosen on the outcome, so even "
+                                 "this interval flatters a match); the settings differ, and a setting can move a dimension "
+                                 "by as much as the regimes differ (the lines on one agent in two settings).")
         lines += ["", findings.block("Findings (computed from this table):\n\n" + "\n".join((first or []) + facts))]
     return out, "\n".join(lines) + "\n"
 
@@ -1162,7 +1166,7 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                else f"no steady {robot.cycle}",
                "trajectory_dim": traj.get("trajectory_dim")}
         if fell:
-            unpushed.append(f"{agent} (after {traj.get('length', 'n/a')} policy steps)")
+            unpushed.append(f"{agent} (its episode fell after {traj.get('length', 'n/a')} steps)")
         read = {box: atomic.read_json(path) for box, path in a["analyses"].items()}
         for box, r in read.items():
             row[f"mesh_{box}"] = mesh_cell(r)
@@ -1182,10 +1186,11 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
             + ("; ".join(falling) + ". Their small meshes count the few states before a failure, not a robust gait: do "
                "not rank them with the others by mesh size." if falling else "none."))
     if unpushed:
-        said += ("\n- Falling with no push at all (the trajectory-dimension run's undisturbed episode ends in a fall): "
-                 + "; ".join(unpushed) + ". Their gait is a descent, not a limit cycle: a mesh MFPT or Monte Carlo of them "
-                 "measures that descent, not robustness to pushes (a mesh that snaps the descent back onto its seed "
-                 "boxes never fails: FALSE-SAFE for a reason other than its pushes).")
+        said += ("\n- Falling with no push at all (the trajectory-dimension run's undisturbed episode, from its one "
+                 "start, ends in a fall): " + "; ".join(unpushed) + ". From that start the gait is a descent, not a limit "
+                 "cycle, so where their rollouts fall the pushes are not the only cause, and a mesh that snaps the "
+                 "descent back onto its seed boxes never fails for a reason other than its pushes (FALSE-SAFE); other "
+                 "starts may hop on (one episode says nothing of them).")
     return df, _markdown(df, "All agents through the same analysis",
                          f"Mesh sizes under the Table I profile (n/a: the agent {no_gait(robot)}, so there "
                          "are no apex states to mesh; >= n: the mesh stopped at a size or time limit, incomplete, so n "

@@ -90,6 +90,11 @@ WITHIN_MC = 0.15  # an estimate within this share of an uncensored Monte Carlo m
 WIDE_INTERVAL = 10.0  # a 95 % interval whose ends are this far apart (hi / lo) says little about the MFPT
 
 
+def _two_digits(x: float) -> str:
+    """Two significant digits, trailing zeros kept, whole numbers from 10: 0.30, 2.6, 35, 150."""
+    return f"{x:.0f}" if x >= 10 else f"{x:#.2g}".rstrip(".")
+
+
 def accuracy(estimate: float | None, ci: list[float] | None, mc: dict) -> list[str]:
     """Words on how far an estimate is from Monte Carlo, whatever its interval: '2.6x MC' / '0.30x MC' where it
     lies outside ±``WITHIN_MC`` of an uncensored mean (a censored mean bounds only an estimate below it:
@@ -100,9 +105,9 @@ def accuracy(estimate: float | None, ci: list[float] | None, mc: dict) -> list[s
     if finite(estimate) and mc.get("status") == "ok" and finite(mc.get("mean")) and mc["mean"] > 0:
         r = estimate / mc["mean"]
         if mc_finite(mc) and abs(math.log(r)) > math.log(1 + WITHIN_MC):
-            out.append(f"{r:.2g}x MC")
+            out.append(f"{_two_digits(r)}x MC")
         elif not mc_finite(mc) and r < 1 / (1 + WITHIN_MC):
-            out.append(f"≤ {r:.2g}x MC")
+            out.append(f"≤ {_two_digits(r)}x MC")
     if finite(estimate) and ci and all(finite(c) for c in ci) and ci[0] > 0 and ci[1] / ci[0] >= WIDE_INTERVAL:
         out.append(f"interval {ci[1] / ci[0]:.2g}x wide")
     return out
