@@ -1112,3 +1112,16 @@ def test_table_one_reports_equal_geometric_means_as_a_tie_not_an_order(tmp_path)
     md = tables.mesh_sizes(spec)[1]
     assert ("- fractal vs fractal noise: fractal noise's geometric mean is below fractal's at 1 of 2 boxes; the two "
             "are equal at 0.4.") in md
+
+
+def test_the_scale_change_p_range_counts_strict_flips_not_moves_to_a_tie():
+    # fractal vs fractal noise: below at 0.4 and 0.3 in the own scales; in the pooled one a tie at 0.4, a flip at 0.3
+    def frame(geo):
+        return pd.DataFrame([{"regime": r, "box": b, "geo_mean": g} for (r, b), g in geo.items()])
+
+    own = frame({("fractal", 0.4): 10.0, ("fractal_noise", 0.4): 5.0, ("fractal", 0.3): 10.0, ("fractal_noise", 0.3): 5.0})
+    pooled = frame({("fractal", 0.4): 10.0, ("fractal_noise", 0.4): 10.0, ("fractal", 0.3): 5.0, ("fractal_noise", 0.3): 10.0})
+    test = lambda b, p: {"comparison": "fractal vs fractal noise", "box": b, "p_value": p, "p_holm": 1.0}  # noqa: E731
+    text = tables.scale_change_findings(own, [test(0.4, 0.9), test(0.3, 0.3)], pooled, [test(0.4, 0.91), test(0.3, 0.46)])
+    assert "(the order flips at 0.3); the two are equal at 0.4 in the pooled scale." in text
+    assert "after Holm in either scale (raw p 0.3–0.46)" in text  # the tie's 0.9 and 0.91 are no flip's
