@@ -704,6 +704,8 @@ def test_robustness_findings_order_the_agents_by_where_rollouts_first_fall():
     text = tables.onset_findings(tables.failure_onset(df), df)
     assert ("- Rollouts first fall at: b x1 (6 of 10 rollouts); a x10 (10 of 10 rollouts). An order of these agents, "
             "each one seed") in text
+    # no strength at which two agents' rollouts all fell: no order by mean, and the sentence ends there
+    assert "not of their regimes, on the strengths tried.\n" in text
     assert "- No rollout fell up to the strongest push tried: c." in text
     assert "- FALSE-SAFE (the mesh never fails, rollouts fall): b x1." in text
     # a's x10 row: mesh 18 against Monte Carlo 9 (uncensored): optimistic; 10 rollouts capped at 60 resolve ~200

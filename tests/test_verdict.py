@@ -71,6 +71,7 @@ def test_accuracy_says_how_far_an_estimate_is_from_monte_carlo_whatever_its_inte
     assert verdict.accuracy(26.4, [8.0, 60.0], mc) == ["2.6x MC"]  # its interval meets MC, the point is 2.6x
     assert verdict.accuracy(3.0, [1.0, 70.0], mc) == ["0.30x MC", "interval 70x wide"]  # two digits, as 0.30
     assert verdict.accuracy(1500.0, None, mc) == ["150x MC"]
+    assert verdict.accuracy(11.0, [1.0, 162.0], mc) == ["interval 162x wide"]  # not 1.6e+02
     assert verdict.accuracy(None, [1.0, 70.0], mc) == []  # never fails: FALSE-SAFE says it, no ratio, no width
     # a censored mean is a lower bound: an estimate below it is surely low, one above it may be right
     low = {**mc, "censored": 40}

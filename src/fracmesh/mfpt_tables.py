@@ -453,7 +453,7 @@ def named_cases(spec: dict, two: dict[str, str] | None = None) -> list[dict]:
 PAPER_VALIDATION = {"estimate": 110.2, "mc_mean": 85.0, "mc_sd": 80.0, "rollouts": 2500}
 
 
-def paper_validation_sentence(tol: float = 0.15, paper: dict = PAPER_VALIDATION) -> str:
+def paper_validation_sentence(tol: float = verdict.WITHIN_MC, paper: dict = PAPER_VALIDATION) -> str:
     """The paper's own estimate held to this table's rule: its ratio to its Monte Carlo mean, that mean's standard
     error (sd / sqrt(rollouts)), and whether it lies within ``tol`` and within the mean ± 2 SE."""
     ratio, se = paper["estimate"] / paper["mc_mean"], paper["mc_sd"] / paper["rollouts"] ** 0.5
@@ -508,7 +508,7 @@ def _ratios_by_box(rs: list[dict], tol: float) -> str:
     return ", ".join(parts)
 
 
-def verdict_sentences(rows: list[dict], tol: float = 0.15) -> str:
+def verdict_sentences(rows: list[dict], tol: float = verdict.WITHIN_MC) -> str:
     """Per estimator, in words from the rows: of its estimates (one per box and push set) in cases (agent,
     strength) with a finite Monte Carlo mean, how many came within ``tol`` with an interval covering it, each
     case's ratios box by box (a case is not a hit because one box of several is), and for the cases with a hit
@@ -576,7 +576,7 @@ def _record(rows: list[dict], tol: float) -> tuple[list[dict], list[dict]]:
     return checked, [r for r in checked if abs(r["exact_over_mc"] - 1) < tol and r["covers_mc"]]
 
 
-def trust_guide(rows: list[dict], tol: float = 0.15) -> str:
+def trust_guide(rows: list[dict], tol: float = verdict.WITHIN_MC) -> str:
     """When a user can trust a mesh MFPT, in plain words, and how that rule fared on these rows
     against Monte Carlo (counted from the rows, not written by hand)."""
     def listed(rs):
@@ -871,7 +871,7 @@ def _ratio_span(fs: list[float]) -> str:
     return f"×{max(fs) / min(fs):.1f}" if len(fs) > 1 else "n/a"
 
 
-def mesh_draw_findings(df: pd.DataFrame, tol: float = 0.15) -> str:
+def mesh_draw_findings(df: pd.DataFrame, tol: float = verdict.WITHIN_MC) -> str:
     """The paper mesh rebuilt on other draws of its push set, from the decomposition rows: a headline over the
     cases whose rollouts last ``verdict.DEGENERATE_MC`` apexes or more (the estimate over the draws, with its interval
     between draws, against the own draw alone and its posterior interval; how often the own draw is the

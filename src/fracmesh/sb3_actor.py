@@ -12,6 +12,7 @@ already normalised as the model saw them; actions (B, act_dim) in the action spa
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -27,8 +28,6 @@ def _relu(x: np.ndarray) -> np.ndarray:
 
 def _tanh(x: np.ndarray) -> np.ndarray:
     # math.tanh, not numpy's: numpy dispatches tanh to SIMD kernels by CPU, whose last bits differ
-    import math
-
     return np.array([math.tanh(v) for v in x.ravel()], dtype=x.dtype).reshape(x.shape)
 
 

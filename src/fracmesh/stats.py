@@ -97,10 +97,10 @@ def spearman(x: list[float], y: list[float]) -> tuple[float, float, bool]:
 
     from scipy.stats import rankdata, spearmanr
 
-    rho = float(spearmanr(x, y)[0])
-    n = len(x)
+    res = spearmanr(x, y)
+    rho, n = float(res[0]), len(x)
     if n > EXACT_SPEARMAN_MAX_N:
-        return rho, float(spearmanr(x, y)[1]), False
+        return rho, float(res[1]), False
     rx, ry = rankdata(x) - (n + 1) / 2, rankdata(y) - (n + 1) / 2
     perms = np.array(list(permutations(range(n))))
     rhos = (ry[perms] @ rx) / np.sqrt((rx @ rx) * (ry @ ry))

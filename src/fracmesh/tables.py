@@ -913,12 +913,13 @@ def draws_false_safe(own: dict, drawn: list[dict], mc: dict) -> str:
 
 
 def mean_order(df: pd.DataFrame) -> str:
-    """' xS: a m, b m, ...' per strength where at least two agents' rollouts all fell (uncensored means, fewest
-    apexes first), or '.' if none."""
+    """'; where pushes fell them all, ... xS: a m, b m, ...' per strength where at least two agents' rollouts all fell
+    (uncensored means, fewest apexes first), '' if none."""
     done = df[df.mc_mean.notna() & (df.mc_censored == 0)]
     parts = [f" x{s:g}: " + ", ".join(f"{r.agent} {r.mc_mean:.3g}" for r in g.sort_values("mc_mean").itertuples())
              for s, g in done.groupby("strength") if len(g) > 1]
-    return (" mean apexes to a fall, soonest first," + ";".join(parts) + ".") if parts else "."
+    return ("; where pushes fell them all, the order by how long they last can differ: mean apexes to a fall, "
+            "soonest first," + ";".join(parts)) if parts else ""
 
 
 def cost_ratio_text(df: pd.DataFrame, est: str) -> str:
@@ -955,8 +956,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                                                       + fell(r.agent, r.rollouts_fall_from) for r in falls.itertuples())
                                             or "no strength tried")
            + (". An order of these agents, each one seed (a best agent is its regime's smallest-mesh seed), not of "
-              "their regimes, on the strengths tried; where pushes fell them all, the order by how long they last "
-              "can differ:" + mean_order(df) if len(falls) > 1 else ".")]
+              "their regimes, on the strengths tried" + mean_order(df) + "." if len(falls) > 1 else ".")]
     if never:
         out.append(f"- No rollout fell up to the strongest push tried: {', '.join(never)}.")
     fs = df[false_safe_mask(df)]

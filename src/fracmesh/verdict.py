@@ -109,7 +109,7 @@ def accuracy(estimate: float | None, ci: list[float] | None, mc: dict) -> list[s
         elif not mc_finite(mc) and r < 1 / (1 + WITHIN_MC):
             out.append(f"≤ {_two_digits(r)}x MC")
     if finite(estimate) and ci and all(finite(c) for c in ci) and ci[0] > 0 and ci[1] / ci[0] >= WIDE_INTERVAL:
-        out.append(f"interval {ci[1] / ci[0]:.2g}x wide")
+        out.append(f"interval {_two_digits(ci[1] / ci[0])}x wide")
     return out
 
 
