@@ -136,3 +136,43 @@ def test_pooled_scale_boxes_an_agents_mesh_in_common_units(tmp_path):
     assert not os.path.exists(tmp_path / "bad.json")
     with pytest.raises(SystemExit, match="not a fracmesh scale file"):
         main(["rescale-seeds", "--seeds", seeds, "--scale", seeds, "--out", pooled])
+
+
+def test_mesh_of_several_boxes_and_scales_equals_one_mesh_a_process(tmp_path, capsys):
+    """`fracmesh mesh` with several --box, --seeds and --out (one process, a shared memo) writes the meshes
+    that one process per mesh writes, simulating fewer transitions; a rerun resumes the finished ones."""
+    from fracmesh.mesh import Mesh
+
+    pol = os.path.join(os.path.dirname(__file__), "data", "hopper_ars_seed0.npz")
+    scale, seeds, pooled = (str(tmp_path / n) for n in ("scale.json", "s.npz", "sp.npz"))
+    main(["seeds", "--agent", pol, "--n-initial", "2", "--drop", "3", "--keep", "1", "--out", seeds])
+    other = os.path.join(os.path.dirname(os.path.dirname(__file__)), "reference", "agents", "ars", "fractal", "seed1", "policy.npz")
+    main(["pooled-scale", "--agents", "a", "b", "--policies", pol, other, "--out", scale])
+    main(["rescale-seeds", "--seeds", seeds, "--scale", scale, "--out", pooled])
+    base = ["mesh", "--agent", pol, "--profile", json.dumps({"kind": "linear", "n": 5, "low": -15, "high": 15})]
+    plan = [(seeds, "0.5"), (seeds, "0.8"), (pooled, "0.8")]
+    alone = []
+    for i, (s, box) in enumerate(plan):
+        alone.append(str(tmp_path / f"alone{i}.npz"))
+        main(base + ["--seeds", s, "--box", box, "--out", alone[-1]])
+    together = [str(tmp_path / f"together{i}.npz") for i in range(len(plan))]
+    main(base + ["--seeds", *[s for s, _ in plan], "--box", *[b for _, b in plan], "--out", *together])
+    err = capsys.readouterr().err
+    for a, t in zip(alone, together):
+        ma, mt = Mesh.load(a), Mesh.load(t)
+        for name in ("representatives", "keys", "transitions", "seeds", "scale"):
+            np.testing.assert_array_equal(getattr(mt, name), getattr(ma, name))
+        assert mt.meta["fingerprint"] == ma.meta["fingerprint"] and mt.complete == ma.complete
+    reused = [Mesh.load(t).meta["reused_transitions"] for t in together]
+    assert reused[0] == 0 and sum(reused) > 0 and "transitions reused" in err
+    steps = lambda files: sum(Mesh.load(f).meta["policy_steps"] for f in files)
+    assert steps(together) < steps(alone)
+    assert not [f for f in os.listdir(tmp_path) if f.endswith(".partial.npz")]
+    # a killed job's rerun: the meshes written before the kill resume from their checkpoints, simulating nothing
+    for t in together[:2]:
+        Mesh.load(t).save(t + ".partial.npz")
+    os.remove(together[2])
+    main(base + ["--seeds", seeds, "--box", "0.5", "0.8", "--out", *together[:2]])
+    assert capsys.readouterr().err.count("resuming from") == 2
+    with pytest.raises(SystemExit, match="give one distinct --out per --box"):
+        main(base + ["--seeds", seeds, pooled, seeds, "--box", "0.5", "0.8", "--out", *together[:2]])

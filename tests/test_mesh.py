@@ -114,3 +114,32 @@ def test_bad_arguments():
         build_mesh(halving, np.zeros((1, 1)), np.zeros((1, 1)), 1.0, center=np.zeros(2), scale=np.ones(2))
     with pytest.raises(ValueError, match="non-finite key points"):
         build_mesh(lambda s, d: (s, s * np.nan, np.zeros(len(s), bool)), np.zeros((1, 1)), np.ones((1, 1)), 1.0, **ONE)
+
+
+def test_builds_sharing_a_memo_equal_their_own_builds_and_simulate_less():
+    """The meshes of one system at several boxes and two scales, built with one TransitionMemo, are the
+    meshes each build gives alone, and the memo serves the states an earlier build expanded."""
+    from fracmesh.mesh import TransitionMemo
+
+    seeds = np.array([[0.5, 0.0], [0.0, -0.5]])
+    builds = [(box, scale) for scale in (np.ones(2), np.array([0.7, 1.3])) for box in (0.05, 0.1, 0.2)]
+
+    def counting(s, d):
+        counting.n += len(s)
+        return rotation_2d(s, d)
+
+    counting.n = 0
+    alone = [build_mesh(counting, seeds, PUSH_2D, box, center=np.zeros(2), scale=sc) for box, sc in builds]
+    simulated_alone, counting.n = counting.n, 0
+    memo = TransitionMemo(PUSH_2D)
+    shared = [build_mesh(counting, seeds, PUSH_2D, box, center=np.zeros(2), scale=sc, batch_states=7, memo=memo)
+              for box, sc in builds]
+    for a, m in zip(alone, shared):
+        for name in ("representatives", "keys", "transitions"):
+            np.testing.assert_array_equal(getattr(m, name), getattr(a, name))
+        assert m.complete == a.complete
+    # every transition is either simulated or looked up, and the later builds look up a share of theirs
+    assert counting.n + memo.reused == simulated_alone == sum(m.transitions.size for m in alone)
+    assert memo.reused > 0.2 * simulated_alone
+    with pytest.raises(ValueError, match="other disturbances"):
+        build_mesh(rotation_2d, seeds, PUSH_2D[:2], 0.1, **TWO, memo=memo)

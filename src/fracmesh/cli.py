@@ -143,22 +143,42 @@ def _fingerprint(a, code: tuple[str, ...], **options) -> str:
 
 
 def cmd_mesh(a) -> None:
-    """Build the reachable apex mesh of an agent under a push profile (Algorithm 1, resumable)."""
+    """Build the reachable apex mesh of an agent under a push profile (Algorithm 1, resumable). With several
+    --box and --out (and one --seeds, or one per box), the meshes are built in one process that simulates a
+    state they share once; each is written as it is done, and the finished ones resume at once until the
+    last is."""
     from fracmesh.agents import load_agent
-    from fracmesh.experiments import apex_config, make_mesh, profile_forces
+    from fracmesh.experiments import MeshBuild, apex_config, make_meshes, profile_forces
 
+    boxes, outs, seeds = a.box, a.out, a.seeds
+    if len(outs) != len(boxes) or len(seeds) not in (1, len(boxes)) or len(set(outs)) != len(outs):
+        raise SystemExit(f"fracmesh mesh: {len(boxes)} --box, {len(outs)} --out and {len(seeds)} --seeds: give one "
+                         "distinct --out per --box, and one --seeds or one per --box")
+    seeds = seeds * len(boxes) if len(seeds) == 1 else seeds
     profile = _json(a.profile)
     forces = profile_forces(profile, a.strength)
     apex = apex_config(_json(a.apex))
     robot = _robot(a)
-    fp = _fingerprint(a, ("fracmesh.mesh",), max_states=a.max_states)
-    mesh = make_mesh(load_agent(a.agent, a.normalization, robot), _load_seeds(a.seeds), forces, a.box, apex,
-                     batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
-                     checkpoint=a.out + ".partial.npz", checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
-                     fingerprint=fp, meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
-    print(f"mesh: {mesh.n_states} states, complete {mesh.complete}, failing transitions "
-          f"{mesh.failure_fraction:.4f}", file=sys.stderr)
-    mesh.save(a.out)
+    loaded = {path: _load_seeds(path) for path in dict.fromkeys(seeds)}
+    builds = [MeshBuild(loaded[s], box, out + ".partial.npz", _fingerprint(
+        argparse.Namespace(**{**vars(a), "seeds": s, "box": box}), ("fracmesh.mesh",), max_states=a.max_states))
+        for s, box, out in zip(seeds, boxes, outs)]
+    meshes = make_meshes(load_agent(a.agent, a.normalization, robot), builds, forces, apex,
+                         batch_states=a.batch_states, max_states=a.max_states, max_seconds=a.max_seconds,
+                         checkpoint_seconds=a.checkpoint_seconds, nthread=a.threads,
+                         meta={"profile": profile, "strength": a.strength, "agent": a.agent}, robot=robot)
+    for build, out, mesh in zip(builds, outs, meshes):
+        reused = mesh.meta.get("reused_transitions")
+        print(f"mesh {out}: {mesh.n_states} states, complete {mesh.complete}, failing transitions "
+              f"{mesh.failure_fraction:.4f}" + (f", {reused} transitions reused" if reused is not None else ""),
+              file=sys.stderr)
+        mesh.save(out)
+        if len(builds) > 1:  # a killed job's rerun resumes the finished ones from here
+            mesh.save(build.checkpoint)
+    if len(builds) > 1:
+        for build in builds:
+            if os.path.exists(build.checkpoint):
+                os.remove(build.checkpoint)
 
 
 def cmd_sampled_mesh(a) -> None:
@@ -510,9 +530,14 @@ def parser() -> argparse.ArgumentParser:
     cmd("pooled-scale", cmd_pooled_scale, agents={"nargs": "+", "required": True},
         policies={"nargs": "+", "required": True}, out=req(), env=env)
     cmd("rescale-seeds", cmd_rescale_seeds, seeds=req(), scale=req(), out=req(), env=env)
-    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(), strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL),
+    several = lambda t, what: {"type": t, "nargs": "+", "required": True, "help": what}
+    cmd("mesh", cmd_mesh, agent=req(), normalization=norm, env=env,
+        seeds=several(str, "seed state files of `fracmesh seeds`: one, or one per --box (their mu and sigma are the scale)"),
+        profile=req(), strength=opt(POSITIVE_REAL, 1.0),
+        box=several(POSITIVE_REAL, "box sides in normalised units ((state - mu) / sigma of the seeds' statistics), one per mesh"),
         apex=opt(str, "{}"), batch_states=opt(POSITIVE, 64), max_states=opt(POSITIVE, None), max_seconds=opt(POSITIVE_REAL, None),
-        checkpoint_seconds=opt(_number(float, 0), 300.0), out=req(), threads=threads)
+        checkpoint_seconds=opt(_number(float, 0), 300.0),
+        out=several(str, "the output files, one per --box (each written atomically)"), threads=threads)
     cmd("sampled-mesh", cmd_sampled_mesh, agent=req(), normalization=norm, env=env, seeds=req(), profile=req(),
         strength=opt(POSITIVE_REAL, 1.0), box=req(POSITIVE_REAL), apex=opt(str, "{}"), samples_per_box=opt(POSITIVE, 10),
         pushes_per_sample=opt(POSITIVE, 10), push_seed=opt(NONNEG, 0), batch_samples=opt(POSITIVE, 64), max_states=opt(POSITIVE, None),
@@ -554,8 +579,9 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> None:
     a = parser().parse_args(argv)
     for k, v in vars(a).items():  # an output named like an existing folder: say so before any work
-        if k.startswith("out") and a.command != "analyse-policy" and isinstance(v, str) and os.path.isdir(v):
-            raise SystemExit(f"fracmesh {a.command}: --{k.replace('_', '-')} {v} is a directory, not a file to write")
+        for path in (v if isinstance(v, list) else [v]):
+            if k.startswith("out") and a.command != "analyse-policy" and isinstance(path, str) and os.path.isdir(path):
+                raise SystemExit(f"fracmesh {a.command}: --{k.replace('_', '-')} {path} is a directory, not a file to write")
     try:
         a.fn(a)
     except (ValueError, FileNotFoundError, IsADirectoryError) as exc:

@@ -5,6 +5,7 @@ CLI does the file I/O."""
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,7 +14,7 @@ import numpy as np
 from fracmesh import disturbances, markov, robots
 from fracmesh.cellmap import SampledMesh, build_sampled_mesh
 from fracmesh.dimension import mesh_dimension_fit
-from fracmesh.mesh import Mesh, build_mesh
+from fracmesh.mesh import Mesh, TransitionMemo, build_mesh
 from fracmesh.montecarlo import FALL_HORIZONS, MonteCarlo, second_stage, steps_to_failure
 from fracmesh.policies import Policy
 from fracmesh.rollouts import ApexConfig, apex_map, run_episodes, seed_states
@@ -96,23 +97,48 @@ def make_seeds(policy: Policy, apex: ApexConfig, n_initial: int, drop: int, keep
     return Seeds(states, np.asarray(policy.mu, float), np.asarray(policy.sigma, float), ret, status)
 
 
+@dataclass(frozen=True)
+class MeshBuild:
+    """One mesh of ``make_meshes``: its seed states (whose mu and sigma are its scale), its box, and the
+    checkpoint file and fingerprint that make it resumable."""
+
+    seeds: Seeds
+    box: float
+    checkpoint: str | None = None
+    fingerprint: str = ""
+
+
+def make_meshes(policy: Policy, builds: Sequence[MeshBuild], forces: np.ndarray, apex: ApexConfig, *,
+                batch_states: int, max_states: int | None, max_seconds: float | None, checkpoint_seconds: float,
+                nthread: int = 0, progress: bool = True, meta: dict | None = None,
+                robot: Robot = HOPPER) -> Iterator[Mesh]:
+    """Algorithm 1 for ``robot``, one build after another on one simulator, yielding each mesh when it is
+    done. Several builds share a ``TransitionMemo``: a state an earlier build expanded is not simulated again
+    (its mesh is the one a build of its own gives; ``meta['reused_transitions']`` counts the lookups). An
+    agent without seeds gets an empty mesh (status no_hop)."""
+    step = None
+    memo = TransitionMemo(forces) if len(builds) > 1 else None
+    for b in builds:
+        info = {**(meta or {}), "status": b.seeds.status, "env": robot.env_id}
+        if len(b.seeds.states) == 0:
+            yield Mesh(np.zeros((0, robot.state_dim)), np.zeros((0, robot.obs_dim), np.int32),
+                       np.zeros((0, len(forces)), np.int32), b.seeds.states, forces, b.box, b.seeds.mu, b.seeds.sigma,
+                       0, True, info)
+            continue
+        if step is None:
+            step = apex_map(RobotBatch(min(batch_states * len(forces), 4096), nthread, robot), policy, apex)
+        mesh = build_mesh(step, b.seeds.states, forces, b.box, center=b.seeds.mu, scale=b.seeds.sigma,
+                          key_of=lambda states: key_points(states, robot),
+                          batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
+                          checkpoint=b.checkpoint, checkpoint_seconds=checkpoint_seconds, fingerprint=b.fingerprint,
+                          progress=progress, meta=info, counters=_counters(step, memo), memo=memo)
+        yield _record_work(mesh)
+
+
 def make_mesh(policy: Policy, seeds: Seeds, forces: np.ndarray, box: float, apex: ApexConfig, *,
-              batch_states: int, max_states: int | None, max_seconds: float | None,
-              checkpoint: str | None, checkpoint_seconds: float, fingerprint: str = "", nthread: int = 0,
-              progress: bool = True, meta: dict | None = None, robot: Robot = HOPPER) -> Mesh:
-    """Algorithm 1 for ``robot``; an empty mesh (status no_hop) for an agent without seeds."""
-    meta = {**(meta or {}), "status": seeds.status, "env": robot.env_id}
-    if len(seeds.states) == 0:
-        return Mesh(np.zeros((0, robot.state_dim)), np.zeros((0, robot.obs_dim), np.int32),
-                    np.zeros((0, len(forces)), np.int32), seeds.states, forces, box, seeds.mu, seeds.sigma, 0, True, meta)
-    sim = RobotBatch(min(batch_states * len(forces), 4096), nthread, robot)
-    step = apex_map(sim, policy, apex)
-    mesh = build_mesh(step, seeds.states, forces, box, center=seeds.mu, scale=seeds.sigma,
-                      key_of=lambda states: key_points(states, robot),
-                      batch_states=batch_states, max_states=max_states, max_seconds=max_seconds,
-                      checkpoint=checkpoint, checkpoint_seconds=checkpoint_seconds, fingerprint=fingerprint,
-                      progress=progress, meta=meta, counters=_counters(step))
-    return _record_work(mesh)
+              checkpoint: str | None = None, fingerprint: str = "", **options) -> Mesh:
+    """One mesh of ``make_meshes`` (its keyword ``options``)."""
+    return next(make_meshes(policy, [MeshBuild(seeds, box, checkpoint, fingerprint)], forces, apex, **options))
 
 
 def make_sampled_mesh(policy: Policy, seeds: Seeds, profile: dict, strength: float, box: float, apex: ApexConfig, *,
@@ -140,11 +166,14 @@ def make_sampled_mesh(policy: Policy, seeds: Seeds, profile: dict, strength: flo
     return _record_work(mesh)
 
 
-def _counters(step):
-    """The apex map's running totals and this process's wall seconds, for ``meta['work']``."""
-    t0 = time.perf_counter()
-    return lambda: {"wall_s": time.perf_counter() - t0, "policy_steps": step.policy_steps,
-                    "transitions": step.transitions}
+def _counters(step, memo: TransitionMemo | None = None):
+    """The apex map's totals and the wall seconds from now on, for ``meta['work']``; with ``memo``, the
+    transitions it serves from now on too."""
+    t0, steps0, trans0 = time.perf_counter(), step.policy_steps, step.transitions
+    reused0 = memo.reused if memo is not None else 0
+    return lambda: {"wall_s": time.perf_counter() - t0, "policy_steps": step.policy_steps - steps0,
+                    "transitions": step.transitions - trans0,
+                    **({"reused_transitions": memo.reused - reused0} if memo is not None else {})}
 
 
 def _record_work(mesh):
@@ -152,6 +181,8 @@ def _record_work(mesh):
     w = mesh.meta["work"]
     mesh.meta.update(wall_s=w["wall_s"], policy_steps=w["policy_steps"], transitions=w["transitions"],
                      steps_per_transition=w["policy_steps"] / max(w["transitions"], 1))
+    if "reused_transitions" in w:
+        mesh.meta["reused_transitions"] = w["reused_transitions"]
     return mesh
 
 

@@ -7,7 +7,9 @@ FIFO exploration discovers them (seeds first, then each expanded state's
 disturbances in order) -- the same ids whatever ``batch_states`` is, because the
 queue is the id order and a batch's new keys are numbered in first-seen order.
 A box's representative is the first state that reached it; exploration restarts
-from it. Knows nothing of the Hopper.
+from it. Builds of one agent at several boxes or scales may share a ``TransitionMemo``: a
+representative that an earlier build expanded, bit for bit, is not simulated again (exact, since
+the step is batch-invariant). Knows nothing of the Hopper.
 """
 
 from __future__ import annotations
@@ -182,6 +184,45 @@ class _Growable:
         return self.data[: self.n]
 
 
+def _expand(step: StepFn, reps: np.ndarray, disturbances: np.ndarray):
+    """Every state of ``reps`` (B, n) under every push of ``disturbances`` (K, k): ``step``'s outputs for
+    the B x K transitions, state-major."""
+    k = len(disturbances)
+    nxt, points, failed = step(np.repeat(reps, k, axis=0), np.tile(disturbances, (len(reps), 1)))
+    return np.asarray(nxt, dtype=np.float64), np.asarray(points, dtype=np.float64), np.asarray(failed, dtype=bool)
+
+
+class TransitionMemo:
+    """The transitions of the states already expanded under one push set (K, k), for the builds of one
+    process: the meshes of one agent at several boxes, or in several scales, expand many of the same
+    representatives (the seeds and the states a coarse box's exploration reaches first). Such a state is
+    looked up, not simulated; exact because ``step`` is batch-invariant (a row's result does not depend on
+    the rows beside it, as the simulator tests check). ``reused`` counts the transitions looked up."""
+
+    def __init__(self, disturbances: np.ndarray):
+        self.disturbances = np.asarray(disturbances, dtype=np.float64)
+        self._rows: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.reused = 0
+
+    def expand(self, step: StepFn, reps: np.ndarray):
+        """``_expand(step, reps, self.disturbances)``, simulating only the states not seen before."""
+        k = len(self.disturbances)
+        names = [r.tobytes() for r in reps]
+        first: dict[bytes, int] = {}
+        for i, name in enumerate(names):
+            if name not in self._rows:
+                first.setdefault(name, i)
+        new = list(first.values())
+        if new:
+            nxt, points, failed = _expand(step, reps[new], self.disturbances)
+            for j, i in enumerate(new):
+                rows = slice(j * k, (j + 1) * k)
+                self._rows[names[i]] = (nxt[rows], points[rows], failed[rows])
+        self.reused += (len(reps) - len(new)) * k
+        got = [self._rows[name] for name in names]
+        return tuple(np.concatenate([g[i] for g in got]) for i in range(3))
+
+
 class _Builder:
     def __init__(self, disturbances, box_size, center, scale, seeds, n_dim, m_dim, meta):
         self.disturbances, self.box_size, self.center, self.scale = disturbances, box_size, center, scale
@@ -259,6 +300,7 @@ def build_mesh(
     progress: bool = False,
     meta: dict[str, Any] | None = None,
     counters: Counters | None = None,
+    memo: TransitionMemo | None = None,
 ) -> Mesh:
     """Algorithm 1: the reachable mesh of ``step`` from ``initial_states`` (s, n) under
     ``disturbances`` (K, k), with boxes of side ``box_size`` in normalised key space.
@@ -271,7 +313,8 @@ def build_mesh(
     ``fingerprint`` (a digest of everything the result depends on, ``fracmesh.fingerprint``) and
     its box, pushes, seeds and key statistics equal this build's; otherwise it is discarded with
     one line saying why. ``counters()`` (the step function's running totals in this process) are
-    kept in ``meta['work']``, summed over resumes (``work_so_far``).
+    kept in ``meta['work']``, summed over resumes (``work_so_far``). ``memo`` (of the same
+    ``disturbances``) serves the states an earlier build of this process expanded; the mesh is the same.
     """
     initial_states = np.asarray(initial_states, dtype=np.float64)
     disturbances = np.asarray(disturbances, dtype=np.float64)
@@ -281,6 +324,8 @@ def build_mesh(
         raise ValueError(f"disturbances must be a non-empty (K, k) array, got shape {disturbances.shape}")
     if not box_size > 0:
         raise ValueError(f"box_size must be positive, got {box_size}")
+    if memo is not None and not _same(memo.disturbances, disturbances):
+        raise ValueError("the transition memo was filled under other disturbances than this build's")
     if batch_states < 1:
         raise ValueError(f"batch_states must be >= 1, got {batch_states}")
     center = np.asarray(center, dtype=np.float64)
@@ -317,14 +362,11 @@ def build_mesh(
         lo = builder.expanded
         hi = min(lo + batch_states, builder.reps.n)
         reps = builder.reps.data[lo:hi]
-        states = np.repeat(reps, k, axis=0)
-        dist = np.tile(disturbances, (hi - lo, 1))
-        nxt, points, failed = step(states, dist)
-        failed = np.asarray(failed, dtype=bool)
+        nxt, points, failed = _expand(step, reps, disturbances) if memo is None else memo.expand(step, reps)
         bad = ~failed & ~np.all(np.isfinite(points), axis=1)
         if bad.any():
             raise ValueError(f"step returned non-finite key points for {int(bad.sum())} transitions not marked failed")
-        ids = builder.add(np.asarray(nxt, dtype=np.float64), np.asarray(points, dtype=np.float64), failed)
+        ids = builder.add(nxt, points, failed)
         builder.trans.data[lo:hi] = ids.reshape(hi - lo, k)
         builder.expanded = hi
         transitions_done += len(ids)
