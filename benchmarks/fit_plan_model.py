@@ -35,20 +35,38 @@ def _tsv_seconds(path: str) -> float | None:
 
 
 def meshes(results: str, bench: str) -> list[dict]:
-    """One row per timed mesh job: agent, group, kind, n, strength, box, states, complete, steps, job seconds."""
+    """One row per mesh a job of this run built: agent, group, kind, n, strength, box, states, complete, steps,
+    and job, the benchmark file of its job (its own, or its group's: mesh_group_* rules, several meshes a job)."""
     rows = []
     for path in glob.glob(f"{results}/analysis/*/*/x*/box*.json"):
         a = json.load(open(path))
         if a.get("status") != "ok" or not a.get("n_states"):
             continue
         agent, profile, xs, box = path[len(results) + len("/analysis/"):-len(".json")].split("/")
-        seconds = _tsv_seconds(f"{bench}/mesh/{agent}/{profile}_{xs}_{box}.tsv")
-        if seconds is None:  # not a mesh job of this run: a copy (rule best_mesh)
+        own, group = (f"{bench}/mesh/{agent}/{profile}_{xs}_{box}.tsv",
+                      f"{bench}/mesh/{agent.removesuffix('-pooled')}/{profile}_{xs}_group.tsv")
+        job = own if os.path.exists(own) else group if os.path.exists(group) else None
+        if job is None:  # not a mesh job of this run: a copy (rule best_mesh)
             continue
         rows.append({"agent": agent, "group": plan.agent_group(agent), "kind": "linear" if profile.startswith("linear") else "random_xz",
                      "n": a["n_disturbances"], "strength": float(xs[1:]), "box": float(box[3:]), "states": a["n_states"],
-                     "complete": a["complete"], "steps": a["policy_steps"], "seconds": seconds})
+                     "complete": a["complete"], "steps": a["policy_steps"], "job": job, "pooled": agent.endswith("-pooled")})
     return rows
+
+
+def mesh_jobs(rows: list[dict], max_states: int) -> list[dict]:
+    """The mesh jobs of ``meshes``' rows: steps summed over a group's meshes, seconds from its benchmark file,
+    and the arguments ``plan.job_cost`` prices it by (a group's boxes in its build order: own scale, then pooled,
+    finest first)."""
+    jobs: dict[str, list[dict]] = {}
+    for r in rows:
+        jobs.setdefault(r["job"], []).append(r)
+    out = []
+    for path, rs in jobs.items():
+        rs = sorted(rs, key=lambda r: (r["pooled"], r["box"]))
+        out.append({"steps": sum(r["steps"] for r in rs), "seconds": _tsv_seconds(path),
+                    "args": {**_mesh_args(rs[0], max_states), "box": " ".join(str(r["box"]) for r in rs)}})
+    return out
 
 
 def montecarlo(results: str, bench: str) -> list[dict]:
@@ -115,15 +133,17 @@ def main() -> None:
     p.add_argument("--max-states", type=int, default=2500, help="that run's mesh.max_states")
     a = p.parse_args()
     ms, mc = meshes(a.results, a.benchmarks), montecarlo(a.results, a.benchmarks)
-    transitions = sum(r["states"] * r["n"] for r in ms)
+    alone = [r for r in ms if not r["job"].endswith("_group.tsv")]  # a group's meshes simulate less (its memo)
+    transitions = sum(r["states"] * r["n"] for r in alone)
     apexes = sum(r["mean"] * r["n"] for r in mc)
+    jobs = mesh_jobs(ms, a.max_states)
     fit = {**fit_mesh(ms), "APEXES_TO_FAILURE": fit_survival(mc),
-           "STEPS_PER_TRANSITION": round(sum(r["steps"] for r in ms) / transitions, 1),
+           "STEPS_PER_TRANSITION": round(sum(r["steps"] for r in alone) / transitions, 1),
            "STEPS_PER_HOP": round(sum(r["steps"] for r in mc) / apexes, 1),
-           "mesh (overhead s, efficiency)": fit_stage(ms, a.threads),
+           "mesh (overhead s, efficiency)": fit_stage(jobs, a.threads),
            "montecarlo (overhead s, efficiency)": fit_stage(mc, a.threads)}
     print(json.dumps(fit, indent=1))
-    for name, rows, price in (("mesh", ms, lambda r: plan.job_cost("mesh", _mesh_args(r, a.max_states))),
+    for name, rows, price in (("mesh", jobs, lambda r: plan.job_cost("mesh", r["args"])),
                               ("montecarlo", mc, lambda r: plan.job_cost("montecarlo", _mc_args(r)))):
         steps = sum(r["steps"] for r in rows)
         planned = sum(price(r)[1] for r in rows)

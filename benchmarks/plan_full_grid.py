@@ -56,7 +56,7 @@ def groups(dry_run: str) -> tuple[collections.Counter, collections.Counter]:
             continue
         sub, o = plan._args(m.group(0).split(" 2>")[0])
         _, _, core_s = plan.job_cost(sub, o)
-        out = next((v for k, v in o.items() if k.startswith("out")), "")
+        out = next((v for k, v in o.items() if k.startswith("out")), "").split(" ")[0]  # a mesh group's: its first
         parts = out.split("/")
         agent = parts[2] if len(parts) > 2 else "?"
         kind = "/".join([parts[1], *parts[3:-1]]) if len(parts) > 3 else parts[-1]

@@ -5,6 +5,7 @@ import os
 import re
 import shlex
 import sys
+from collections import defaultdict
 
 import yaml
 from types import SimpleNamespace
@@ -331,6 +332,57 @@ MF = config["mfpt"]
 if "caps" in MF and len(MF["caps"]) != len(MF["strengths"]):
     raise ValueError(f"config: mfpt.caps has {len(MF['caps'])} values for {len(MF['strengths'])} mfpt.strengths")
 MF_CAPS = {float(s): c for s, c in zip(MF["strengths"], MF.get("caps") or [config["montecarlo"]["cap"]] * len(MF["strengths"]))}
+
+# Meshes of one agent under one push profile and strength at several boxes (and scales) are built by one job
+# of the mesh_group_<i> rules of rules/mesh.smk, whose builds share a transition memo (fracmesh.mesh.TransitionMemo),
+# so a state that several of them expand is simulated once. Table I (both scales), Table II on every seed and
+# the larger meshes; not a mesh the best agent copies from its seed, nor the one it is chosen by (best.box,
+# its own scale: built alone, so that a change to the other boxes reruns their group, not the choice and
+# all that the best agents feed).
+def _mesh_groups():
+    """[(agent, profile, strength, ((scale suffix, boxes finest first), ...))], groups of two meshes or more."""
+    need = defaultdict(lambda: defaultdict(set))
+    chosen_by = (TM["profile"], fmt(TM["strength"]), fmt(config["best"]["box"]))
+
+    def add(agent, suffix, profile, strength, boxes):
+        for b in boxes:
+            alone = suffix == "" and (profile, fmt(strength), fmt(b)) == chosen_by
+            if not alone and not copied_mesh(agent, profile, strength, b):
+                need[(agent, profile, fmt(strength))][suffix].add(fmt(b))
+
+    for a in ARS_AGENTS + [a for a in ALL_AGENTS if a not in ARS_AGENTS]:
+        add(a, "", TM["profile"], TM["strength"], TM["boxes"])
+        if TM.get("pooled_scale") and a in ARS_AGENTS:
+            add(a, POOLED, TM["profile"], TM["strength"], TM["boxes"])
+    ps = LM.get("per_seed") or {}
+    for r in ps.get("regimes", []):
+        for s in SEEDS_OF[r]:
+            add(f"{r}_s{s}", "", ps["profile"], LM["strength"], ps["boxes"])
+    for a in LM["agents"]:
+        add(a["agent"], "", LM["profile"], LM["strength"], a["boxes"])
+    groups = []
+    for (agent, profile, strength), scales in need.items():
+        layout = tuple((sfx, tuple(sorted(boxes, key=float))) for sfx, boxes in sorted(scales.items()))
+        if sum(len(b) for _, b in layout) > 1:
+            groups.append((agent, profile, strength, layout))
+    return groups
+
+
+MESH_GROUPS = _mesh_groups()
+
+
+def group_builds(layout):
+    """The (scale suffix, box) of each mesh of a group layout, in build order (its outputs' and seeds' order)."""
+    return [(sfx, b) for sfx, boxes in layout for b in boxes]
+
+
+# Rule mesh's agent wildcard: any agent, but not in the name of a mesh a group builds (the lookahead reads the
+# rest of the file name), so that no mesh has two rules to make it (a ruleorder is not enough: a DAG that
+# trains agents first can still plan both).
+_GROUPED = [f"{re.escape(a + sfx)}/{re.escape(p)}/x{re.escape(s)}/box{re.escape(b)}\\.npz$"
+            for a, p, s, layout in MESH_GROUPS for sfx, b in group_builds(layout)]
+MESH_AGENT = (f"(?!{'|'.join(_GROUPED)})" if _GROUPED else "") + r"[A-Za-z][A-Za-z0-9_\-]*"
+
 
 TABLE_NAMES = ("mesh_sizes", "mesh_dims", "high_res", "robustness", "baselines", "mfpt_validation", "mfpt_decomposition") + (
     ("mesh_sizes_pooled",) if TM.get("pooled_scale") else ())
@@ -754,6 +806,9 @@ def spec_cost():
               or (m := re.fullmatch(rf"{_RES}/sampled_analysis/[^/]+/([^/]+)/.+\.json", p))}
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "sampled_mesh": [], "montecarlo": [],
               "montecarlo_pushset": [], "trajectory_dim": []}
+    grouped = {(a + sfx, p, st, b): bench(f"mesh/{a}/{p}_x{st}_group.tsv")
+               for a, p, st, layout in MESH_GROUPS for sfx, b in group_builds(layout)}
+    grouped_outputs = {}
     for p in sorted(paths):
         if m := re.fullmatch(rf"{_RES}/sampled_analysis/(.+)/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             stages["sampled_mesh"].append({"output": p, "benchmark": bench("sampled_mesh/{}/{}/{}_x{}_box{}.tsv").format(*m.groups())})
@@ -766,6 +821,9 @@ def spec_cost():
         elif m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             if copied_mesh(*m.groups()):
                 continue
+            if m.groups() in grouped:  # one job built it with others: one entry with all their analyses
+                grouped_outputs.setdefault(grouped[m.groups()], []).append(p)
+                continue
             stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}_x{}_box{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/montecarlo/(.+)/(.+)/x(.+)\.json", p):
             stages["montecarlo"].append({"output": p, "benchmark": bench("montecarlo/{}/{}_x{}.tsv").format(*m.groups())})
@@ -773,6 +831,7 @@ def spec_cost():
             stages["seed_states"].append({"output": p, "benchmark": f"{BENCH}/seed_states/{m.group(1)}.tsv"})
         elif m := re.fullmatch(rf"{_RES}/dims/(.+)\.json", p):
             stages["trajectory_dim"].append({"output": p, "benchmark": f"{BENCH}/trajectory_dim/{m.group(1)}.tsv"})
+    stages["mesh"] += [{"outputs": outs, "benchmark": b} for b, outs in sorted(grouped_outputs.items())]
     for r in REGIMES:
         for s in SEEDS_OF[r]:
             base = BASE_REGIME.get(r)

@@ -132,6 +132,21 @@ def test_cost_table_rates_against_the_bound(tmp_path):
     assert "Physics bound measured in this run (its jobs finished by 2025-12-1" in cost.table(spec)[1]
 
 
+def test_cost_table_counts_a_job_of_several_meshes_once(tmp_path):
+    """A mesh group (one job, several meshes): its outputs' steps summed against its one benchmark file."""
+    (tmp_path / "bound.json").write_text(json.dumps({"policy_steps_per_s": 1000.0}))
+    for name, steps in (("a", 3000), ("b", 1000)):
+        (tmp_path / f"{name}.json").write_text(json.dumps({"policy_steps": steps}))
+    (tmp_path / "g.tsv").write_text("s\th:m:s\n2.0\t0:00:02\n")
+    spec = {"bound": str(tmp_path / "bound.json"), "threads": 2,
+            "stages": {"mesh": [{"outputs": [str(tmp_path / "a.json"), str(tmp_path / "b.json")],
+                                 "benchmark": str(tmp_path / "g.tsv")},
+                                {"outputs": [str(tmp_path / "a.json"), str(tmp_path / "gone.json")],
+                                 "benchmark": str(tmp_path / "g.tsv")}]}}
+    (mesh,), md = cost.table(spec)
+    assert mesh["jobs"] == 1 and mesh["policy_steps"] == 4000 and mesh["steps_per_s"] == 2000
+
+
 def test_cost_table_leaves_the_training_of_published_agents_out_of_the_total(tmp_path):
     (tmp_path / "bound.json").write_text(json.dumps({"policy_steps_per_s": 1000.0}))
     (tmp_path / "a.json").write_text(json.dumps({"policy_steps": 3000}))
@@ -155,6 +170,20 @@ def test_plan_prices_at_the_physics_bound_it_is_given_and_measures_this_machines
     assert slow.core_seconds - overhead == pytest.approx(4 * (model.core_seconds - overhead))
     measured = plan.machine_bound(seconds=0.2)
     assert 100 < measured < 1e6  # policy steps/s of a bare loop on this machine, whatever its speed today
+
+
+def test_plan_prices_a_mesh_group_as_one_job_reusing_part_of_its_coarser_meshes():
+    profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
+    cmd = ("    fracmesh mesh --agent a.npz --seeds results/seeds/standard_s0.npz results/seeds/standard_s0.npz "
+           "results/seeds/standard_s0-pooled.npz --profile '{p}' --box {b} --out {o} --threads 2 2> log")
+    group = plan.estimate(cmd.format(p=profile, b="0.2 0.3 0.2", o="m1.npz m2.npz m3.npz"))["mesh"]
+    alone = plan.estimate("\n".join(cmd.format(p=profile, b=b, o="m.npz") for b in ("0.2", "0.3", "0.2")))["mesh"]
+    assert group.jobs == 1 and alone.jobs == 3
+    # 0.3 after 0.2 in one scale reuses MEMO_REUSE["coarser"] of its transitions; the pooled 0.2 "other scale"
+    one = lambda b: plan.mesh_states(json.loads(profile), 1.0, b, "standard") * 25 * plan.STEPS_PER_TRANSITION
+    expected = one(0.2) + (1 - plan.MEMO_REUSE["coarser"]) * one(0.3) + (1 - plan.MEMO_REUSE["other scale"]) * one(0.2)
+    assert group.policy_steps == pytest.approx(expected) and group.policy_steps < alone.policy_steps
+    assert alone.core_seconds - group.core_seconds > 2 * plan.JOB_OVERHEAD_S["mesh"]
 
 
 def test_plan_bound_option_is_model_measure_or_a_positive_number():

@@ -23,6 +23,11 @@ def job_counts(out):
             if len(line.split()) == 2 and line.split()[1].isdigit()}
 
 
+def group_jobs(counts):
+    """Jobs of the mesh_group_<i> rules (several meshes of one agent in one job) in a job table."""
+    return sum(n for rule, n in counts.items() if rule.startswith("mesh_group_"))
+
+
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     """A copy of the workflow (not results/) so the test never touches the user's outputs."""
@@ -37,7 +42,8 @@ def test_lint(workdir):
 def test_full_grid_dry_run_plans_the_paper(workdir):
     counts = job_counts(snakemake(workdir, "-n", "all", "--quiet", "rules").stdout)
     assert counts.get("train_ars") == 40 and counts.get("train_sb3") == 2 and counts.get("select_best") == 4
-    assert counts["mesh"] > 200 and counts["montecarlo"] > 20
+    # each ARS agent's Table I mesh at best.box alone, its other boxes in both scales in one group job
+    assert counts["mesh"] > 80 and group_jobs(counts) >= 40 and counts["montecarlo"] > 20
     snakemake(workdir, "-n", "table_mesh_sizes", "table_mesh_dims", "figure_mfpt", "figure_pca", "figure_robustness",
               "baselines", "--quiet")  # each named target plans (one DAG for all: the full grid's takes ~15 s)
 
@@ -82,7 +88,8 @@ def test_reference_plans_no_training_from_the_published_agents(workdir):
         assert os.path.exists(os.path.join(agents, "sb3", algo, "seed0", "model.zip")), algo
     counts = job_counts(snakemake(workdir, "-n", "all", "--configfile", "config/reference.yaml", "--quiet", "rules").stdout)
     assert "train_ars" not in counts and "train_sb3" not in counts
-    assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) * 4 and counts["results_page"] == 1
+    assert counts["mesh"] >= 4 * len(cfg["ars"]["seeds"]) and group_jobs(counts) >= 4 * len(cfg["ars"]["seeds"])
+    assert counts["results_page"] == 1
     # the MFPT validation's coarsest paper meshes and the sweep's on other draws of their push set, and their analyses:
     # each case's draws either planned (meshes and analyses) or, where every one is published under reference/
     # (convergence.analyses), read from there
@@ -217,9 +224,12 @@ def test_changing_a_box_size_reruns_only_its_dependents(smoke):
         text = f.read().replace("boxes: [0.5, 0.4]", "boxes: [0.5, 0.4, 0.3]")
     with open(cfg, "w") as f:
         f.write(text)
-    planned = set(job_counts(snakemake(smoke, "-n", "all", "--configfile", cfg, "--quiet", "rules").stdout))
-    assert {"mesh", "analyse_mesh", "table"} <= planned
-    assert not planned & {"train_ars", "train_sb3", "seed_states", "montecarlo", "trajectory_dim"}
+    counts = job_counts(snakemake(smoke, "-n", "all", "--configfile", cfg, "--quiet", "rules").stdout)
+    planned = set(counts)
+    # the new box joins each agent's group of Table I meshes: the group reruns, not the mesh the best agent
+    # is chosen by (best.box), so not the choice nor what the best agents feed
+    assert group_jobs(counts) > 0 and {"analyse_mesh", "table"} <= planned
+    assert not planned & {"train_ars", "train_sb3", "seed_states", "montecarlo", "trajectory_dim", "select_best"}
     # of the figures, only Table I's own depends on its boxes
     outputs = [line for line in snakemake(smoke, "-n", "all", "--configfile", cfg).stdout.splitlines()
                if line.strip().startswith("output:")]

@@ -53,7 +53,7 @@ def _finished(spec: dict) -> str:
 
 def table(spec: dict) -> tuple[list[dict], str]:
     """Rows per stage and a Markdown table. ``spec``: bound (JSON path), threads, per stage a list of jobs
-    {output, benchmark} (ARS: {metrics, base_metrics}), and ``earlier``: the stages that ran before this run
+    {output, benchmark} or {outputs, benchmark} (ARS: {metrics, base_metrics}), and ``earlier``: the stages that ran before this run
     (the training of published agents), shown as such and left out of its total."""
     measured = atomic.read_json(spec["bound"])
     bound = measured["policy_steps_per_s"]
@@ -66,8 +66,9 @@ def table(spec: dict) -> tuple[list[dict], str]:
                 s, w = _steps(j["metrics"]), _ars_wall(j["metrics"])
                 if j.get("base_metrics"):  # a fine-tuning run's metrics count on from its base agent's
                     s -= _steps(j["base_metrics"]) or 0.0
-            else:
-                s, w = _steps(j["output"]), _wall(j["benchmark"])
+            else:  # a job that wrote several outputs (a mesh group) lists them all
+                each = [_steps(o) for o in j.get("outputs", [j.get("output")])]
+                s, w = (None if None in each else sum(each)), _wall(j["benchmark"])
             if s is None or w is None:
                 continue
             counted += 1

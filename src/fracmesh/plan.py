@@ -29,6 +29,13 @@ JOB_OVERHEAD_S = {"mesh": 3.6, "montecarlo": 9.8}
 # (the best fractal noise agent at x30, boxes 0.9-0.5, 10 x 10): 0.6-0.9x the boxes, ~4 arrivals a box.
 # Not yet fitted by benchmarks/fit_plan_model.py.
 SAMPLED_BOX_RATIO, SAMPLED_ARRIVALS = 0.75, 4
+# Of a mesh's transitions in a job of several (fracmesh mesh --box b1 b2 ...: finest box first in each scale),
+# the share the memo serves: a coarser box of the scale just built, the finest box of the next scale.
+# Measured (reused_transitions) over Table II's nine boxes and Table I's four in the pooled scale: standard
+# noise s1 0.21-0.27 of each coarser mesh of 30 states or more (up to 1 for smaller ones), 0.28 of the pooled
+# scale's first; fractal noise s0 0.27-0.67 and 0.53; PPO s0's capped meshes 0.07-0.16. Set low: the meshes
+# that cost the most reuse the least.
+MEMO_REUSE = {"coarser": 0.3, "other scale": 0.2}
 LIGHT_JOB_S = 1.6  # a job without simulation (analyse, table, figure: 0.6 s measured) + Snakemake's 0.5 s between jobs x 2 cores
 SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
 STEPS_PER_HOP = 83.2  # policy steps per apex of a Monte Carlo rollout (reference run)
@@ -75,15 +82,17 @@ class Stage:
 
 
 def _args(cmd: str) -> tuple[str, dict[str, str]]:
-    """``fracmesh <sub> --key value ...`` -> (sub, {key: value}) (flags without a value map to "")."""
+    """``fracmesh <sub> --key value ...`` -> (sub, {key: value}) (flags without a value map to ""; an option
+    of several values, ``fracmesh mesh --box 0.1 0.2``, maps to them joined by spaces)."""
     words = shlex.split(cmd)
     sub, opts, i = words[1], {}, 2
     while i < len(words):
         if words[i].startswith("--"):
-            key = words[i][2:]
-            val = words[i + 1] if i + 1 < len(words) and not words[i + 1].startswith("--") else ""
-            opts[key] = val
-            i += 2 if val != "" else 1
+            key, j = words[i][2:], i + 1
+            while j < len(words) and not words[j].startswith("--"):
+                j += 1
+            opts[key] = " ".join(words[i + 1 : j])
+            i = j
         else:
             i += 1
     return sub, opts
@@ -130,7 +139,7 @@ def censored_probability(strength: float, cap: int, rollouts: int, group: str | 
 
 def _group(o: dict[str, str]) -> str:
     """The agent group of a mesh / Monte Carlo command, from its ``--seeds`` file (``results/seeds/<agent>.npz``)."""
-    return agent_group(os.path.splitext(os.path.basename(o.get("seeds", "")))[0])
+    return agent_group(os.path.splitext(os.path.basename((o.get("seeds") or " ").split()[0]))[0])
 
 
 def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, float, float]:
@@ -151,11 +160,15 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
     if sub == "seeds":
         steps = int(o.get("n-initial", 10)) * (int(o.get("drop", 5)) + int(o.get("keep", 3))) * 120 + 10_000
         return sub, steps, steps / (bound * EFFICIENCY[sub])
-    if sub == "mesh":  # a build stops at --max-states (then flagged incomplete)
+    if sub == "mesh":  # a build stops at --max-states (then flagged incomplete); several boxes share a memo
         profile = json.loads(o["profile"])
-        states = mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o))
-        states = min(states, float(o.get("max-states") or "inf"))
-        steps = states * profile.get("n", 25) * STEPS_PER_TRANSITION
+        boxes = [float(b) for b in o["box"].split()]
+        steps = 0.0
+        for i, box in enumerate(boxes):
+            states = min(mesh_states(profile, float(o.get("strength", 1)), box, _group(o)),
+                         float(o.get("max-states") or "inf"))
+            reused = 0.0 if i == 0 else MEMO_REUSE["coarser" if box > boxes[i - 1] else "other scale"]
+            steps += (1.0 - reused) * states * profile.get("n", 25) * STEPS_PER_TRANSITION
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
     if sub == "sampled-mesh":  # boxes like the paper mesh's; each gets min(k, SAMPLED_ARRIVALS) samples of M pushes
         profile = json.loads(o["profile"])
