@@ -31,10 +31,10 @@ JOB_OVERHEAD_S = {"mesh": 3.6, "montecarlo": 9.8}
 SAMPLED_BOX_RATIO, SAMPLED_ARRIVALS = 0.75, 4
 # Of a mesh's transitions in a job of several (fracmesh mesh --box b1 b2 ...: finest box first in each scale),
 # the share the memo serves: a coarser box of the scale just built, the finest box of the next scale.
-# Measured (reused_transitions) over Table II's nine boxes and Table I's four in the pooled scale: standard
-# noise s1 0.21-0.27 of each coarser mesh of 30 states or more (up to 1 for smaller ones), 0.28 of the pooled
-# scale's first; fractal noise s0 0.27-0.67 and 0.53; PPO s0's capped meshes 0.07-0.16. Set low: the meshes
-# that cost the most reuse the least.
+# Measured (reused_transitions) on the groups the workflow builds (best.box alone, benchmarks/bench_mesh_group.py):
+# standard noise s1 0.17-0.36 of its coarser own-scale meshes of 14 states or more, all of the 2-state ones,
+# 0.25 of its pooled box 0.1; standard s0 0.40 and 0.67, and 0.08 of its pooled box 0.1 (236 states); PPO s0's
+# capped meshes 0.07-0.16. Set low: the meshes that cost the most reuse the least.
 MEMO_REUSE = {"coarser": 0.3, "other scale": 0.2}
 LIGHT_JOB_S = 1.6  # a job without simulation (analyse, table, figure: 0.6 s measured) + Snakemake's 0.5 s between jobs x 2 cores
 SB3_RATE = {"ppo": 900.0, "sac": 60.0}  # env steps/s of SB3 training on one core (gradient steps dominate)
