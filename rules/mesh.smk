@@ -58,12 +58,12 @@ use rule mesh as mesh_draw with:
 # Several meshes of one agent, push profile and strength in one job (MESH_GROUPS, rules/common.smk): one rule
 # each, without wildcards (a wildcard constraint is matched as a prefix of the consumer's agent, so standard_s0
 # would claim standard_s0-pooled's meshes).
-for _agent, _profile, _strength, _layout in MESH_GROUPS:
+for _i, (_agent, _profile, _strength, _layout) in enumerate(MESH_GROUPS):
     _view = SimpleNamespace(agent=_agent)
 
     rule:
-        name:
-            re.sub(r"\W", "_", f"mesh_group_{_agent}_{_profile}_x{_strength}")
+        name:  # the index keeps names unique where two agents' names differ only in characters \W replaces
+            re.sub(r"\W", "_", f"mesh_group_{_i}_{_agent}_{_profile}_x{_strength}")
         input:
             **agent_inputs(_view),
             seeds=[res(f"seeds/{_agent}{sfx}.npz") for sfx, _ in _layout],
