@@ -376,6 +376,16 @@ def group_builds(layout):
     return [(sfx, b) for sfx, boxes in layout for b in boxes]
 
 
+GROUP_BENCH = {(a + sfx, p, st, b): bench(f"mesh/{a}/{p}_x{st}_group.tsv")
+               for a, p, st, layout in MESH_GROUPS for sfx, b in group_builds(layout)}
+
+
+def mesh_bench(agent, profile, strength, box):
+    """The benchmark file of the job that builds a mesh: its own, or its group's (which times all its meshes)."""
+    return GROUP_BENCH.get((agent, profile, fmt(strength), fmt(box)),
+                           bench(f"mesh/{agent}/{profile}_x{fmt(strength)}_box{fmt(box)}.tsv"))
+
+
 # Rule mesh's agent wildcard: any agent, but not in the name of a mesh a group builds (the lookahead reads the
 # rest of the file name), so that no mesh has two rules to make it (a ruleorder is not enough: a DAG that
 # trains agents first can still plan both).
@@ -673,8 +683,8 @@ def spec_summary():
                     read["montecarlo"]
         agents[a] = {"seeds": f"{RES}/seeds/{a}.npz", "analyses": analyses, "montecarlo": mc,
                      "trajectory": f"{RES}/dims/{a}.json" if a in ALL_AGENTS else None,
-                     "benchmarks": [f"{BENCH}/seed_states/{a}.tsv"]
-                     + [f"{BENCH}/mesh/{a}/{TM['profile']}_x{fmt(TM['strength'])}_box{fmt(b)}.tsv" for b in TM["boxes"]]}
+                     "benchmarks": [f"{BENCH}/seed_states/{a}.tsv"]  # a mesh group's file once: it times all its meshes
+                     + list(dict.fromkeys(mesh_bench(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]))}
     return {"agents": agents, "config": config_files()}
 
 
@@ -806,8 +816,6 @@ def spec_cost():
               or (m := re.fullmatch(rf"{_RES}/sampled_analysis/[^/]+/([^/]+)/.+\.json", p))}
     stages = {"train_ars": [], "seed_states": [], "mesh": [], "sampled_mesh": [], "montecarlo": [],
               "montecarlo_pushset": [], "trajectory_dim": []}
-    grouped = {(a + sfx, p, st, b): bench(f"mesh/{a}/{p}_x{st}_group.tsv")
-               for a, p, st, layout in MESH_GROUPS for sfx, b in group_builds(layout)}
     grouped_outputs = {}
     for p in sorted(paths):
         if m := re.fullmatch(rf"{_RES}/sampled_analysis/(.+)/(.+)/(.+)/x(.+)/box(.+)\.json", p):
@@ -821,8 +829,8 @@ def spec_cost():
         elif m := re.fullmatch(rf"{_RES}/analysis/(.+)/(.+)/x(.+)/box(.+)\.json", p):
             if copied_mesh(*m.groups()):
                 continue
-            if m.groups() in grouped:  # one job built it with others: one entry with all their analyses
-                grouped_outputs.setdefault(grouped[m.groups()], []).append(p)
+            if m.groups() in GROUP_BENCH:  # one job built it with others: one entry with all their analyses
+                grouped_outputs.setdefault(GROUP_BENCH[m.groups()], []).append(p)
                 continue
             stages["mesh"].append({"output": p, "benchmark": bench("mesh/{}/{}_x{}_box{}.tsv").format(*m.groups())})
         elif m := re.fullmatch(rf"{_RES}/montecarlo/(.+)/(.+)/x(.+)\.json", p):

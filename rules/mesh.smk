@@ -81,6 +81,8 @@ for _i, (_agent, _profile, _strength, _layout) in enumerate(MESH_GROUPS):
             m=config["mesh"],
             limits=MESH_LIMITS,
         threads: config["threads"]
+        resources:  # a cluster's wall limit (minutes): rule mesh's (fracmesh.slurm_profile.RUNTIME_MIN), whose set-resources
+            runtime=4320,  # name no group rule (their names follow the config)
         conda:
             "../envs/fracmesh.yaml"
         log:

@@ -143,3 +143,9 @@ def test_builds_sharing_a_memo_equal_their_own_builds_and_simulate_less():
     assert memo.reused > 0.2 * simulated_alone
     with pytest.raises(ValueError, match="other disturbances"):
         build_mesh(rotation_2d, seeds, PUSH_2D[:2], 0.1, **TWO, memo=memo)
+    # a memo that is full remembers nothing more: the same meshes, less reuse
+    small = TransitionMemo(PUSH_2D, max_bytes=memo.nbytes / 10)
+    capped = [build_mesh(rotation_2d, seeds, PUSH_2D, box, center=np.zeros(2), scale=sc, memo=small) for box, sc in builds]
+    for a, m in zip(alone, capped):
+        np.testing.assert_array_equal(m.transitions, a.transitions)
+    assert 0 < small.reused < memo.reused and small.nbytes < memo.nbytes / 5

@@ -146,7 +146,8 @@ def cmd_mesh(a) -> None:
     """Build the reachable apex mesh of an agent under a push profile (Algorithm 1, resumable). With several
     --box and --out (and one --seeds, or one per box), the meshes are built in one process that simulates a
     state they share once; each is written as it is done, and the finished ones resume at once until the
-    last is."""
+    last is. --max-states and --max-seconds hold for each mesh. A grouped mesh's policy steps and wall seconds
+    are what its build simulated after the memo (meta reused_transitions: what it looked up)."""
     from fracmesh.agents import load_agent
     from fracmesh.experiments import MeshBuild, apex_config, make_meshes, profile_forces
 

@@ -197,12 +197,15 @@ class TransitionMemo:
     process: the meshes of one agent at several boxes, or in several scales, expand many of the same
     representatives (the seeds and the states a coarse box's exploration reaches first). Such a state is
     looked up, not simulated; exact because ``step`` is batch-invariant (a row's result does not depend on
-    the rows beside it, as the simulator tests check). ``reused`` counts the transitions looked up."""
+    the rows beside it, as the simulator tests check). ``reused`` counts the transitions looked up. It stops
+    remembering new states at ``max_bytes`` of stored outcomes (the meshes are the same, later ones reuse less).
+    """
 
-    def __init__(self, disturbances: np.ndarray):
+    def __init__(self, disturbances: np.ndarray, max_bytes: float = 5e8):
         self.disturbances = np.asarray(disturbances, dtype=np.float64)
         self._rows: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.reused = 0
+        self.max_bytes, self.nbytes = max_bytes, 0
 
     def expand(self, step: StepFn, reps: np.ndarray):
         """``_expand(step, reps, self.disturbances)``, simulating only the states not seen before."""
@@ -215,11 +218,15 @@ class TransitionMemo:
         new = list(first.values())
         if new:
             nxt, points, failed = _expand(step, reps[new], self.disturbances)
+            fresh = {}
             for j, i in enumerate(new):
                 rows = slice(j * k, (j + 1) * k)
-                self._rows[names[i]] = (nxt[rows], points[rows], failed[rows])
+                fresh[names[i]] = (nxt[rows], points[rows], failed[rows])
+                if self.nbytes < self.max_bytes:
+                    self._rows[names[i]] = fresh[names[i]]
+                    self.nbytes += sum(a.nbytes for a in fresh[names[i]])
         self.reused += (len(reps) - len(new)) * k
-        got = [self._rows[name] for name in names]
+        got = [self._rows.get(name) or fresh[name] for name in names]
         return tuple(np.concatenate([g[i] for g in got]) for i in range(3))
 
 

@@ -62,7 +62,8 @@ def main(spec: dict, out: str) -> None:
         wall = _wall(a.get("benchmarks", []))
         if wall is not None:
             total += wall
-            lines.append(f"- wall time of this agent's seed-state and Table I mesh jobs: {wall:.0f} s")
+            lines.append(f"- wall time of this agent's seed-state and Table I mesh jobs: {wall:.0f} s"
+                         " (a mesh group's job counted whole: it also builds the agent's other grouped meshes)")
         lines.append("")
     lines.append(f"Total wall time of the seed-state and Table I mesh jobs above: {total:.0f} s "
                  "(every stage, with policy steps against the physics bound: `results/cost.md`)" if total
