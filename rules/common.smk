@@ -376,8 +376,12 @@ def group_builds(layout):
     return [(sfx, b) for sfx, boxes in layout for b in boxes]
 
 
-GROUP_BENCH = {(a + sfx, p, st, b): bench(f"mesh/{a}/{p}_x{st}_group.tsv")
-               for a, p, st, layout in MESH_GROUPS for sfx, b in group_builds(layout)}
+def group_bench(agent, profile, strength):
+    """The benchmark file of an agent's mesh group job (which times all its meshes)."""
+    return bench(f"mesh/{agent}/{profile}_x{strength}_group.tsv")
+
+
+GROUP_BENCH = {(a + sfx, p, st, b): group_bench(a, p, st) for a, p, st, layout in MESH_GROUPS for sfx, b in group_builds(layout)}
 
 
 def mesh_bench(agent, profile, strength, box):

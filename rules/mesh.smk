@@ -88,7 +88,7 @@ for _i, (_agent, _profile, _strength, _layout) in enumerate(MESH_GROUPS):
         log:
             logs(f"mesh/{_agent}/{_profile}_x{_strength}_group.log"),
         benchmark:
-            bench(f"mesh/{_agent}/{_profile}_x{_strength}_group.tsv")
+            group_bench(_agent, _profile, _strength)
         shell:
             MESH_SHELL
 

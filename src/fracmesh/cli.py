@@ -580,8 +580,10 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> None:
     a = parser().parse_args(argv)
     for k, v in vars(a).items():  # an output named like an existing folder: say so before any work
+        if not k.startswith("out") or a.command == "analyse-policy":
+            continue
         for path in (v if isinstance(v, list) else [v]):
-            if k.startswith("out") and a.command != "analyse-policy" and isinstance(path, str) and os.path.isdir(path):
+            if isinstance(path, str) and os.path.isdir(path):
                 raise SystemExit(f"fracmesh {a.command}: --{k.replace('_', '-')} {path} is a directory, not a file to write")
     try:
         a.fn(a)

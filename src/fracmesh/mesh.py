@@ -216,9 +216,9 @@ class TransitionMemo:
             if name not in self._rows:
                 first.setdefault(name, i)
         new = list(first.values())
+        fresh: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}  # this call's simulated states
         if new:
             nxt, points, failed = _expand(step, reps[new], self.disturbances)
-            fresh = {}
             for j, i in enumerate(new):
                 rows = slice(j * k, (j + 1) * k)
                 fresh[names[i]] = (nxt[rows], points[rows], failed[rows])

@@ -163,10 +163,10 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
     if sub == "mesh":  # a build stops at --max-states (then flagged incomplete); several boxes share a memo
         profile = json.loads(o["profile"])
         boxes = [float(b) for b in o["box"].split()]
+        strength, group, cap = float(o.get("strength", 1)), _group(o), float(o.get("max-states") or "inf")
         steps = 0.0
         for i, box in enumerate(boxes):
-            states = min(mesh_states(profile, float(o.get("strength", 1)), box, _group(o)),
-                         float(o.get("max-states") or "inf"))
+            states = min(mesh_states(profile, strength, box, group), cap)
             reused = 0.0 if i == 0 else MEMO_REUSE["coarser" if box > boxes[i - 1] else "other scale"]
             steps += (1.0 - reused) * states * profile.get("n", 25) * STEPS_PER_TRANSITION
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
