@@ -58,4 +58,4 @@ reference-redraw: $(BIN)/.installed
 # Policy steps and hours per stage of a config's run (CONFIG=config/reference.yaml), on 2, 16 and 64 cores.
 CONFIG ?=
 plan: $(BIN)/.installed
-	$(BIN)/fracmesh plan $(if $(CONFIG),--configfile $(CONFIG)) --cores 2 16 64
+	$(BIN)/fracmesh plan $(if $(CONFIG),--configfile $(CONFIG)) --published reference --cores 2 16 64

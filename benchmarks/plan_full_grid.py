@@ -2,7 +2,9 @@
 agents exist: a throw-away clone of this checkout gets stand-in agents (copies of each regime's seed 0;
 ``fracmesh.plan`` prices a mesh by agent group, strength, profile and box, never by the weights), and
 ``fracmesh.plan`` prices ``snakemake all`` there, per stage and per group of jobs (agent group and
-output kind), so that the caps to cut are the largest rows.
+output kind), so that the caps to cut are the largest rows. Outputs ``reference/`` publishes are priced by
+the steps recorded there, the seeds it lacks by their regime's published seeds (``plan.Published``;
+``--model``: the size model alone).
 
     python benchmarks/plan_full_grid.py --seeds 0-9 --cores 2 [--configfile extra.yaml ...]
 """
@@ -47,15 +49,15 @@ def stand_in_clone(dst: Path, seeds: list[int]) -> None:
         (dst.parent / "shared").symlink_to(shared)
 
 
-def groups(dry_run: str) -> tuple[collections.Counter, collections.Counter]:
+def groups(dry_run: str, published: plan.Published | None) -> tuple[collections.Counter, collections.Counter]:
     """Core-seconds and job counts per (agent group, output kind) of the dry run's simulating jobs."""
     cost, count = collections.Counter(), collections.Counter()
     for line in dry_run.splitlines():
-        m = re.search(r"fracmesh (mesh|montecarlo|cellmap)\b.*", line)
+        m = re.search(r"fracmesh (mesh|montecarlo|sampled-mesh)\b.*", line)
         if not m:
             continue
         sub, o = plan._args(m.group(0).split(" 2>")[0])
-        _, _, core_s = plan.job_cost(sub, o)
+        _, _, core_s = plan.job_cost(sub, o, published=published)
         out = next((v for k, v in o.items() if k.startswith("out")), "").split(" ")[0]  # a mesh group's: its first
         parts = out.split("/")
         agent = parts[2] if len(parts) > 2 else "?"
@@ -72,6 +74,8 @@ def main() -> None:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--configfile", nargs="*", default=[], help="overlays after config/reference.yaml")
     ap.add_argument("--top", type=int, default=15)
+    ap.add_argument("--model", action="store_true",
+                    help="price by the model alone, not by the published run (reference/) where it holds an output")
     a = ap.parse_args()
     seeds = seed_range(a.seeds)
     with tempfile.TemporaryDirectory() as tmp:
@@ -81,8 +85,9 @@ def main() -> None:
         overlay.write_text(yaml.safe_dump({"ars": {"seeds": seeds, "regime_seeds": {"standard_long": seeds}}}))
         configs = ["config/reference.yaml", str(overlay), *(str(Path(c).resolve()) for c in a.configfile)]
         dr = plan.dry_run("all", configs, str(dst))
-    print(plan.render(plan.estimate(dr), [a.cores]))
-    cost, count = groups(dr)
+    published = None if a.model else plan.Published(str(ROOT / "reference"))
+    print(plan.render(plan.estimate(dr, published=published), [a.cores]))
+    cost, count = groups(dr, published)
     total = sum(cost.values())
     print(f"\nLargest groups of simulating jobs (hours on {a.cores} cores, share of {total / 3600 / a.cores:.2f} h):\n")
     print("| agent group | output | jobs | hours | share |\n|---|---|---|---|---|")

@@ -192,3 +192,46 @@ def test_plan_bound_option_is_model_measure_or_a_positive_number():
     for bad in ("fast", "-3", "0"):
         with pytest.raises(SystemExit):
             main(["plan", "--bound", bad])
+
+
+def _publish(root, rel: str, **rec) -> None:
+    path = root / rel
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"status": "ok", **rec}))
+
+
+def test_plan_prices_a_published_output_by_its_steps_and_a_new_seed_by_its_regimes_published_seeds(tmp_path):
+    _publish(tmp_path, "analysis/standard_s0/linear25/x1/box0.1.json", policy_steps=1000, reused_transitions=10,
+             steps_per_transition=50.0)  # built in a group: as if alone, 1000 + 10 x 50
+    _publish(tmp_path, "analysis/standard_s1/linear25/x1/box0.1.json", policy_steps=3000)
+    _publish(tmp_path, "montecarlo/best_fractal/random25/x1.json", policy_steps=777)
+    _publish(tmp_path, "montecarlo/best_fractal/random25/x5.json", status="skipped")  # no steps: the model's
+    published = plan.Published(str(tmp_path))
+    profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
+    mesh = {"profile": profile, "strength": "1", "max-states": "2500"}
+
+    def steps(agent: str, boxes: str, outs: str) -> float:
+        o = {**mesh, "box": boxes, "seeds": f"results/seeds/{agent}.npz", "out": outs}
+        return plan.job_cost("mesh", o, published=published)[1]
+
+    out = "results/mesh/{a}/linear25/x1/box{b}.npz"
+    assert steps("standard_s0", "0.1", out.format(a="standard_s0", b=0.1)) == pytest.approx(1500)
+    assert steps("standard_s7", "0.1", out.format(a="standard_s7", b=0.1)) == pytest.approx(2250)  # mean of s0, s1
+    model = plan.job_cost("mesh", {**mesh, "box": "0.1", "seeds": "results/seeds/standard_s0-pooled.npz"})[1]
+    assert steps("standard_s0-pooled", "0.1", out.format(a="standard_s0-pooled", b=0.1)) == pytest.approx(model)
+    coarse = plan.job_cost("mesh", {**mesh, "box": "0.2", "seeds": "results/seeds/standard_s0.npz"})[1]
+    group = steps("standard_s0", "0.1 0.2", " ".join(out.format(a="standard_s0", b=b) for b in (0.1, 0.2)))
+    assert group == pytest.approx(1500 + (1 - plan.MEMO_REUSE["coarser"]) * coarse)
+    mc = {"rollouts": "100", "cap": "100", "strength": "1", "seeds": "results/seeds/best_fractal.npz"}
+    assert plan.job_cost("montecarlo", {**mc, "out": "results/montecarlo/best_fractal/random25/x1.json"},
+                         published=published)[1] == 777
+    assert plan.job_cost("montecarlo", {**mc, "strength": "5", "out": "results/montecarlo/best_fractal/random25/x5.json"},
+                         published=published)[1] == plan.job_cost("montecarlo", {**mc, "strength": "5"})[1]
+
+
+def test_plan_refuses_a_published_folder_that_publishes_nothing(tmp_path, capsys):
+    from fracmesh.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["plan", "--published", str(tmp_path)])
+    assert "holds no published analysis" in str(e.value)

@@ -432,6 +432,8 @@ OPTION_HELP = {
     "hyperparams": "JSON SB3 hyperparameters",
     "bound": "policy steps/s of one core's bare physics loop to price jobs at: 'model' (the machine the plan's "
              "constants were fitted on), 'measure' (this machine now, 2 s), or a number",
+    "published": "a published run's folder (reference): redraw reads its files; plan prices each output it records "
+                 "by the policy steps recorded, and a seed it lacks by its regime's seeds at the same output",
 }
 
 
@@ -467,13 +469,17 @@ def cmd_plan(a) -> None:
     from fracmesh import plan
     from fracmesh.analyse_policy import workflow_root
 
+    published = plan.Published(a.published) if a.published else None
+    if a.published and not published.exact:
+        raise SystemExit(f"fracmesh plan: --published {a.published!r} holds no published analysis or Monte Carlo")
     text = plan.dry_run(a.target, a.configfile, workflow_root())
     bound = plan.machine_bound() if a.bound == "measure" else plan.BOUND if a.bound == "model" else float(a.bound)
     print(f"Plan of `snakemake {a.target}` with {' '.join(a.configfile) or 'config/config.yaml'} (every job, "
           f"cached or not), on cores of physics bound {bound:.3g} policy steps/s"
           + (f" (measured now: x{bound / plan.BOUND:.2f} the model's {plan.BOUND:.3g})" if a.bound == "measure" else "")
-          + ":\n")
-    print(plan.render(plan.estimate(text, bound), a.cores))
+          + (f"; meshes and Monte Carlo priced by {a.published}/ where it publishes them or their regime's other seeds"
+             if a.published else "") + ":\n")
+    print(plan.render(plan.estimate(text, bound, published), a.cores))
 
 
 def cmd_physics_bound(a) -> None:
@@ -569,7 +575,7 @@ def parser() -> argparse.ArgumentParser:
     cmd("physics-bound", cmd_physics_bound, policy=req(), env=env, seconds=opt(float, 5.0), out=req())
     cmd("cost", cmd_cost, spec=req(), out_csv=req(), out_md=req())
     cmd("plan", cmd_plan, target=opt(str, "all"), configfile={"nargs": "*", "default": []},
-        cores={"type": int, "nargs": "+", "default": [2, 16, 64]}, bound=opt(_bound, "model"))
+        cores={"type": int, "nargs": "+", "default": [2, 16, 64]}, bound=opt(_bound, "model"), published=opt(str, None))
     ap = cmd("analyse-policy", cmd_analyse_policy, name=opt(str, None), strengths={"type": float, "nargs": "+", "default": None},
              normalization=norm, env=env, cores=opt(POSITIVE, 2), configfile={"nargs": "*", "default": []}, out=opt(str, None),
              dry_run={"action": "store_true"})

@@ -253,7 +253,8 @@ def analyse_mesh(mesh: Mesh | SampledMesh, draws: int = 200, seed: int = 0,
                            "n_disturbances": mesh.targets.shape[1] if sampled else len(mesh.disturbances),
                            "samples_per_box": mesh.meta.get("samples_per_box", 1),
                            "wall_s": mesh.meta.get("wall_s"), "policy_steps": mesh.meta.get("policy_steps"),
-                           "steps_per_transition": mesh.meta.get("steps_per_transition")}
+                           "steps_per_transition": mesh.meta.get("steps_per_transition"),
+                           "reused_transitions": mesh.meta.get("reused_transitions", 0)}
     if mesh.n_states == 0 or not mesh.complete:
         return out
     C = mesh.counts()

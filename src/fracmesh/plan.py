@@ -7,6 +7,10 @@ physics bound (``BOUND``, one core) times a measured efficiency per stage. The m
 are fitted to the reference run by ``benchmarks/fit_plan_model.py``, per agent group (ARS regime
 or SB3 algorithm, read from a command's ``--seeds`` file): mesh sizes by profile, push strength
 and box, and how long a gait survives a push strength (Monte Carlo).
+
+A published run (``Published``, ``reference/``) prices better than the model: a planned output it holds is
+priced by the policy steps its file records, and an agent it does not hold (a new seed) by the mean of its
+regime's seeds that it holds at the same output. The model is left for what neither covers.
 """
 
 from __future__ import annotations
@@ -81,6 +85,52 @@ class Stage:
     notes: set[str] = field(default_factory=set)
 
 
+# A run's output (results/<stage>/...) and the published file that records its policy steps (reference/<folder>/...).
+PUBLISHED_FOLDER = {"mesh": ("analysis", ".npz"), "sampled": ("sampled_analysis", ".npz"),
+                    "montecarlo": ("montecarlo", ".json"), "montecarlo_pushset": ("montecarlo_pushset", ".json")}
+
+
+class Published:
+    """Policy steps of the outputs a published run holds (``root``: ``reference/``), keyed by the path a run
+    writes them to (``results/mesh/<agent>/<profile>/x<s>/box<d>.npz`` for ``analysis/<agent>/...json``).
+    A mesh is priced as if built alone: its steps plus the memo's lookups (``reused_transitions``) at its
+    steps per transition. ``steps(out)``: that output's, else the mean over the published seeds of the
+    same regime and scale at the same output (``standard_s7/...`` from ``standard_s0/...`` ...), else None."""
+
+    def __init__(self, root: str):
+        self.exact: dict[str, float] = {}
+        pooled: dict[str, list[float]] = defaultdict(list)
+        for stage, (folder, ext) in PUBLISHED_FOLDER.items():
+            base = os.path.join(root, folder)
+            for dirpath, _, files in os.walk(base):
+                for name in files:
+                    if not name.endswith(".json"):
+                        continue
+                    rel = os.path.relpath(os.path.join(dirpath, name), base)
+                    try:
+                        with open(os.path.join(dirpath, name)) as f:
+                            rec = json.load(f)
+                    except (OSError, ValueError):
+                        continue
+                    if not isinstance(rec, dict) or not isinstance(rec.get("policy_steps"), (int, float)):
+                        continue
+                    steps = float(rec["policy_steps"]) + float(rec.get("reused_transitions") or 0) * float(
+                        rec.get("steps_per_transition") or 0)
+                    out = f"results/{stage}/{rel[:-len('.json')]}{ext}"
+                    self.exact[out] = steps
+                    pooled[_seedless(out)].append(steps)
+        self.mean = {k: float(np.mean(v)) for k, v in pooled.items()}
+
+    def steps(self, out: str) -> float | None:
+        return self.exact.get(out, self.mean.get(_seedless(out)))
+
+
+def _seedless(out: str) -> str:
+    """An output path with its agent's seed number dropped (``results/mesh/standard_s3-pooled/...`` ->
+    ``results/mesh/standard_sN-pooled/...``)."""
+    return re.sub(r"_s\d+(?=(-pooled)?/)", "_sN", out, count=1)
+
+
 def _args(cmd: str) -> tuple[str, dict[str, str]]:
     """``fracmesh <sub> --key value ...`` -> (sub, {key: value}) (flags without a value map to ""; an option
     of several values, ``fracmesh mesh --box 0.1 0.2``, maps to them joined by spaces)."""
@@ -142,9 +192,12 @@ def _group(o: dict[str, str]) -> str:
     return agent_group(os.path.splitext(os.path.basename((o.get("seeds") or " ").split()[0]))[0])
 
 
-def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, float, float]:
+def job_cost(sub: str, o: dict[str, str], bound: float = BOUND,
+             published: Published | None = None) -> tuple[str, float, float]:
     """(stage, policy steps, core-seconds) of one planned fracmesh command, on cores whose bare physics loop
-    runs ``bound`` policy steps/s (the model's reference machine by default; ``machine_bound`` measures this one)."""
+    runs ``bound`` policy steps/s (the model's reference machine by default; ``machine_bound`` measures this one);
+    a mesh or Monte Carlo by what ``published`` records of its output where it records it."""
+    known = (lambda out: published.steps(out)) if published is not None else (lambda out: None)
     if sub == "train-ars":
         hyper = json.loads(o.get("hyper", "{}"))
         epochs = int(o["epochs"])
@@ -164,21 +217,29 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
         profile = json.loads(o["profile"])
         boxes = [float(b) for b in o["box"].split()]
         strength, group, cap = float(o.get("strength", 1)), _group(o), float(o.get("max-states") or "inf")
+        outs = o.get("out", "").split()
         steps = 0.0
         for i, box in enumerate(boxes):
-            states = min(mesh_states(profile, strength, box, group), cap)
+            alone = known(outs[i]) if i < len(outs) else None
+            if alone is None:
+                alone = min(mesh_states(profile, strength, box, group), cap) * profile.get("n", 25) * STEPS_PER_TRANSITION
             reused = 0.0 if i == 0 else MEMO_REUSE["coarser" if box > boxes[i - 1] else "other scale"]
-            steps += (1.0 - reused) * states * profile.get("n", 25) * STEPS_PER_TRANSITION
+            steps += (1.0 - reused) * alone
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
     if sub == "sampled-mesh":  # boxes like the paper mesh's; each gets min(k, SAMPLED_ARRIVALS) samples of M pushes
         profile = json.loads(o["profile"])
-        boxes = min(SAMPLED_BOX_RATIO * mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o)),
-                    float(o.get("max-states") or "inf"))
-        samples = boxes * min(int(o.get("samples-per-box", 10)), SAMPLED_ARRIVALS)
-        steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
+        steps = known(o.get("out", ""))
+        if steps is None:
+            boxes = min(SAMPLED_BOX_RATIO * mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o)),
+                        float(o.get("max-states") or "inf"))
+            samples = boxes * min(int(o.get("samples-per-box", 10)), SAMPLED_ARRIVALS)
+            steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
         return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (bound * EFFICIENCY["mesh"])
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
+        steps = known(o.get("out", ""))
+        if steps is not None:  # what the published run simulated (a skipped push-set run records none)
+            return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
         apexes = capped_apexes(strength, cap, _group(o))
         most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes,
         total = min(most, rollouts * cap / apexes)  # and only where it at least doubles the rollouts
@@ -192,9 +253,9 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND) -> tuple[str, fl
     return sub, 0.0, LIGHT_JOB_S
 
 
-def estimate(dry_run: str, bound: float = BOUND) -> dict[str, Stage]:
+def estimate(dry_run: str, bound: float = BOUND, published: Published | None = None) -> dict[str, Stage]:
     """Per stage: jobs, policy steps and core-seconds of the fracmesh commands in ``dry_run``'s text, on cores of
-    physics bound ``bound`` (``job_cost``)."""
+    physics bound ``bound`` (``job_cost``; the outputs ``published`` records priced by it)."""
     stages: dict[str, Stage] = defaultdict(Stage)
     base_epochs = {}
     cmds = [m.group(0) for line in dry_run.splitlines() for m in [re.search(r"fracmesh [a-z0-9-]+ .*?(?= 2> |$)", line)] if m]
@@ -205,7 +266,7 @@ def estimate(dry_run: str, bound: float = BOUND) -> dict[str, Stage]:
     for sub, o in parsed:
         if sub == "train-ars" and "init" in o:
             o = {**o, "hyper": json.dumps({**json.loads(o.get("hyper", "{}")), "base_epochs": base_epochs.get(o["seed"], 200)})}
-        stage, steps, secs = job_cost(sub, o, bound)
+        stage, steps, secs = job_cost(sub, o, bound, published)
         st = stages[stage]
         st.jobs += 1
         st.policy_steps += steps
