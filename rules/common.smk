@@ -658,6 +658,24 @@ def spec_robustness(agents=None):
     })
 
 
+def agent_mc_runs(agent):
+    """Every Monte Carlo of this page that rolls ``agent`` out with fresh pushes, each file once: the robustness
+    sweep's rows (the file each reads, ``sweep_mc``), the MFPT validation's and the convergence cases' (under the
+    agent's name, or a best agent's published seed's, ``published_seed_of``). Dicts of ``path``, ``profile`` (the
+    file's push profile) and ``strength``."""
+    runs = {}
+    if agent in ROBUST_AGENTS:
+        runs.update({sweep_mc(agent, s)["montecarlo"]: s for s in RB["strengths"]})
+    if agent == MF["agent"]:
+        runs.update({mc_path(agent, MF["profile"], s): s for s in MF["strengths"]})
+    seed = published_seed_of(agent)
+    published_best = agent in BEST_AGENTS and CV_PUBLISHED and not seed  # a published best may be another seed
+    for c in CV.get("cases", []):
+        if c["agent"] in ({agent, seed} - {None}) and not (c["agent"] == agent and published_best):
+            runs[mc_path(c["agent"], c["profiles"][0], c["strength"], root=CV_ROOT)] = c["strength"]
+    return [{"path": p, "profile": os.path.basename(os.path.dirname(p)), "strength": fmt(s)} for p, s in runs.items()]
+
+
 def spec_baselines(agents=None):
     return {
         "env": ENV,
@@ -668,6 +686,7 @@ def spec_baselines(agents=None):
                 "source": agent_source(a),
                 "trajectory": f"{RES}/dims/{a}.json",
                 "analyses": {fmt(b): analysis_path(a, TM["profile"], TM["strength"], b) for b in TM["boxes"]},
+                "montecarlo": agent_mc_runs(a),
             }
             for a in (ALL_AGENTS if agents is None else agents)
         }

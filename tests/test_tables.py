@@ -129,7 +129,7 @@ def test_table_one_findings_name_the_boxes_where_an_ordering_fails_and_the_paper
     md = tables.mesh_sizes(spec)[1]
     assert ("- standard against the paper's means: ours below at boxes none; at or above at 0.4; undetermined at 0.3 "
             "(our mean there counts capped meshes, a lower bound below the paper's); the paper's mean lies outside our "
-            "mean's 95 % t interval at none.") in md
+            "mean's 95 % t interval at none (none at 0.3, where some meshes are capped).") in md
     assert "below standard's at 1 of 2 boxes (not at 0.4)." in md
     spec["regimes"]["fractal"]["0"]["0.3"] = write(tmp_path, "capped2.json", analysis(20, complete=False))
     assert ("at 1 of 2 boxes (not at 0.4); at 0.3 the smaller one counts capped meshes, so that order is a bound only."
@@ -152,6 +152,13 @@ def test_failure_onset_per_agent():
     onset = tables.failure_onset(df).set_index("agent")
     assert onset.loc["a", "mesh_fails_from"] == 30 and onset.loc["a", "rollouts_fall_from"] == 10
     assert pd.isna(onset.loc["b", "mesh_fails_from"]) and pd.isna(onset.loc["b", "rollouts_fall_from"])
+    assert onset.loc["a", "mesh states"] == "x1: 2, x10: 5, x30: 9"
+    # never-failing meshes under SMALL_MESH states are named: a at x1 and x10 (its x30 mesh fails), b at both
+    assert tables.small_mesh_findings(df) == [
+        "- Never-failing meshes of fewer than 20 states: a at x1, x10 (2–5 states); b at x1, x10 (3–4 states). A mesh "
+        "that small says the box is coarse beside the gait's spread, not that the gait is safe: mesh_fails_from is where "
+        "this box first resolves a failure, not a robustness threshold; read the rollouts' columns for that."]
+    assert tables.small_mesh_findings(df.assign(n_states=df.n_states * 10)) == []
 
 
 def _case(tmp_path, mc, per_box, estimator="paper"):
@@ -525,7 +532,12 @@ def test_robustness_sets_another_estimators_mesh_beside_the_paper_mesh_and_judge
     assert df["sampled_mfpt"].tolist() == [21.0] and df["sampled_p_fall"].tolist() == [0.38]
     assert "| sampled n_states | sampled mfpt_exact [95 %] | sampled P(fall within k) | sampled verdict |" in md
     # its interval meets Monte Carlo, but 21 is 17 % above 18: outside the 15 % band, said so
-    assert "| 30 | 21 [15, 29] | 0.38 | 1.2x MC |" in md and "| FALSE-SAFE, interval misses MC |" in md
+    assert "| 30 | 21 [15, 29] | 0.38; cap: 0.38 | 1.2x MC |" in md and "| FALSE-SAFE, interval misses MC |" in md
+    # at the cap of 100 every rollout had fallen [0.964, 1]: both meshes' 0 and 0.38 lie below it, optimistic
+    assert ("- The same at the Monte Carlo's cap, where k is below it and some rollout fell by the cap (1 row): "
+            "the mesh's chance lies inside the rollouts' exact 95 % interval in 0, below it (optimistic) in 1, above it "
+            "(pessimistic) in 0: a x10: mesh 0, rollouts 1 [0.964, 1] (100), optimistic.") in md
+    assert "the sampled mesh's chance lies inside the rollouts' exact 95 % interval in 0, below it (optimistic) in 1" in md
     assert "- The sampled mesh at the same box (the columns after the paper's): FALSE-SAFE at none." in md
     # what each cost: the sampled map 3e5 policy steps against the paper mesh's 1e5 at this row
     paper["policy_steps"], sampled["policy_steps"] = 1e5, 3e5
@@ -562,8 +574,12 @@ def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_sa
     never = analysis(4, mfpt_exact_seeds=None, mfpt_exact_ci=[30.0, 900.0], never_fail=4, failure_fraction=0.0,
                      fall_within={"apexes": [10, 20, 50, 100], "p": [0.0, 0.0, 0.0, 0.0]})
     md = tables.robustness({"agents": {"a": {"5": {"analysis": write(tmp_path, "n.json", never), "montecarlo": mc}}}})[1]
-    assert ("Where none or all fell (1 row), the mesh agrees in 1, 1 of them FALSE-SAFE rows whose rollouts fell only "
-            "after k (a x5): agreement at k, not safety:") in md
+    assert ("Where none or all fell (1 row), the mesh agrees in 0; 1 FALSE-SAFE row whose rollouts fell only after k "
+            "(a x5) lie inside at k and are not counted as agreeing:") in md
+    # at the cap the 2 late falls show: the mesh's 0 lies below the rollouts' 0.02 [0.0024, 0.07]
+    assert ("- The same at the Monte Carlo's cap, where k is below it and some rollout fell by the cap (1 row): the "
+            "mesh's chance lies inside the rollouts' exact 95 % interval in 0, below it (optimistic) in 1, above it (pessimistic) "
+            "in 0: a x5: mesh 0, rollouts 0.02 [0.0024, 0.07] (100), optimistic.") in md
 
 
 def test_a_censored_sweep_row_still_compares_the_chains_mean_stopped_at_the_cap_with_the_rollouts_mean(tmp_path):
@@ -629,7 +645,7 @@ def test_a_sweep_row_gives_the_chains_posterior_interval_where_its_analysis_kept
            "montecarlo": mc, "estimates": {"sampled": write(tmp_path, "s.json", sampled)}}
     df, md = tables.robustness({"agents": {"a": {"20": row}}})
     assert df["sampled_p_fall_lo"].tolist() == [0.70] and df["sampled_restricted_hi"].tolist() == [9.5]
-    assert "| 0.74 [0.7, 0.77] |" in md and "| 1.14 (100: mesh 8.21 [7, 9.5], MC 7.19 ± 0.19) |" in md
+    assert "| 0.74 [0.7, 0.77]; cap: 1 |" in md and "| 1.14 (100: mesh 8.21 [7, 9.5], MC 7.19 ± 0.19) |" in md
     assert ("below it (optimistic) in 1, above it (pessimistic) in 0: a x20 within 10: the sampled mesh 0.74, rollouts "
             "0.79 [0.76, 0.82], optimistic; its 95 % posterior interval meets the rollouts' in 1 of the 1 rows that kept "
             "one.") in md
@@ -992,6 +1008,20 @@ def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(t
     assert ("- Falling under Table I's pushes (more than 50% of the finest mesh's transitions fail): faller (92% at 0.1, "
             "MFPT 1.5 [1.4, 1.7] apexes). Their small meshes") in md
     assert "Falling with no push" not in md and set(df.gait) == {"hops"}
+    assert df["rollouts"].tolist() == ["no Monte Carlo"] * 3
+    assert "No Monte Carlo of this page checks the ∞ of safe." in md
+    # the safe agent's rollouts: none fall at x1, 4 of 100 at x5 (the weakest strength with a fall), all at x30
+    runs = [(1, 0, 100), (30, 100, 0), (5, 4, 96)]
+    spec["agents"]["safe"]["montecarlo"] = [
+        {"profile": "random25", "strength": str(st), "path": write(tmp_path, f"mc{st}.json", {
+            "status": "ok", "n": 100, "censored": cens, "cap": 100, "mean": 50.0})} for st, _, cens in runs]
+    df, md = tables.baselines(spec)
+    assert df.set_index("agent").rollouts["safe"] == "x5 random25: 4 of 100 fell within 100 apexes"
+    assert ("With fresh random pushes these agents' rollouts fall, at the weakest strength at which any did: safe (x5 "
+            "random25: 4 of 100 fell within 100 apexes).") in md and "No Monte Carlo" not in md
+    spec["agents"]["safe"]["montecarlo"] = spec["agents"]["safe"]["montecarlo"][:1]  # only x1, where none fell
+    df, md = tables.baselines(spec)
+    assert df.set_index("agent").rollouts["safe"] == "none of 100 fell (x1)" and "∞ at the finest box" not in md
     del spec["agents"]["faller"]
     assert "fail): none." in tables.baselines(spec)[1]
     # an agent whose undisturbed trajectory ends in a fall hops, then falls: said in its gait and a sentence
@@ -1127,3 +1157,31 @@ def test_the_scale_change_p_range_counts_strict_flips_not_moves_to_a_tie():
     text = tables.scale_change_findings(own, [test(0.4, 0.9), test(0.3, 0.3)], pooled, [test(0.4, 0.91), test(0.3, 0.46)])
     assert "(the order flips at 0.3); the two are equal at 0.4 in the pooled scale." in text
     assert "after Holm in either scale (raw p 0.3–0.46)" in text  # the tie's 0.9 and 0.91 are no flip's
+
+
+def test_an_agents_cases_under_its_two_names_share_one_panel_only_where_their_rollouts_are_one_run(tmp_path):
+    from fracmesh import mfpt_tables
+
+    def write(name: str, rec: dict) -> str:
+        path = tmp_path / name
+        path.write_text(json.dumps(rec))
+        return str(path)
+
+    mc = {"status": "ok", "n": 1000, "cap": 500, "mean": 54.4, "censored": 0}
+    choice = write("select.json", {"best": "fractal_noise_s3"})
+    case = lambda agent, est, mc_file, s="30": {"agent": agent, "strength": s, "profile": "random100",  # noqa: E731
+                                                "montecarlo": mc_file, "estimators": {est: {"0.9": "a.json"}}}
+    same, other = write("mc_a.json", mc), write("mc_b.json", mc)
+    spec = {"choices": {"best_fractal_noise": choice},
+            "cases": [case("best_fractal_noise", "paper", same), case("fractal_noise_s3", "sampled", other),
+                      case("fractal_noise_s3", "sampled", other, s="25"),  # another strength: its own panel
+                      case("standard_s3", "sampled", same)]}  # another agent
+    panels = mfpt_tables.panel_cases(spec)
+    assert [p["agent"] for p in panels] == ["best_fractal_noise (= fractal_noise_s3)", "fractal_noise_s3 (= best_fractal_noise)",
+                                            "standard_s3"]
+    assert list(panels[0]["estimators"]) == ["paper", "sampled"] and panels[1]["strength"] == "25"
+    write("mc_b.json", {**mc, "mean": 60.0})  # the two names' rollouts differ: two panels
+    assert len(mfpt_tables.panel_cases(spec)) == 4
+    spec["cases"][1]["estimators"] = {"paper": {"0.7": "b.json"}}  # an estimator in common: two panels
+    write("mc_b.json", mc)
+    assert len(mfpt_tables.panel_cases(spec)) == 4

@@ -179,7 +179,7 @@ def mfpt(spec: dict, fig) -> None:
     Cases in which nothing falls (no mesh fails, no rollout falls) are a sentence, not a panel."""
     from fracmesh import mfpt_tables
 
-    rows = mfpt_tables.estimate_rows(mfpt_tables.named_cases(spec))
+    rows = mfpt_tables.estimate_rows(mfpt_tables.panel_cases(spec))
     cases = list(dict.fromkeys((r["agent"], r["strength"]) for r in rows))
     quiet = [c for c in cases if all(r["mfpt_exact_seeds"] is None and r["mc_censored"] == r["mc_n"]
                                      for r in rows if (r["agent"], r["strength"]) == c)]
@@ -250,7 +250,7 @@ def mfpt(spec: dict, fig) -> None:
             ax.axvspan(box / reach, box * reach, color="0.9", zorder=0, lw=0)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("box size (training σ units), finer →")
-        ax.set_ylabel("mesh MFPT / Monte Carlo mean" + (" (≤: MC censored)" if bound else ""))
+        ax.set_ylabel("mesh MFPT / Monte Carlo mean" + ("\n(≤: Monte Carlo censored)" if bound else ""))
         mc_t = (f"MC ≥ {mc['mc_mean']:.3g} (censored)" if bound else f"MC {mc['mc_mean']:.3g} ± {2 * mc['mc_stderr']:.2g} (2 SE)") \
             if mc["mc_mean"] else "no Monte Carlo"
         ax.set_title(f"{case[0]} x{case[1]:g}: {mc_t}".replace(" (= ", "\n(= "), fontsize=8)  # a twin's name below
@@ -277,7 +277,7 @@ def survival(spec: dict, fig) -> None:
     no survival counts (run before it kept them), are named in a sentence."""
     from fracmesh.montecarlo import dkw_halfwidth, share_fallen
 
-    cases = [(c, *mfpt_tables.case_survival(c)) for c in mfpt_tables.named_cases(spec)]
+    cases = [(c, *mfpt_tables.case_survival(c)) for c in mfpt_tables.panel_cases(spec)]
     shown = [t for t in cases if t[2] and any(t[2]["falls"])]
     name = lambda c: f"{c['agent']} x{float(c['strength']):g}"  # noqa: E731
     quiet = [name(c) for c, _, fw, _ in cases if fw and not any(fw["falls"])]
@@ -692,7 +692,7 @@ def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
     wide = which in ("learning_curves", "table_one", *SWEEP_FIGURES) or (
         which in CASE_FIGURES and len(spec.get("cases", [])) > 1) or len(spec.get("panels", [])) > 1
-    panels = len({(c["agent"], c["strength"]) for c in spec.get("cases", [])}) if which in CASE_FIGURES \
+    panels = len({(c["agent"], c["strength"]) for c in mfpt_tables.panel_cases(spec)}) if which in CASE_FIGURES \
         else len(spec.get("agents", {})) if which in SWEEP_FIGURES else 1
     height = 3.2 * -(-panels // 4) + 0.6 if which in (*SWEEP_FIGURES, *CASE_FIGURES) else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))

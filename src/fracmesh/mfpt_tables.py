@@ -10,6 +10,7 @@ apexes (steps of the apex map), the failing one included.
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -69,7 +70,8 @@ POSTERIOR_NOTE = ("[lo, hi] after a mesh's P(fall within k) or E[min(T, cap)]: t
 
 
 HORIZON_RULE = ("the largest of 10, 20, 50, 100, ... apexes not above the Monte Carlo's mean, by which neither side "
-                "is pinned at 0 (10 where the mean is below 10: there both sides may be near 1)")
+                "is pinned at 0 (10 where the mean is below 10: there both sides may be near 1); after it, the same "
+                "at the Monte Carlo's cap ('cap C: mesh · rollouts'), where a fall after k shows")
 
 
 def fall_horizon(mc: dict, counts: dict | None) -> int:
@@ -87,7 +89,8 @@ def fall_horizon(mc: dict, counts: dict | None) -> int:
 def fall_within_cells(r: dict, mc: dict) -> dict:
     """The chance of a fall within k apexes (``fall_horizon``): the mesh chain's (its analysis' ``fall_within`` at
     k; none for an incomplete mesh, ``r`` empty, or a k it was not computed at) beside the share of the rollouts
-    that fell within k (exact 95 %, ``montecarlo.share_fallen``), as numbers and a table cell."""
+    that fell within k (exact 95 %, ``montecarlo.share_fallen``), and the same at the Monte Carlo's cap where k is
+    below it (``p_cap_*``: a fall after k, which k hides, shows there), as numbers and a table cell."""
     from fracmesh.montecarlo import share_fallen, falls_within_of
 
     if mc.get("status") != "ok" or not mc.get("n"):
@@ -102,9 +105,17 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
     mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh
     ci = at_horizon(fw, k) if mesh is not None else None
+    cap, at_cap = (int(mc["cap"]) if mc.get("cap") else None), {}
+    if cap and k != cap:  # the same comparison at the cap, where k is below it: a late fall shows there
+        pc, lc, hc = share_fallen(mc["n"], int(mc.get("censored") or 0))
+        chain = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(cap)
+        chain = 0.0 if chain is not None and chain < ROUNDING else chain
+        at_cap = {"p_cap_mesh": chain, "p_cap_mc": pc, "p_cap_mc_lo": lc, "p_cap_mc_hi": hc}
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
-            **({"p_fall_mesh_lo": ci[0], "p_fall_mesh_hi": ci[1]} if ci else {}),
-            FALL_WITHIN: f"{prob_with_interval(mesh, ci)} · {prob_with_interval(p, (lo, hi))}" + (f" ({k:g})" if k else "")}
+            **({"p_fall_mesh_lo": ci[0], "p_fall_mesh_hi": ci[1]} if ci else {}), **at_cap,
+            FALL_WITHIN: f"{prob_with_interval(mesh, ci)} · {prob_with_interval(p, (lo, hi))}" + (f" ({k:g})" if k else "")
+            + (f"; cap {cap}: {prob_text(at_cap['p_cap_mesh'])} · {prob_with_interval(at_cap['p_cap_mc'], (at_cap['p_cap_mc_lo'], at_cap['p_cap_mc_hi']))}"
+               if at_cap and at_cap["p_cap_mesh"] is not None else "")}
 
 
 def prob_with_interval(p: float | None, ci: tuple | list | None = None) -> str:
@@ -445,6 +456,32 @@ def named_cases(spec: dict, two: dict[str, str] | None = None) -> list[dict]:
     ('fractal_noise_s3 (= best_fractal_noise)'), so that a reader sees one agent where the config names it twice."""
     two = twins(spec) if two is None else two
     return [{**c, "agent": f"{c['agent']} (= {two[c['agent']]})"} if c["agent"] in two else c for c in spec["cases"]]
+
+
+def panel_cases(spec: dict) -> list[dict]:
+    """``named_cases`` with an agent's cases under its two names merged into one, for the figures' panels: where the
+    config asks one agent, one push profile and strength under both names (``best_fractal_noise`` with the paper
+    estimator, ``fractal_noise_s3`` with the sampled one), with the same Monte Carlo summary and no estimator in
+    common, the two are one panel (the first case's name and rollouts, both cases' estimators)."""
+    two = twins(spec)
+    merged: list[dict] = []
+    for case in spec["cases"]:
+        into = next((m for m in merged if m["agent"] in (case["agent"], two.get(case["agent"]))
+                     and (m["strength"], m["profile"]) == (case["strength"], case["profile"])
+                     and not set(m["estimators"]) & set(case["estimators"])
+                     and _mc_key(m["montecarlo"]) == _mc_key(case["montecarlo"])), None)
+        if into is None:
+            merged.append({**case, "estimators": dict(case["estimators"])})
+            continue
+        into["estimators"].update(case["estimators"])
+        into["estimator_profiles"] = {**into.get("estimator_profiles", {}), **case.get("estimator_profiles", {})}
+    return named_cases({**spec, "cases": merged}, two)
+
+
+def _mc_key(path: str) -> tuple:
+    """What a Monte Carlo summary says (rollouts, cap, mean, censored, falls): two files that agree are one run."""
+    mc = atomic.read_json(path)
+    return tuple(json.dumps(mc.get(k), sort_keys=True) for k in ("status", "n", "cap", "mean", "censored", "falls_within"))
 
 
 # The paper's own validation (Gillen & Byl, Sec. "Mean first passage time", Fig. mdim_monte): its fractal noise agent's

@@ -72,10 +72,11 @@ CAPTIONS = {  # what each figure shows, under it on the page
                    "sampled cell map (purple); as in the MFPT figure. Each case's push set is the table's pushes column; "
                    "a case's further push sets (config convergence.cases) are meshed at its coarsest box only. Where the "
                    "Monte Carlo is censored (≥ in the panel's title) every ratio is an upper bound (down-pointing "
-                   "markers) and the panel has no 15 % band: no point there can be told within it. A panel per "
-                   "(agent, strength, estimators) as configured: two panels may be one agent and case under two names "
-                   "(a best agent and its seed, '(= ...)' in the title), e.g. the best fractal noise agent at ×30 by "
-                   "the paper's estimator in one panel and by the sampled map in the next, against the same Monte Carlo.",
+                   "markers) and the panel has no 15 % band: no point there can be told within it. A panel per agent "
+                   "and push strength: where the config names one agent twice (a best agent and its seed, '(= ...)' in "
+                   "the title) at one strength with the same rollouts, its estimators share one panel "
+                   "(mfpt_tables.panel_cases): the best fractal noise agent at ×30, by the paper's estimator and the "
+                   "sampled map.",
     "robustness": "Apexes to failure against push strength, one panel per agent: Monte Carlo mean ±2 SE (green "
                   "squares; a bar with an up-arrow: censored, a lower bound, with how many of the rollouts fell before the cap where some did), the mesh's exact MFPT on its own push "
                   "set with its 95 % posterior interval (blue circles); where the run built them (robustness.mesh_draws), "

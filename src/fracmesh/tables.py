@@ -426,14 +426,17 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
         above = g[g["mean"] >= g.paper].box.tolist()
         # how sure: the paper's mean outside our mean's 95 % t interval over seeds (mean ± t s / sqrt n)
         h = g.apply(lambda r: stats.t_ppf(r.seeds) * r["std"] / np.sqrt(r.seeds) if r.seeds > 1 else np.nan, axis=1)
-        outside = g[((g.paper < g["mean"] - h) | (g.paper > g["mean"] + h)) & ~g.box.isin(capped)]
+        free = g.incomplete == 0  # a spread of lower bounds bounds nothing: no interval where a mesh is capped
+        outside = g[((g.paper < g["mean"] - h) | (g.paper > g["mean"] + h)) & free]
+        none = g[~free].box.tolist()
         out.append(f"- {regime.replace('_', ' ')} against the paper's means: ours below at boxes {_boxes(below)}; "
                    f"at or above at {_boxes(above)}"
                    + (f"; undetermined at {_boxes(capped)} (our mean there counts capped meshes, a lower bound "
                       "below the paper's)" if capped else "")
                    + f"; the paper's mean lies outside our mean's 95 % t interval at {_boxes(outside.box.tolist())}"
-                   + (f" of {len(g) - len(capped)} boxes" if len(g) - len(capped) > 1 else "") + ".")
-        negative = g[g["mean"] - h < 0].box.tolist()
+                   + (f" of {int(free.sum())} boxes" if free.sum() > 1 else "")
+                   + (f" (none at {_boxes(none)}, where some meshes are capped)" if none else "") + ".")
+        negative = g[(g["mean"] - h < 0) & free].box.tolist()
         if negative:
             out.append(f"  - {regime.replace('_', ' ')}: that interval (mean ± t s / √n, not in the table) reaches below 0 "
                        f"at {_boxes(negative)}: a symmetric interval on sizes this skewed is an order, not a test.")
@@ -714,7 +717,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
                       "Where each agent starts to fail: the weakest push strength whose mesh has a failing transition "
                       "(the paper mesh's; each other estimator's in its own column), "
                       "and the weakest at which a Monte Carlo rollout fell (n/a: none up to the strongest tried; hops no: "
-                      f"the agent {no_gait(robot)} at every strength, so it has neither).\n\n" + onset_findings(first, df))
+                      f"the agent {no_gait(robot)} at every strength, so it has neither); mesh states: the paper mesh's "
+                      "size at each strength (a mesh of a few states that never fails says the box is coarse, not "
+                      "that the gait is safe).\n\n" + onset_findings(first, df))
     others = estimators_of(df)
     hidden = ([c for c in (*ROBUSTNESS_NUMBERS, *SURVIVAL_CI, *(f"{e}_{c}" for e in others for c in ESTIMATE_NUMBERS))
                if c in df] + [c for c in df if c.startswith("draws_")]
@@ -767,8 +772,9 @@ def robustness(spec: dict) -> tuple[pd.DataFrame, str]:
 # The robustness table's numeric columns behind its text cells (in its CSV, not its Markdown); an estimator's, after its name
 ROBUSTNESS_NUMBERS = ("mfpt_exact_seeds", "exact_lo", "exact_hi", "mfpt_eigen", "fall_rate", "fall_rate_lo", "fall_rate_hi",
                       "p_fall_k", "p_fall_mesh", "p_fall_mc", "p_fall_mc_lo", "p_fall_mc_hi", "mesh_transitions",
+                      "p_cap_mesh", "p_cap_mc", "p_cap_mc_lo", "p_cap_mc_hi",
                       "restricted_mesh", "restricted_over_mc", "start_differs", "policy_steps")
-ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "failure_fraction", "restricted", "start_differs", "policy_steps",
+ESTIMATE_NUMBERS = ("mfpt", "lo", "hi", "never_fail", "p_fall", "p_cap", "failure_fraction", "restricted", "start_differs", "policy_steps",
                     "p_fall_lo", "p_fall_hi", "restricted_lo", "restricted_hi")
 
 
@@ -785,6 +791,7 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
     rc = mfpt_tables.restricted_cells(r if ok else {}, mc)
     return {f"{name}_mfpt": r.get("mfpt_exact_seeds") if ok else None, f"{name}_lo": ci[0] if ci else None,
             f"{name}_hi": ci[1] if ci else None, f"{name}_never_fail": r.get("never_fail"), f"{name}_p_fall": p,
+            f"{name}_p_cap": fw.get("p_cap_mesh"),
             f"{name}_failure_fraction": r.get("failure_fraction") if hops else None,
             f"{name}_policy_steps": r.get("policy_steps") if hops else None,
             f"{name} n_states": r.get("n_states") if hops else None,
@@ -793,7 +800,8 @@ def estimate_cells(name: str, r: dict, mc: dict) -> dict:
             **{f"{name}_p_fall_{e}": fw[f"p_fall_mesh_{e}"] for e in ("lo", "hi") if f"p_fall_mesh_{e}" in fw},
             **{f"{name}_restricted_{e}": rc[f"restricted_{e}"] for e in ("lo", "hi") if f"restricted_{e}" in rc},
             f"{name} P(fall within k)": mfpt_tables.prob_with_interval(
-                p, (fw["p_fall_mesh_lo"], fw["p_fall_mesh_hi"]) if "p_fall_mesh_lo" in fw else None),
+                p, (fw["p_fall_mesh_lo"], fw["p_fall_mesh_hi"]) if "p_fall_mesh_lo" in fw else None)
+            + (f"; cap: {mfpt_tables.prob_text(fw['p_cap_mesh'])}" if fw.get("p_cap_mesh") is not None else ""),
             **({f"{name}_restricted": rc["restricted_mesh"], f"{name}_start_differs": rc["start_differs"],
                 f"{name} {mfpt_tables.RESTRICTED}": rc[mfpt_tables.RESTRICTED]} if rc else {}),
             f"{name} verdict": mfpt_tables.flags({"false_safe": verdict.false_safe(r, mc),
@@ -849,10 +857,11 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     sides = [side(r) for r in mid.to_dict("records")]
     cells = [f"{r['agent']} x{r['strength']:g} within {r['p_fall_k']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_fall_mc'])} "
              f"[{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}], {sd}" for r, sd in zip(mid.to_dict("records"), sides)]
-    agree = ends[[side(r) == "inside" for r in ends.to_dict("records")]]
+    inside = ends[[side(r) == "inside" for r in ends.to_dict("records")]]
     differ = [f"{r['agent']} x{r['strength']:g}, {pt(r[col])} against [{pt(r['p_fall_mc_lo'])}, {pt(r['p_fall_mc_hi'])}]"
-              for r in ends[~ends.index.isin(agree.index)].to_dict("records")]
-    unsafe = agree[false_safe_mask(agree, est)].to_dict("records")
+              for r in ends[~ends.index.isin(inside.index)].to_dict("records")]
+    false_safe = false_safe_mask(inside, est)
+    agree, unsafe = inside[~false_safe], inside[false_safe].to_dict("records")  # a FALSE-SAFE row never agrees
     lo, hi = (f"{est}_p_fall_lo", f"{est}_p_fall_hi") if est else ("p_fall_mesh_lo", "p_fall_mesh_hi")
     kept = mid[mid[lo].notna()] if lo in mid else mid.iloc[:0]
     meets = int(((kept[hi] >= kept.p_fall_mc_lo) & (kept[lo] <= kept.p_fall_mc_hi)).sum()) if len(kept) else 0
@@ -864,13 +873,34 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
             + (f"; its 95 % posterior interval meets the rollouts' in {meets} of the {len(kept)} rows that kept one"
                if len(kept) else "") + f". Where none or all fell ({findings.rows(len(ends))}), the mesh "
             f"agrees in {len(agree)}" + (f" (not in {'; '.join(differ)})" if differ else "")
-            + (f", {len(unsafe)} of them FALSE-SAFE rows whose rollouts fell only after k ("
-               + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + "): agreement at k, not safety"
-               if unsafe else "")
+            + (f"; {len(unsafe)} FALSE-SAFE row{'s' if len(unsafe) > 1 else ''} whose rollouts fell only after k ("
+               + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + ") lie inside at k and are not "
+               "counted as agreeing" if unsafe else "")
             + ": a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
             "no evidence of safety. The verdicts compare the chain's point: with more rollouts the "
             "interval narrows, so a chain can only lose 'inside' verdicts, and 'optimistic' says where the point lies, "
-            "not that its posterior misses" + (" (its interval says that)." if len(kept) else ".")]
+            "not that its posterior misses" + (" (its interval says that)." if len(kept) else ".")] + cap_findings(df, est)
+
+
+def cap_findings(df: pd.DataFrame, est: str = "") -> list[str]:
+    """The chance of a fall within the Monte Carlo's cap, mesh against rollouts, over the rows whose k is below the
+    cap and where some rollout fell by the cap: a fall after k (hidden at k) shows here. Rows not inside named."""
+    col, who = (f"{est}_p_cap", f"the {est} mesh") if est else ("p_cap_mesh", "mesh")
+    if col not in df or "p_cap_mc" not in df:
+        return []
+    rows = df[df[col].notna() & (df.p_cap_mc.fillna(0) > 0)].to_dict("records")
+    if not rows:
+        return []
+    pt = mfpt_tables.prob_text
+    side = ["optimistic" if r[col] < r["p_cap_mc_lo"] else "pessimistic" if r[col] > r["p_cap_mc_hi"] else "inside"
+            for r in rows]
+    out = [f"{r['agent']} x{r['strength']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_cap_mc'])} "
+           f"[{pt(r['p_cap_mc_lo'])}, {pt(r['p_cap_mc_hi'])}] ({int(r['mc_cap'])}), {sd}"
+           for r, sd in zip(rows, side) if sd != "inside"]
+    return [f"- The same at the Monte Carlo's cap, where k is below it and some rollout fell by the cap "
+            f"({findings.rows(len(rows))}): {'' if est else 'the '}{who}'s chance lies inside the rollouts' exact 95 % interval in "
+            f"{side.count('inside')}, below it (optimistic) in {side.count('optimistic')}, above it (pessimistic) in "
+            f"{side.count('pessimistic')}" + (f": {'; '.join(out)}." if out else ".")]
 
 
 SURVIVAL_CI = ("p_fall_mesh_lo", "p_fall_mesh_hi", "restricted_lo", "restricted_hi")  # the paper mesh's, where kept
@@ -968,6 +998,7 @@ def onset_findings(onset: pd.DataFrame, df: pd.DataFrame) -> str:
                    "rollouts fall): " + "; ".join(f"{r.agent} x{r.strength:g} ({r.verdict.split('FALSE-SAFE on ')[1]})"
                                                   for r in on_draws.itertuples()) + ".")
     out += false_safe_draws(fs)
+    out += small_mesh_findings(df)
     out += fall_rate_findings(df)
     out += fall_within_findings(df) + capped_findings.sentences(df)
     out += mesh_against_mc(df)
@@ -1134,8 +1165,29 @@ def failure_onset(df: pd.DataFrame) -> pd.DataFrame:
                      "mesh_fails_from": first("failure_fraction"),
                      **{f"{e} mesh_fails_from": first(f"{e}_failure_fraction") for e in estimators_of(df)},
                      "rollouts_fall_from": mc_fails.min() if len(mc_fails) else None,
-                     "strongest_tried": g.strength.max()})
+                     "strongest_tried": g.strength.max(),
+                     "mesh states": ", ".join(f"x{r.strength:g}: {'n/a' if pd.isna(r.n_states) else int(r.n_states)}"
+                                              for r in g.itertuples())})
     return pd.DataFrame(rows)
+
+
+SMALL_MESH = 20  # a sweep mesh of fewer states: its 'never fails' speaks of the box more than of the gait
+
+
+def small_mesh_findings(df: pd.DataFrame) -> list[str]:
+    """Where the sweep's paper mesh holds fewer than ``SMALL_MESH`` states and never fails: a sentence naming them,
+    since a mesh that small cannot see the failures of the gait's spread at this box."""
+    small = df[df.n_states.notna() & (df.n_states < SMALL_MESH) & (df.failure_fraction.fillna(0) == 0)]
+    if small.empty:
+        return []
+    parts = []
+    for agent, g in small.groupby("agent", sort=False):
+        lo, hi = int(g.n_states.min()), int(g.n_states.max())
+        parts.append(f"{agent} at {', '.join(f'x{x:g}' for x in g.strength)} ({lo if lo == hi else f'{lo}–{hi}'} "
+                     f"state{'s' if hi > 1 else ''})")
+    return [f"- Never-failing meshes of fewer than {SMALL_MESH} states: " + "; ".join(parts) + ". A mesh that small "
+            "says the box is coarse beside the gait's spread, not that the gait is safe: mesh_fails_from is where this "
+            "box first resolves a failure, not a robustness threshold; read the rollouts' columns for that."]
 
 
 def algorithm_of(path: str, robot: Robot = HOPPER) -> str:
@@ -1155,7 +1207,7 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
     return, whether it hops, Table I sizes, trajectory dim, and at the finest box the share of the mesh's
     transitions that fail and its exact MFPT (apexes); a sentence names the agents whose mesh fails in more than
     ``FALLING`` of them, whose small meshes count the states before a fall, not a robust gait."""
-    robot, rows, falling, unpushed = robots.of_spec(spec), [], [], []
+    robot, rows, falling, unpushed, contradicted, unchecked = robots.of_spec(spec), [], [], [], [], []
     for agent, a in spec["agents"].items():
         meta, _ = atomic.load_npz(a["seeds"], "seeds", ())
         traj = atomic.read_json(a["trajectory"])
@@ -1180,11 +1232,22 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                                                         r.get("never_fail")) if ok else "n/a")
         if frac is not None and frac > FALLING:
             falling.append(f"{agent} ({frac:.0%} at {finest}, MFPT {row[f'mfpt_{finest}']} apexes)")
+        runs = [{**m, "summary": atomic.read_json(m["path"])} for m in a.get("montecarlo", [])]
+        row["rollouts"], first = rollouts_cell(runs)
+        if ok and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):  # an ∞ the rollouts contradict, or none checks
+            (contradicted if first else unchecked if not runs else []).append(
+                f"{agent} ({row['rollouts']})" if first else agent)
         rows.append(row)
     df = pd.DataFrame(rows)
     said = (f"- Falling under Table I's pushes (more than {FALLING:.0%} of the finest mesh's transitions fail): "
             + ("; ".join(falling) + ". Their small meshes count the few states before a failure, not a robust gait: do "
                "not rank them with the others by mesh size." if falling else "none."))
+    if contradicted or unchecked:
+        said += ("\n- ∞ at the finest box is not a safety figure: it says the chain reaches states that never fail "
+                 "under Table I's 25 fixed pushes."
+                 + (" With fresh random pushes these agents' rollouts fall, at the weakest strength at which any did: "
+                    + "; ".join(contradicted) + "." if contradicted else "")
+                 + (" No Monte Carlo of this page checks the ∞ of " + ", ".join(unchecked) + "." if unchecked else ""))
     if unpushed:
         said += ("\n- Falling with no push at all (the trajectory-dimension run's undisturbed episode, from its one "
                  "start, ends in a fall): " + "; ".join(unpushed) + ". From that start the gait is a descent, not a limit "
@@ -1201,10 +1264,30 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
                          "never lead to a fall under these 25 fixed pushes; no claim of safety: other transitions "
                          "of the same mesh may fail (the failing column), and the agent's rollouts under fresh "
                          "random pushes may fall, as the robustness table measures; n/a for an incomplete "
-                         "mesh). eval_return: the mean of 10 noiseless episodes from the seed-state run's starts (Table I's return "
+                         "mesh). rollouts: the agent's Monte Carlo runs of this page (the robustness sweep, the MFPT "
+                         "validation and convergence cases, with fresh random pushes), at the weakest push strength at "
+                         "which any rollout fell: how many of how many fell before the cap (none fell: the strengths "
+                         "tried). eval_return: the mean of 10 noiseless episodes from the seed-state run's starts (Table I's return "
                          "rows are another measurement, the last training epoch's 3 evaluation episodes, so an agent's "
                          "two returns differ slightly).\n\n"
                          + findings.block("Findings (computed from this table):\n\n" + said))
+
+
+def rollouts_cell(runs: list[dict]) -> tuple[str, bool]:
+    """An agent's Monte Carlo runs (``profile``, ``strength``, ``summary``: fracmesh montecarlo's JSON) for a table
+    cell, and whether any rollout fell: the weakest strength at which some fell ('x5 random25: 4 of 100 fell within
+    100 apexes'), else the strengths tried ('none of 1100 fell (x1-x20)'), else 'no Monte Carlo'."""
+    done = sorted((m for m in runs if m["summary"].get("status") == "ok"), key=lambda m: float(m["strength"]))
+    if not done:
+        return "no Monte Carlo", False
+    for m in done:
+        mc = m["summary"]
+        fell = int(mc["n"]) - int(mc.get("censored") or 0)
+        if fell:
+            return (f"x{float(m['strength']):g} {m['profile']}: {fell} of {mc['n']} fell within {mc['cap']} apexes", True)
+    lo, hi = float(done[0]["strength"]), float(done[-1]["strength"])
+    tried = f"x{lo:g}" if lo == hi else f"x{lo:g}-x{hi:g}"
+    return f"none of {sum(int(m['summary']['n']) for m in done)} fell ({tried})", False
 
 
 def no_gait(robot) -> str:
