@@ -733,10 +733,38 @@ def mfpt_case(agent, profile, strength, boxes, estimators, more_profiles=(), roo
     return case
 
 
+def other_push_sets(agent, profile, strength):
+    """The paper estimates of ``agent`` at ``strength`` that this page builds on push sets other than ``profile`` of the
+    same push distribution (the robustness sweep's mesh; the convergence cases' further push sets, under the agent's
+    name or its published seed's), so that the validation can set its own push set's error beside theirs:
+    {'<profile> box <b>': analysis path}."""
+    out = {}
+    if agent in ROBUST_AGENTS and float(strength) in [float(s) for s in RB["strengths"]] \
+            and RB["profile"] != profile and same_distribution(RB["profile"], profile):
+        out[f"{RB['profile']} box {fmt(RB['box'])}"] = analysis_path(agent, RB["profile"], strength, RB["box"])
+    seed = published_seed_of(agent)
+    for c in CV.get("cases", []):
+        if c["agent"] not in ({agent, seed} - {None}) or float(c["strength"]) != float(strength) \
+                or "paper" not in c.get("estimators", CV.get("estimators", ["paper"])):
+            continue
+        if c["agent"] == agent and agent in BEST_AGENTS and CV_PUBLISHED and not seed:
+            continue  # a published best agent may be another seed than this run's
+        for p in c["profiles"]:
+            if p != profile and same_distribution(p, profile):
+                box = max(c["boxes"])
+                out[f"{p} box {fmt(box)}"] = estimate_path("paper", c["agent"], p, strength, box, CV_ROOT)
+    return out
+
+
 def spec_mfpt(agent=None, pushset=False):
-    """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition)."""
+    """The MFPT validation's cases (``pushset``: with the push-set Monte Carlo, for the decomposition), each with the
+    paper estimates of the same agent and strength on this page's other push sets (``other_push_sets``)."""
     agent = agent or MF["agent"]
-    cases = [mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset) for s in MF["strengths"]]
+    cases = []
+    for s in MF["strengths"]:
+        case, others = mfpt_case(agent, MF["profile"], s, MF["boxes"], MF_ESTIMATORS, pushset=pushset), \
+            other_push_sets(agent, MF["profile"], s)
+        cases.append({**case, "other_push_sets": others} if others else case)
     return draws_note({"env": ENV, "cases": [with_mesh_draws(c, MF.get("mesh_draws", 0)) for c in cases]})
 
 

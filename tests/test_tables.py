@@ -1185,3 +1185,21 @@ def test_an_agents_cases_under_its_two_names_share_one_panel_only_where_their_ro
     spec["cases"][1]["estimators"] = {"paper": {"0.7": "b.json"}}  # an estimator in common: two panels
     write("mc_b.json", mc)
     assert len(mfpt_tables.panel_cases(spec)) == 4
+
+
+def test_the_validation_sets_the_paper_estimate_on_the_pages_other_push_sets_beside_its_own(tmp_path):
+    from fracmesh import mfpt_tables
+
+    mc = write(tmp_path, "mc.json", {"status": "ok", "mean": 50.0, "stderr": 1.0, "n": 1000, "censored": 0, "cap": 500})
+    case = _case(tmp_path, mc, {"0.9": analysis(200, mfpt_exact_seeds=15.0, mfpt_exact_ci=[12.0, 19.0], never_fail=0),
+                                "0.7": analysis(500, mfpt_exact_seeds=16.0, mfpt_exact_ci=[13.0, 20.0], never_fail=0)})
+    case["other_push_sets"] = {
+        "q box 0.9": write(tmp_path, "q.json", analysis(60, mfpt_exact_seeds=1750.0, mfpt_exact_ci=[40.0, 2e3], never_fail=0)),
+        "r box 1": write(tmp_path, "r.json", analysis(3, mfpt_exact_seeds=None, mfpt_exact_ci=[9.0, 99.0], never_fail=3))}
+    md = mfpt_tables.validation({"cases": [case]})[1]
+    assert ("- **paper**, on every push set of this page for the same agent and strength (the case's own, the robustness "
+            "sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte Carlo: a x30: "
+            "0.30 (p box 0.9), 0.32 (p box 0.7), 35.00 (q box 0.9), ∞ (r box 1: never fails); from 0.3x to 35x, on both "
+            "sides of Monte Carlo.") in md
+    del case["other_push_sets"]
+    assert "on every push set of this page" not in mfpt_tables.validation({"cases": [case]})[1]

@@ -412,10 +412,43 @@ def capped_sentences(rows: list[dict]) -> str:
 
 
 def findings_of(rows: list[dict], cases: list[dict]) -> str:
-    """The estimate rows' findings: the verdicts on the MFPT, the push set's part of the paper estimator's miss, the
-    survival curves, E[min(T, cap)]."""
-    return "\n".join(t for t in (verdict_sentences(rows), pushset_sentence(rows, cases), survival_sentences(cases),
-                                 capped_sentences(rows)) if t)
+    """The estimate rows' findings: the paper estimator on every push set of the page, the verdicts on the MFPT, the
+    push set's part of the paper estimator's miss, the survival curves, E[min(T, cap)]."""
+    return "\n".join(t for t in (push_sets_sentence(rows, cases), verdict_sentences(rows), pushset_sentence(rows, cases),
+                                 survival_sentences(cases), capped_sentences(rows)) if t)
+
+
+def push_sets_sentence(rows: list[dict], cases: list[dict]) -> str:
+    """Per case with ``other_push_sets`` (the paper estimates of its agent and strength on the page's other push sets of
+    the same distribution) and a finite Monte Carlo: the paper estimate ÷ that Monte Carlo on the case's own push set
+    (each box) and on each other set, first in the findings: how far its error's size, and its side, follow the push
+    set drawn. Empty where no case has both."""
+    parts = []
+    for case in cases:
+        mc = atomic.read_json(case["montecarlo"])
+        if not case.get("other_push_sets") or not verdict.mc_finite(mc):
+            continue
+        own = [(f"{case['profile']} box {r['box']:g}", r["mfpt_exact_seeds"]) for r in rows
+               if r["agent"] == case["agent"] and r["strength"] == float(case["strength"]) and r["estimator"] == "paper"]
+        others = []
+        for label, path in case["other_push_sets"].items():
+            r = atomic.read_json(path)
+            ok = r.get("status") == "ok" and r.get("complete")
+            others.append((label, _num(r.get("mfpt_exact_seeds")) if ok else None, ok and bool(r.get("never_fail"))))
+        cells = [f"{x / mc['mean']:.2f} ({label})" for label, x in own if x] + [
+            f"{x / mc['mean']:.2f} ({label})" if x else f"∞ ({label}: never fails)" if never else f"n/a ({label})"
+            for label, x, never in others]
+        ratios = [x / mc["mean"] for _, x in own if x] + [x / mc["mean"] for _, x, _ in others if x]
+        sides = {r > 1 for r in ratios if abs(math.log(r)) > math.log(1 + verdict.WITHIN_MC)}
+        if len(cells) < 2:
+            continue
+        parts.append(f"{case['agent']} x{float(case['strength']):g}: " + ", ".join(cells)
+                     + (f"; from {min(ratios):.2g}x to {max(ratios):.2g}x, on both sides of Monte Carlo"
+                        if len(sides) == 2 else f"; from {min(ratios):.2g}x to {max(ratios):.2g}x" if ratios else ""))
+    return ("- **paper**, on every push set of this page for the same agent and strength (the case's own, the robustness "
+            "sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte Carlo: "
+            + "; ".join(parts) + ". The size and side of the paper estimator's error follow the push set drawn: read "
+            "one push set's ratio as that draw's, not the estimator's.") if parts else ""
 
 
 def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
