@@ -207,7 +207,9 @@ def test_the_mfpt_table_gives_the_chains_mean_stopped_at_the_cap_where_its_analy
     # and says so: 960 of 1000 fell, 198 lies above 180 + 2 x 6 (optimistic); its chain starts its two seed boxes once,
     # which hold 2 and 1 seed states
     assert ("E[min(T, cap)], the mesh's chain against the rollouts' mean, which is it (a censored rollout counts the "
-            "cap): 1 row, 1 of them with censored rollouts, none left out for censoring. Where 10 or more rollouts fell "
+            "cap): 1 row, 1 of them with censored rollouts, none left out for censoring; not counted: 1 row with a Monte "
+            "Carlo but no such chain value (an incomplete mesh, or an analysis written before it was kept), so these rows "
+            "are not the whole table. Where 10 or more rollouts fell "
             "and they last 2 apexes or more (1 row) it lies above the mean + 2 SE (optimistic) in 1, below the mean - 2 "
             "SE in 0, within them in 0; mesh ÷ MC: paper a x30 box 0.9 1.10.") in md
     within = {"0.9": {**per_box["0.9"], "restricted_mean": {"apexes": [100, 500], "mean": [80.0, 185.0]}}}

@@ -39,6 +39,7 @@ def sentences(df: pd.DataFrame, est: str = "") -> list[str]:
     both = df[df[col].notna() & df.mc_mean.notna()]
     if not len(both):
         return []
+    lacking = int((df[col].isna() & df.mc_mean.notna()).sum())  # analyses without E[min(T, cap)] (older, incomplete)
     falls = both.mc_n - both.mc_censored
     se = verdict.MC_SE * both.mc_stderr
     side = np.where(both[col] > both.mc_mean + se, "optimistic", np.where(both[col] < both.mc_mean - se, "pessimistic",
@@ -58,7 +59,9 @@ def sentences(df: pd.DataFrame, est: str = "") -> list[str]:
 
     text = (f"- Mean apexes to failure with every rollout stopped at the cap, E[min(T, cap)], {who} chain against the "
             f"rollouts' mean, which is it (a censored rollout counts the cap): {findings.rows(len(both))}, "
-            f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring.")
+            f"{int((both.mc_censored > 0).sum())} of them with censored rollouts, none left out for censoring"
+            + (f"; not counted: {findings.rows(lacking)} with a Monte Carlo but no such chain value (an incomplete mesh, "
+               "or an analysis written before it was kept), so these rows are not the whole table." if lacking else "."))
     if main.any():
         n_side = {k: int((side[main.to_numpy()] == k).sum()) for k in ("optimistic", "pessimistic", "within")}
         text += (f" Where {FEW_FALLS} or more rollouts fell and they last {verdict.DEGENERATE_MC:g} apexes or more "

@@ -665,7 +665,7 @@ def learning_curves(spec: dict, fig) -> None:
         if np.isfinite(d).any():
             ax_d.plot(epochs, d.T, color=color, lw=0.5, alpha=0.35)
             ax_d.plot(epochs, np.nanmean(d, axis=0), color=color, lw=1.5, label=_runs_label(regime, runs))
-    ax_r.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
+    ax_r.plot([], [], color="0.5", lw=0.5, label="thin, in its regime's colour: each seed")
     ax_r.set_xlabel("epoch")
     ax_r.set_ylabel("evaluation return (noiseless)")
     ax_r.legend(fontsize=7)
@@ -674,7 +674,7 @@ def learning_curves(spec: dict, fig) -> None:
     ax_d.set_ylabel("$D_m$ of full-length rollouts")
     ax_d.grid(True, alpha=0.3)
     if ax_d.lines:
-        ax_d.plot([], [], color="0.5", lw=0.5, label="thin: each seed")
+        ax_d.plot([], [], color="0.5", lw=0.5, label="thin, in its regime's colour: each seed")
         ax_d.legend(fontsize=7)
 
 
