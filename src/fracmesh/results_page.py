@@ -49,7 +49,9 @@ CAPTIONS = {  # what each figure shows, under it on the page
            "share of the failure flux of the chain started at the seeds (log scale; grey: no failing push); ringed in "
            "red: the fewest states that carry 99 % of the failures. The flux is the mesh chain's: where that chain's "
            "MFPT is far from the rollouts' (the MFPT tables give this mesh's), it ranks where the mesh fails, not "
-           "surely where the robot does.",
+           "surely where the robot does. Not the paper's experiment: its PCA is of a fine mesh at its own pushes, where "
+           "ours has no failing state; this one is a coarse mesh at ×30, so a likeness of the two pictures is not a "
+           "test of the paper's claim.",
     "transition_matrix": "Transition matrices: a dot where state i (row) reaches state j (column) under some push, "
                          "states in discovery order; column 0 (shaded red, its non-zeros as larger red dots) is the absorbing failure "
                          "state. Left the high-resolution mesh's (empty column 0 where none of its states fails, as "
