@@ -217,6 +217,10 @@ def test_plan_prices_a_published_output_by_its_steps_and_a_new_seed_by_its_regim
     out = "results/mesh/{a}/linear25/x1/box{b}.npz"
     assert steps("standard_s0", "0.1", out.format(a="standard_s0", b=0.1)) == pytest.approx(1500)
     assert steps("standard_s7", "0.1", out.format(a="standard_s7", b=0.1)) == pytest.approx(2250)  # mean of s0, s1
+    # a lower cap than the published mesh's size: its build stops there (s1's 3000 steps over 400 states, capped at 100)
+    _publish(tmp_path, "analysis/standard_s1/linear25/x1/box0.1.json", policy_steps=3000, n_states=400)
+    capped = plan.Published(str(tmp_path)).steps("results/mesh/standard_s1/linear25/x1/box0.1.npz", max_states=100)
+    assert capped == pytest.approx(750)
     model = plan.job_cost("mesh", {**mesh, "box": "0.1", "seeds": "results/seeds/standard_s0-pooled.npz"})[1]
     assert steps("standard_s0-pooled", "0.1", out.format(a="standard_s0-pooled", b=0.1)) == pytest.approx(model)
     coarse = plan.job_cost("mesh", {**mesh, "box": "0.2", "seeds": "results/seeds/standard_s0.npz"})[1]

@@ -98,8 +98,8 @@ class Published:
     same regime and scale at the same output (``standard_s7/...`` from ``standard_s0/...`` ...), else None."""
 
     def __init__(self, root: str):
-        self.exact: dict[str, float] = {}
-        pooled: dict[str, list[float]] = defaultdict(list)
+        self.exact: dict[str, tuple[float, float | None]] = {}  # output -> (policy steps, states: a mesh's, else None)
+        self.pooled: dict[str, list[tuple[float, float | None]]] = defaultdict(list)
         for stage, (folder, ext) in PUBLISHED_FOLDER.items():
             base = os.path.join(root, folder)
             for dirpath, _, files in os.walk(base):
@@ -117,12 +117,17 @@ class Published:
                     steps = float(rec["policy_steps"]) + float(rec.get("reused_transitions") or 0) * float(
                         rec.get("steps_per_transition") or 0)
                     out = f"results/{stage}/{rel[:-len('.json')]}{ext}"
-                    self.exact[out] = steps
-                    pooled[_seedless(out)].append(steps)
-        self.mean = {k: float(np.mean(v)) for k, v in pooled.items()}
+                    states = rec.get("n_states") if isinstance(rec.get("n_states"), (int, float)) else None
+                    self.exact[out] = (steps, states)
+                    self.pooled[_seedless(out)].append((steps, states))
 
-    def steps(self, out: str) -> float | None:
-        return self.exact.get(out, self.mean.get(_seedless(out)))
+    def steps(self, out: str, max_states: float = float("inf")) -> float | None:
+        """The policy steps of ``out`` (or its regime's mean), a mesh's scaled down where it holds more than
+        ``max_states`` (the planned cap): its build would stop there."""
+        runs = [self.exact[out]] if out in self.exact else self.pooled.get(_seedless(out))
+        if not runs:
+            return None
+        return float(np.mean([st * (min(1.0, max_states / n) if n else 1.0) for st, n in runs]))
 
 
 def _seedless(out: str) -> str:
@@ -197,7 +202,8 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND,
     """(stage, policy steps, core-seconds) of one planned fracmesh command, on cores whose bare physics loop
     runs ``bound`` policy steps/s (the model's reference machine by default; ``machine_bound`` measures this one);
     a mesh or Monte Carlo by what ``published`` records of its output where it records it."""
-    known = (lambda out: published.steps(out)) if published is not None else (lambda out: None)
+    max_states = float(o.get("max-states") or "inf")
+    known = (lambda out: published.steps(out, max_states)) if published is not None else (lambda out: None)
     if sub == "train-ars":
         hyper = json.loads(o.get("hyper", "{}"))
         epochs = int(o["epochs"])
@@ -216,13 +222,13 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND,
     if sub == "mesh":  # a build stops at --max-states (then flagged incomplete); several boxes share a memo
         profile = json.loads(o["profile"])
         boxes = [float(b) for b in o["box"].split()]
-        strength, group, cap = float(o.get("strength", 1)), _group(o), float(o.get("max-states") or "inf")
+        strength, group = float(o.get("strength", 1)), _group(o)
         outs = o.get("out", "").split()
         steps = 0.0
         for i, box in enumerate(boxes):
             alone = known(outs[i]) if i < len(outs) else None
             if alone is None:
-                alone = min(mesh_states(profile, strength, box, group), cap) * profile.get("n", 25) * STEPS_PER_TRANSITION
+                alone = min(mesh_states(profile, strength, box, group), max_states) * profile.get("n", 25) * STEPS_PER_TRANSITION
             reused = 0.0 if i == 0 else MEMO_REUSE["coarser" if box > boxes[i - 1] else "other scale"]
             steps += (1.0 - reused) * alone
         return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
