@@ -237,10 +237,10 @@ def test_survival_draws_the_rollouts_share_fallen_and_each_estimators_chain_agai
     figures.survival(spec, fig)
     shown = [ax for ax in fig.axes if ax.axison]
     # the panel's numbers in its title: which line style is which box, the band's half-width, the rate
-    assert [ax.get_title() for ax in shown] == ["a x30 (MC: 100, cap 100)\nbox 0.9 solid, 0.7 dashed; band ±0.14; rate 0.066/apex"]
+    assert [ax.get_title() for ax in shown] == ["a x30 (MC: 100, cap 100)\nbox 0.9 solid dots, 0.7 dashed open squares; band ±0.14; rate 0.066/apex"]
     bars = shown[0].containers[0]
     assert np.allclose(bars.lines[0].get_ydata(), [0.4, 0.7, 0.95, 0.99])
-    chains = [ln for ln in shown[0].lines if len(ln.get_xdata()) and ln.get_color() != "0.5" and ln.get_marker() == "o"]
+    chains = [ln for ln in shown[0].lines if len(ln.get_xdata()) and ln.get_color() not in ("0.5", "k") and ln.get_marker() in figures.BOX_MARKERS]
     paper, sampled = (figures.estimator_colours(["paper", "sampled"])[e] for e in ("paper", "sampled"))
     style = {(ln.get_color(), ln.get_linestyle()): list(ln.get_xdata()) for ln in chains}
     assert set(style) == {(paper, "-"), (paper, "--"), (sampled, "-")}  # box 0.9 solid for both estimators

@@ -167,6 +167,7 @@ def _entries(axes) -> dict:
 
 
 BOX_STYLES, BOX_STYLE_NAMES = ("-", "--", ":"), ("solid", "dashed", "dotted")  # survival: coarsest box to finest
+BOX_MARKERS, BOX_MARKER_NAMES = ("o", "s", "^"), ("dots", "open squares", "open triangles")  # two curves that coincide both show
 LABEL_STEP = 1.8  # the MFPT panels: how much lower each next estimator's labels of points above the axis sit
 
 
@@ -304,12 +305,14 @@ def survival(spec: dict, fig) -> None:
         for label, _, box, chain in chains:
             pts = [(k, p) for k, p in chain.items() if k <= ks[-1]]
             if pts:
-                ax.plot(*zip(*pts), "o", ls=BOX_STYLES[min(boxes.index(box), 2)], color=colours[label], ms=3)
+                rank = min(boxes.index(box), 2)
+                ax.plot(*zip(*pts), BOX_MARKERS[rank], ls=BOX_STYLES[rank], color=colours[label], ms=3 + 1.5 * rank,
+                        mfc=colours[label] if rank == 0 else "none")
                 ax.plot([], [], "o-", color=colours[label], ms=3, label=f"{label}'s chain")  # its colour, in the legend
         ax.set_xscale("log")
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel("apexes k")
-        styles = ", ".join(f"{b:g} {BOX_STYLE_NAMES[min(i, 2)]}" for i, b in enumerate(boxes))
+        styles = ", ".join(f"{b:g} {BOX_STYLE_NAMES[min(i, 2)]} {BOX_MARKER_NAMES[min(i, 2)]}" for i, b in enumerate(boxes))
         ax.set_title(f"{case['agent']} x{float(case['strength']):g} (MC: {mc['n']}, cap {mc['cap']})".replace(
             " (= ", "\n(= ") + f"\nbox {styles}; band ±{band:.2g}" + (f"; rate {rate:.2g}/apex" if rate else ""),
             fontsize=7)
