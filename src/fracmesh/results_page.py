@@ -63,7 +63,7 @@ CAPTIONS = {  # what each figure shows, under it on the page
     "survival": "The chance of a fall within k apexes against k (log), one panel per MFPT case: the share of Monte "
                 "Carlo rollouts that fell within k with its exact 95 % interval (black squares, up to the rollouts' "
                 "cap) and their simultaneous 95 % band (grey, ± the DKW half-width: the whole curve at once), each estimator's chain from the seed boxes at each box (one colour per estimator; the panel's coarsest box "
-                "solid, finer dashed, then dotted, as its title says with the band's half-width and the rollouts' fall rate; one legend under the panels; Algorithm 1 blue, the sampled cell map purple, in every figure, but a case meshed on several push sets gives each set its own colour, as its legend says), and the constant-rate reading of the rollouts' falls, "
+                "solid with dots, finer dashed with open squares, then dotted with open triangles (so chains that coincide both show), as its title says with the band's half-width and the rollouts' fall rate; one legend under the panels; Algorithm 1 blue, the sampled cell map purple, in every figure, but a case meshed on several push sets gives each set its own colour, as its legend says), and the constant-rate reading of the rollouts' falls, "
                 "1 − exp(−k r) (grey dotted line); a case in which no rollout fell within its cap is a sentence, not a panel. On the log-k axis a chain whose only error is its fall rate is the "
                 "rollouts' curve shifted sideways; the counts in the table's findings are pointwise at nested horizons.",
     "convergence_survival": "The convergence cases' chance of a fall within k apexes against k, as in the survival "
