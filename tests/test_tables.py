@@ -94,12 +94,14 @@ def test_table_one_shows_each_seeds_return_and_how_it_goes_with_mesh_size(tmp_pa
             "smaller meshes go with higher returns (agents of one seed") in md
     # exact permutation p: 2 of 6! pairings over the 6 agents, 2 of 3! within a regime of 3
     assert "; within each regime: rho = standard -1.00 (p = 0.33), fractal -1.00 (p = 0.33) (exact permutation p)." in md
-    assert ("rank by return (1: highest): standard s0 (3000, 1 of 3); fractal s0 (3500, 1 of 3).") in md
+    # each best agent's margin over the runner-up: standard s0's 100 states against s1's 120, fractal's 10 against 20
+    assert ("rank by return (1: highest): standard s0 (100 states, the next s1 120: ×1.20; return 3000, 1 of 3); "
+            "fractal s0 (10 states, the next s1 20: ×2.00; return 3500, 1 of 3).") in md
     # the smallest fractal mesh on the lowest-return seed, and no relation over the 6 agents
     spec["returns"]["fractal"]["0"] = str(tmp_path / "low.csv")
     (tmp_path / "low.csv").write_text("epoch,eval_return\n1,900\n")
     md = tables.mesh_sizes(spec)[1]
-    assert "fractal s0 (900, 3 of 3)" in md and "no monotone relation detected at 0.05 (" in md
+    assert "fractal s0 (10 states, the next s1 20: ×2.00; return 900, 3 of 3)" in md and "no monotone relation detected at 0.05 (" in md
     assert "within each regime: rho = standard -1.00 (p = 0.33), fractal 0.50 (p = 1)" in md
 
 

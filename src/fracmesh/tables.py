@@ -376,13 +376,15 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
     for r, sizes in at_box.items():
         if len(sizes) < 2:
             continue
-        k = min(sizes, key=lambda s: (sizes[s], s))
+        k, nxt = sorted(sizes, key=lambda s: (sizes[s], s))[:2]
         order = sorted((s for s in sizes if s in returns[r]), key=lambda s: -returns[r][s])
         if k in order:
-            ranks.append(f"{r.replace('_', ' ')} s{k} ({returns[r][k]:.0f}, {order.index(k) + 1} of {len(order)})")
+            ranks.append(f"{r.replace('_', ' ')} s{k} ({sizes[k]:g} states, the next s{nxt} {sizes[nxt]:g}: "
+                         f"×{sizes[nxt] / sizes[k]:.2f}; return {returns[r][k]:.0f}, {order.index(k) + 1} of {len(order)})")
     if ranks:
-        out.append(f"- Each regime's smallest mesh at box {box:g}, its seed's return and rank by return (1: highest): "
-                   + "; ".join(ranks) + ".")
+        out.append(f"- Each regime's smallest mesh at box {box:g} (its best agent), the runner-up's and how much larger "
+                   "it is (a best agent chosen by a margin of a few states is a near tie, not a typical agent), its "
+                   "seed's return and rank by return (1: highest): " + "; ".join(ranks) + ".")
     return out
 
 
