@@ -237,7 +237,7 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND,
         steps = known(o.get("out", ""))
         if steps is None:
             boxes = min(SAMPLED_BOX_RATIO * mesh_states(profile, float(o.get("strength", 1)), float(o["box"]), _group(o)),
-                        float(o.get("max-states") or "inf"))
+                        max_states)
             samples = boxes * min(int(o.get("samples-per-box", 10)), SAMPLED_ARRIVALS)
             steps = samples * int(o.get("pushes-per-sample", 10)) * STEPS_PER_TRANSITION
         return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (bound * EFFICIENCY["mesh"])
