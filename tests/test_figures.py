@@ -287,7 +287,7 @@ def test_the_fall_within_figure_marks_a_mesh_that_never_fails_where_rollouts_fal
     fig = plt.figure()
     figures.fall_within({"agents": {"a": {"10": {"analysis": fails, "montecarlo": fell, "draws": [never, fails, never]}}}}, fig)
     ax = next(ax for ax in fig.axes if ax.axison)
-    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE\n2/3\ndraws"]  # one mark
+    assert [t.get_text() for t in ax.texts if "FALSE" in t.get_text()] == ["FALSE-\nSAFE\n2/3 draws"]  # one mark
     plt.close(fig)
 
 

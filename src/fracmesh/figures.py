@@ -579,6 +579,12 @@ def _finish_panels(spec: dict, fig, data: list[tuple], axes: np.ndarray, ylabel:
         axes[0].text(0.5, 0.5, "no agent has a gait", ha="center", transform=axes[0].transAxes)
 
 
+# Heights (axes fraction of P) of the FALSE-SAFE labels of one strength, own mesh, another estimator's, the other
+# draws': apart by more than a label's height, since the three stand a few % apart in x
+FALSE_SAFE_AT = {"own": 0.1, "other": 0.32, "draws": 0.56}
+LABEL_BOX = {"fc": "white", "ec": "none", "alpha": 0.8, "pad": 0.5}  # legible over a point behind it
+
+
 def fall_within(spec: dict, fig) -> None:
     """The chance of a fall within k apexes (``mfpt_tables.fall_horizon``) against push strength, one panel per agent
     (the robustness sweep's): the share of rollouts that fell with its exact 95 % interval, the mesh chain's own (its
@@ -606,9 +612,9 @@ def fall_within(spec: dict, fig) -> None:
         for i in ok:  # one mark per strength for its other draws, with how many never fail: the table's "on k of n"
             k = sum(bool(verdict.false_safe(d, mc[i])) for d in drawn[i])
             if k:
-                ax.annotate(f"FALSE-\nSAFE\n{k}/{len(drawn[i])}\ndraws", (x[i] * DODGE["draws"], 0.0),
-                            xytext=(x[i] * DODGE["draws"], 0.5), ha="center", fontsize=6, color="red",
-                            arrowprops={"arrowstyle": "->", "color": "red"})
+                ax.annotate(f"FALSE-\nSAFE\n{k}/{len(drawn[i])} draws", (x[i] * DODGE["draws"], 0.0),
+                            xytext=(x[i] * DODGE["draws"], FALSE_SAFE_AT["draws"]), ha="center", va="bottom",
+                            fontsize=6, color="red", arrowprops={"arrowstyle": "->", "color": "red"}, bbox=LABEL_BOX)
         colours = estimator_colours(["paper", *est])
         for j, (name, rs) in enumerate(est.items()):  # other estimators at the same box, right of the draws
             pts = {i: c["p_fall_mesh"] for i in ok
@@ -617,9 +623,9 @@ def fall_within(spec: dict, fig) -> None:
             dodge = DODGE["other"] * OTHER_STEP ** j
             if pts:
                 ax.plot([x[i] * dodge for i in pts], list(pts.values()), "h", ms=5, color=colours[name], label=f"{name} mesh")
-            _false_safe_marks(ax, [(x[i] * dodge, rs[i], mc[i]) for i in pts], 0.4)
+            _false_safe_marks(ax, [(x[i] * dodge, rs[i], mc[i]) for i in pts], FALSE_SAFE_AT["other"])
         horizons[agent] = {x[i]: cells[i]["p_fall_k"] for i in ok if cells[i].get("p_fall_k")}
-        _false_safe_marks(ax, [(x[i] * DODGE["own"], an[i], mc[i]) for i in ok], 0.22)
+        _false_safe_marks(ax, [(x[i] * DODGE["own"], an[i], mc[i]) for i in ok], FALSE_SAFE_AT["own"])
         ax.set_ylim(-0.03, 1.03)
     _finish_panels(spec, fig, data, axes, "P(fall within k apexes)", "upper left")
     for ax, (agent, x, *_) in zip(axes, data):  # each strength's k under its tick (a number alone: "k 500" and
@@ -635,8 +641,8 @@ def _false_safe_marks(ax, marks: list[tuple[float, dict, dict]], height: float) 
     fall, at any apex, not only within k (``verdict.false_safe``, the table's verdict); its text at ``height``."""
     for xi, r, m in marks:
         if verdict.false_safe(r, m):
-            ax.annotate("FALSE-\nSAFE", (xi, 0.0), xytext=(xi, height), ha="center", fontsize=6, color="red",
-                        arrowprops={"arrowstyle": "->", "color": "red"})
+            ax.annotate("FALSE-\nSAFE", (xi, 0.0), xytext=(xi, height), ha="center", va="bottom", fontsize=6,
+                        color="red", arrowprops={"arrowstyle": "->", "color": "red"}, bbox=LABEL_BOX)
 
 
 def _curves(paths: dict[str, str], column: str) -> tuple[np.ndarray, np.ndarray]:
