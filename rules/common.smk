@@ -658,6 +658,17 @@ def spec_robustness(agents=None):
     })
 
 
+def cv_cases_of(agent, strength=None):
+    """The convergence cases that are ``agent``'s (at ``strength``, where given): under its name, or under its published
+    seed's (``published_seed_of``); a best agent's own-name cases only where its published selection is this run's
+    (read from a published folder, a best agent may be another seed than this run's)."""
+    seed = published_seed_of(agent)
+    own_ok = not (agent in BEST_AGENTS and CV_PUBLISHED and not seed)
+    return [c for c in CV.get("cases", [])
+            if (c["agent"] == seed or (c["agent"] == agent and own_ok))
+            and (strength is None or float(c["strength"]) == float(strength))]
+
+
 def agent_mc_runs(agent):
     """Every Monte Carlo of this page that rolls ``agent`` out with fresh pushes, each file once: the robustness
     sweep's rows (the file each reads, ``sweep_mc``), the MFPT validation's and the convergence cases' (under the
@@ -668,11 +679,8 @@ def agent_mc_runs(agent):
         runs.update({sweep_mc(agent, s)["montecarlo"]: s for s in RB["strengths"]})
     if agent == MF["agent"]:
         runs.update({mc_path(agent, MF["profile"], s): s for s in MF["strengths"]})
-    seed = published_seed_of(agent)
-    published_best = agent in BEST_AGENTS and CV_PUBLISHED and not seed  # a published best may be another seed
-    for c in CV.get("cases", []):
-        if c["agent"] in ({agent, seed} - {None}) and not (c["agent"] == agent and published_best):
-            runs[mc_path(c["agent"], c["profiles"][0], c["strength"], root=CV_ROOT)] = c["strength"]
+    for c in cv_cases_of(agent):
+        runs[mc_path(c["agent"], c["profiles"][0], c["strength"], root=CV_ROOT)] = c["strength"]
     return [{"path": p, "profile": os.path.basename(os.path.dirname(p)), "strength": fmt(s)} for p, s in runs.items()]
 
 
@@ -742,13 +750,9 @@ def other_push_sets(agent, profile, strength):
     if agent in ROBUST_AGENTS and float(strength) in [float(s) for s in RB["strengths"]] \
             and RB["profile"] != profile and same_distribution(RB["profile"], profile):
         out[f"{RB['profile']} box {fmt(RB['box'])}"] = analysis_path(agent, RB["profile"], strength, RB["box"])
-    seed = published_seed_of(agent)
-    for c in CV.get("cases", []):
-        if c["agent"] not in ({agent, seed} - {None}) or float(c["strength"]) != float(strength) \
-                or "paper" not in c.get("estimators", CV.get("estimators", ["paper"])):
+    for c in cv_cases_of(agent, strength):
+        if "paper" not in c.get("estimators", CV.get("estimators", ["paper"])):
             continue
-        if c["agent"] == agent and agent in BEST_AGENTS and CV_PUBLISHED and not seed:
-            continue  # a published best agent may be another seed than this run's
         for p in c["profiles"]:
             if p != profile and same_distribution(p, profile):
                 box = max(c["boxes"])

@@ -204,7 +204,7 @@ def test_plan_prices_a_published_output_by_its_steps_and_a_new_seed_by_its_regim
     _publish(tmp_path, "analysis/standard_s0/linear25/x1/box0.1.json", policy_steps=1000, reused_transitions=10,
              steps_per_transition=50.0)  # built in a group: as if alone, 1000 + 10 x 50
     _publish(tmp_path, "analysis/standard_s1/linear25/x1/box0.1.json", policy_steps=3000)
-    _publish(tmp_path, "montecarlo/best_fractal/random25/x1.json", policy_steps=777)
+    _publish(tmp_path, "montecarlo/best_fractal/random25/x1.json", policy_steps=777, n=100, cap=100, censored=3)
     _publish(tmp_path, "montecarlo/best_fractal/random25/x5.json", status="skipped")  # no steps: the model's
     published = plan.Published(str(tmp_path))
     profile = json.dumps({"kind": "linear", "n": 25, "low": -15, "high": 15})
@@ -221,6 +221,9 @@ def test_plan_prices_a_published_output_by_its_steps_and_a_new_seed_by_its_regim
     _publish(tmp_path, "analysis/standard_s1/linear25/x1/box0.1.json", policy_steps=3000, n_states=400)
     capped = plan.Published(str(tmp_path)).steps("results/mesh/standard_s1/linear25/x1/box0.1.npz", max_states=100)
     assert capped == pytest.approx(750)
+    o = {**mesh, "max-states": "100", "box": "0.1", "seeds": "results/seeds/standard_s1.npz",
+         "out": "results/mesh/standard_s1/linear25/x1/box0.1.npz"}
+    assert plan.job_cost("mesh", o, published=plan.Published(str(tmp_path)))[1] == pytest.approx(750)  # the command's cap
     model = plan.job_cost("mesh", {**mesh, "box": "0.1", "seeds": "results/seeds/standard_s0-pooled.npz"})[1]
     assert steps("standard_s0-pooled", "0.1", out.format(a="standard_s0-pooled", b=0.1)) == pytest.approx(model)
     coarse = plan.job_cost("mesh", {**mesh, "box": "0.2", "seeds": "results/seeds/standard_s0.npz"})[1]
@@ -231,6 +234,19 @@ def test_plan_prices_a_published_output_by_its_steps_and_a_new_seed_by_its_regim
                          published=published)[1] == 777
     assert plan.job_cost("montecarlo", {**mc, "strength": "5", "out": "results/montecarlo/best_fractal/random25/x5.json"},
                          published=published)[1] == plan.job_cost("montecarlo", {**mc, "strength": "5"})[1]
+    # other settings than the published run's (a cap of 500, 1000 rollouts): the model prices it, not the record
+    for other in ({"cap": "500"}, {"rollouts": "1000"}):
+        o = {**mc, **other, "out": "results/montecarlo/best_fractal/random25/x1.json"}
+        assert plan.job_cost("montecarlo", o, published=published)[1] == plan.job_cost("montecarlo", {**mc, **other})[1]
+    # a push-set run beside a published fresh run of its settings that was censored is skipped: a light job
+    ps = {**mc, "push-set": "", "unless-censored": "results/montecarlo/best_fractal/random25/x1.json",
+          "out": "results/montecarlo_pushset/best_fractal/random25/x1.json"}
+    assert plan.job_cost("montecarlo", ps, published=published) == ("montecarlo", 0.0, plan.LIGHT_JOB_S)
+    # a published mesh that stopped at a lower cap than the planned one: not priced by it
+    _publish(tmp_path, "analysis/ppo_s0/linear25/x1/box0.1.json", policy_steps=5e6, n_states=2600, complete=False)
+    raised = plan.Published(str(tmp_path))
+    assert raised.steps("results/mesh/ppo_s0/linear25/x1/box0.1.npz", max_states=1e5) is None
+    assert raised.steps("results/mesh/ppo_s0/linear25/x1/box0.1.npz", max_states=1300) == pytest.approx(2.5e6)
 
 
 def test_plan_refuses_a_published_folder_that_publishes_nothing(tmp_path, capsys):

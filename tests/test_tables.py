@@ -161,6 +161,9 @@ def test_failure_onset_per_agent():
         "that small says the box is coarse beside the gait's spread, not that the gait is safe: mesh_fails_from is where "
         "this box first resolves a failure, not a robustness threshold; read the rollouts' columns for that."]
     assert tables.small_mesh_findings(df.assign(n_states=df.n_states * 10)) == []
+    # a mesh with no failure share (no analysis) or no states is not a never-failing mesh
+    assert tables.small_mesh_findings(df.assign(failure_fraction=np.nan)) == []
+    assert tables.small_mesh_findings(df.assign(n_states=0.0)) == []
 
 
 def _case(tmp_path, mc, per_box, estimator="paper"):
@@ -579,7 +582,7 @@ def test_a_false_safe_mesh_whose_rollouts_fall_only_after_k_is_not_counted_as_sa
                      fall_within={"apexes": [10, 20, 50, 100], "p": [0.0, 0.0, 0.0, 0.0]})
     md = tables.robustness({"agents": {"a": {"5": {"analysis": write(tmp_path, "n.json", never), "montecarlo": mc}}}})[1]
     assert ("Where none or all fell (1 row), the mesh agrees in 0; 1 FALSE-SAFE row whose rollouts fell only after k "
-            "(a x5) lie inside at k and are not counted as agreeing:") in md
+            "(a x5) lies inside at k and is not counted as agreeing:") in md
     # at the cap the 2 late falls show: the mesh's 0 lies below the rollouts' 0.02 [0.0024, 0.07]
     assert ("- The same at the Monte Carlo's cap, where k is below it and some rollout fell by the cap (1 row): the "
             "mesh's chance lies inside the rollouts' exact 95 % interval in 0, below it (optimistic) in 1, above it (pessimistic) "
@@ -1015,14 +1018,17 @@ def test_the_baselines_table_flags_agents_whose_mesh_fails_in_most_transitions(t
     assert df["rollouts"].tolist() == ["no Monte Carlo"] * 3
     assert "No Monte Carlo of this page checks the ∞ of safe." in md
     # the safe agent's rollouts: none fall at x1, 4 of 100 at x5 (the weakest strength with a fall), all at x30
-    runs = [(1, 0, 100), (30, 100, 0), (5, 4, 96)]
+    runs = [(1, 100), (30, 0), (5, 96)]  # (strength, rollouts censored at the cap of 100)
     spec["agents"]["safe"]["montecarlo"] = [
         {"profile": "random25", "strength": str(st), "path": write(tmp_path, f"mc{st}.json", {
-            "status": "ok", "n": 100, "censored": cens, "cap": 100, "mean": 50.0})} for st, _, cens in runs]
+            "status": "ok", "n": 100, "censored": cens, "cap": 100, "mean": 50.0})} for st, cens in runs]
     df, md = tables.baselines(spec)
     assert df.set_index("agent").rollouts["safe"] == "x5 random25: 4 of 100 fell within 100 apexes"
     assert ("With fresh random pushes these agents' rollouts fall, at the weakest strength at which any did: safe (x5 "
             "random25: 4 of 100 fell within 100 apexes).") in md and "No Monte Carlo" not in md
+    skipped = [{"profile": "random25", "strength": "5", "path": write(tmp_path, "skip.json", {"status": "skipped"})}]
+    df, md = tables.baselines({"agents": {"safe": {**spec["agents"]["safe"], "montecarlo": skipped}}})
+    assert df.rollouts.tolist() == ["no Monte Carlo"] and "No Monte Carlo of this page checks the ∞ of safe." in md
     spec["agents"]["safe"]["montecarlo"] = spec["agents"]["safe"]["montecarlo"][:1]  # only x1, where none fell
     df, md = tables.baselines(spec)
     assert df.set_index("agent").rollouts["safe"] == "none of 100 fell (x1)" and "∞ at the finest box" not in md
@@ -1201,9 +1207,21 @@ def test_the_validation_sets_the_paper_estimate_on_the_pages_other_push_sets_bes
         "q box 0.9": write(tmp_path, "q.json", analysis(60, mfpt_exact_seeds=1750.0, mfpt_exact_ci=[40.0, 2e3], never_fail=0)),
         "r box 1": write(tmp_path, "r.json", analysis(3, mfpt_exact_seeds=None, mfpt_exact_ci=[9.0, 99.0], never_fail=3))}
     md = mfpt_tables.validation({"cases": [case]})[1]
-    assert ("- **paper**, on every push set of this page for the same agent and strength (the case's own, the robustness "
-            "sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte Carlo: a x30: "
-            "0.30 (p box 0.9), 0.32 (p box 0.7), 35.00 (q box 0.9), ∞ (r box 1: never fails); from 0.3x to 35x, on both "
-            "sides of Monte Carlo.") in md
+    assert ("- **paper**, on every push set of this page for the same agent and strength (the case's own at each box, the "
+            "robustness sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte Carlo: "
+            "a x30: 0.30 (p box 0.9), 0.32 (p box 0.7), 35.00 (q box 0.9), ∞ (r box 1: never fails); from 0.3x to 35x, "
+            "on both sides of Monte Carlo. Where these spread beyond 15 % of each other (a x30), the size, and where it "
+            "changes side the sign, of the paper estimator's error follow the push set drawn") in md
+    # estimates that agree (0.98 and 1.02 of Monte Carlo, every mesh failing) draw no conclusion from the push set
+    case["other_push_sets"] = {"q box 0.9": write(tmp_path, "q2.json", analysis(60, mfpt_exact_seeds=51.0,
+                                                                                mfpt_exact_ci=[40.0, 60.0], never_fail=0))}
+    case["estimators"]["paper"] = {"0.9": write(tmp_path, "own2.json", analysis(200, mfpt_exact_seeds=49.0,
+                                                                               mfpt_exact_ci=[40.0, 60.0], never_fail=0))}
+    md = mfpt_tables.validation({"cases": [case]})[1]
+    assert "a x30: 0.98 (p box 0.9), 1.02 (q box 0.9); from 0.98x to 1x." in md and "follow the push set" not in md
+    # an own mesh that never fails is shown as ∞, not dropped
+    case["estimators"]["paper"] = {"0.9": write(tmp_path, "own3.json", analysis(3, mfpt_exact_seeds=None,
+                                                                               mfpt_exact_ci=[9.0, 99.0], never_fail=3))}
+    assert "a x30: ∞ (p box 0.9: never fails), 1.02 (q box 0.9)." in mfpt_tables.validation({"cases": [case]})[1]
     del case["other_push_sets"]
     assert "on every push set of this page" not in mfpt_tables.validation({"cases": [case]})[1]

@@ -432,8 +432,9 @@ OPTION_HELP = {
     "hyperparams": "JSON SB3 hyperparameters",
     "bound": "policy steps/s of one core's bare physics loop to price jobs at: 'model' (the machine the plan's "
              "constants were fitted on), 'measure' (this machine now, 2 s), or a number",
-    "published": "a published run's folder (reference): redraw reads its files; plan prices each output it records "
-                 "by the policy steps recorded, and a seed it lacks by its regime's seeds at the same output",
+    "published": "a published run's folder (reference): compare and redraw read its files; plan prices each output it "
+                 "records by the policy steps recorded where the settings match, and a seed it lacks by its regime's "
+                 "seeds at the same output",
 }
 
 

@@ -699,10 +699,10 @@ SWEEP_FIGURES = ("robustness", "fall_within")  # a panel per robustness agent
 def main(which: str, spec: dict, out_png: str, out_pdf: str) -> None:
     if which not in AXES and which not in FIGS:
         raise ValueError(f"unknown figure {which!r}; one of {sorted({**AXES, **FIGS})}")
-    wide = which in ("learning_curves", "table_one", *SWEEP_FIGURES) or (
-        which in CASE_FIGURES and len(spec.get("cases", [])) > 1) or len(spec.get("panels", [])) > 1
     panels = len({(c["agent"], c["strength"]) for c in mfpt_tables.panel_cases(spec)}) if which in CASE_FIGURES \
         else len(spec.get("agents", {})) if which in SWEEP_FIGURES else 1
+    wide = which in ("learning_curves", "table_one", *SWEEP_FIGURES) or (
+        which in CASE_FIGURES and panels > 1) or len(spec.get("panels", [])) > 1
     height = 3.2 * -(-panels // 4) + 0.6 if which in (*SWEEP_FIGURES, *CASE_FIGURES) else 4.5
     fig = plt.figure(figsize=(max(10, 3.6 * min(panels, 4)) if wide else 6, max(height, 3.2)))
     if which in AXES:

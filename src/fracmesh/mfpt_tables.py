@@ -428,27 +428,32 @@ def push_sets_sentence(rows: list[dict], cases: list[dict]) -> str:
         mc = atomic.read_json(case["montecarlo"])
         if not case.get("other_push_sets") or not verdict.mc_finite(mc):
             continue
-        own = [(f"{case['profile']} box {r['box']:g}", r["mfpt_exact_seeds"]) for r in rows
-               if r["agent"] == case["agent"] and r["strength"] == float(case["strength"]) and r["estimator"] == "paper"]
-        others = []
+        own = [(f"{case['profile']} box {r['box']:g}", r["mfpt_exact_seeds"], bool(r["complete"] and r["never_fail"]))
+               for r in rows if r["agent"] == case["agent"] and r["strength"] == float(case["strength"])
+               and r["estimator"] == "paper"]
         for label, path in case["other_push_sets"].items():
             r = atomic.read_json(path)
             ok = r.get("status") == "ok" and r.get("complete")
-            others.append((label, _num(r.get("mfpt_exact_seeds")) if ok else None, ok and bool(r.get("never_fail"))))
-        cells = [f"{x / mc['mean']:.2f} ({label})" for label, x in own if x] + [
-            f"{x / mc['mean']:.2f} ({label})" if x else f"∞ ({label}: never fails)" if never else f"n/a ({label})"
-            for label, x, never in others]
-        ratios = [x / mc["mean"] for _, x in own if x] + [x / mc["mean"] for _, x, _ in others if x]
-        sides = {r > 1 for r in ratios if abs(math.log(r)) > math.log(1 + verdict.WITHIN_MC)}
-        if len(cells) < 2:
+            own.append((label, _num(r.get("mfpt_exact_seeds")) if ok else None, bool(ok and r.get("never_fail"))))
+        if len(own) < 2:
             continue
-        parts.append(f"{case['agent']} x{float(case['strength']):g}: " + ", ".join(cells)
-                     + (f"; from {min(ratios):.2g}x to {max(ratios):.2g}x, on both sides of Monte Carlo"
-                        if len(sides) == 2 else f"; from {min(ratios):.2g}x to {max(ratios):.2g}x" if ratios else ""))
-    return ("- **paper**, on every push set of this page for the same agent and strength (the case's own, the robustness "
-            "sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte Carlo: "
-            + "; ".join(parts) + ". The size and side of the paper estimator's error follow the push set drawn: read "
-            "one push set's ratio as that draw's, not the estimator's.") if parts else ""
+        cells = [f"{x / mc['mean']:.2f} ({label})" if x else f"∞ ({label}: never fails)" if never else f"n/a ({label})"
+                 for label, x, never in own]
+        ratios = [x / mc["mean"] for _, x, _ in own if x]
+        sides = {r > 1 for r in ratios if abs(math.log(r)) > math.log(1 + verdict.WITHIN_MC)}
+        spread = (max(ratios) / min(ratios) > 1 + verdict.WITHIN_MC if ratios else False) or any(n for *_, n in own)
+        parts.append((f"{case['agent']} x{float(case['strength']):g}: " + ", ".join(cells)
+                      + (f"; from {min(ratios):.2g}x to {max(ratios):.2g}x" if len(ratios) > 1 else "")
+                      + (", on both sides of Monte Carlo" if len(sides) == 2 else ""), spread))
+    if not parts:
+        return ""
+    moved = [p for p, spread in parts if spread]
+    return ("- **paper**, on every push set of this page for the same agent and strength (the case's own at each box, "
+            "the robustness sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte "
+            "Carlo: " + "; ".join(p for p, _ in parts) + "."
+            + (" Where these spread beyond 15 % of each other (" + "; ".join(p.split(":")[0] for p in moved) + "), the "
+               "size, and where it changes side the sign, of the paper estimator's error follow the push set drawn (and "
+               "the box): read one push set's ratio as that draw's, not the estimator's." if moved else ""))
 
 
 def pushset_sentence(rows: list[dict], cases: list[dict]) -> str:
@@ -507,14 +512,19 @@ def panel_cases(spec: dict) -> list[dict]:
             merged.append({**case, "estimators": dict(case["estimators"])})
             continue
         into["estimators"].update(case["estimators"])
-        into["estimator_profiles"] = {**into.get("estimator_profiles", {}), **case.get("estimator_profiles", {})}
+        for key in ("estimator_profiles", "mesh_draws"):  # what the second case adds to its estimators' rows
+            if case.get(key):
+                into[key] = {**into.get(key, {}), **case[key]}
     return named_cases({**spec, "cases": merged}, two)
 
 
 def _mc_key(path: str) -> tuple:
-    """What a Monte Carlo summary says (rollouts, cap, mean, censored, falls): two files that agree are one run."""
+    """What a Monte Carlo summary says (rollouts, cap, mean, censored, falls): two files that agree are one run; a run
+    that did not finish is its own (its path), never another's."""
     mc = atomic.read_json(path)
-    return tuple(json.dumps(mc.get(k), sort_keys=True) for k in ("status", "n", "cap", "mean", "censored", "falls_within"))
+    if mc.get("status") != "ok":
+        return (path,)
+    return tuple(json.dumps(mc.get(k), sort_keys=True) for k in ("n", "cap", "mean", "censored", "falls_within"))
 
 
 # The paper's own validation (Gillen & Byl, Sec. "Mean first passage time", Fig. mdim_monte): its fractal noise agent's

@@ -91,15 +91,20 @@ PUBLISHED_FOLDER = {"mesh": ("analysis", ".npz"), "sampled": ("sampled_analysis"
 
 
 class Published:
-    """Policy steps of the outputs a published run holds (``root``: ``reference/``), keyed by the path a run
-    writes them to (``results/mesh/<agent>/<profile>/x<s>/box<d>.npz`` for ``analysis/<agent>/...json``).
-    A mesh is priced as if built alone: its steps plus the memo's lookups (``reused_transitions``) at its
-    steps per transition. ``steps(out)``: that output's, else the mean over the published seeds of the
-    same regime and scale at the same output (``standard_s7/...`` from ``standard_s0/...`` ...), else None."""
+    """What the outputs of a published run cost (``root``: ``reference/``), keyed by the path a run writes them to
+    (``results/mesh/<agent>/<profile>/x<s>/box<d>.npz`` for ``analysis/<agent>/...json``), with what the price
+    holds for: a mesh's size and completeness, a Monte Carlo's rollouts, cap and censored count.
+
+    ``steps(out, max_states)``: a mesh's policy steps as if built alone (its own plus the memo's lookups,
+    ``reused_transitions``, at its steps per transition), scaled down where it holds more than the planned cap;
+    that output's, else the mean over the published seeds of its regime and scale at the same output
+    (``standard_s7/...`` from ``standard_s0/...``, ...); None where none is published, or where a published mesh
+    stopped at a cap below the planned one (what it would cost beyond is not known). ``monte_carlo(out)``: the
+    record of a Monte Carlo output, or None."""
 
     def __init__(self, root: str):
-        self.exact: dict[str, tuple[float, float | None]] = {}  # output -> (policy steps, states: a mesh's, else None)
-        self.pooled: dict[str, list[tuple[float, float | None]]] = defaultdict(list)
+        self.exact: dict[str, dict] = {}
+        self.pooled: dict[str, list[dict]] = defaultdict(list)
         for stage, (folder, ext) in PUBLISHED_FOLDER.items():
             base = os.path.join(root, folder)
             for dirpath, _, files in os.walk(base):
@@ -114,20 +119,26 @@ class Published:
                         continue
                     if not isinstance(rec, dict) or not isinstance(rec.get("policy_steps"), (int, float)):
                         continue
-                    steps = float(rec["policy_steps"]) + float(rec.get("reused_transitions") or 0) * float(
-                        rec.get("steps_per_transition") or 0)
                     out = f"results/{stage}/{rel[:-len('.json')]}{ext}"
-                    states = rec.get("n_states") if isinstance(rec.get("n_states"), (int, float)) else None
-                    self.exact[out] = (steps, states)
-                    self.pooled[_seedless(out)].append((steps, states))
+                    self.exact[out] = {"steps": float(rec["policy_steps"]) + float(rec.get("reused_transitions") or 0)
+                                       * float(rec.get("steps_per_transition") or 0),
+                                       **{k: rec.get(k) for k in ("n_states", "complete", "n", "cap", "censored", "status")}}
+                    self.pooled[_seedless(out)].append(self.exact[out])
 
     def steps(self, out: str, max_states: float = float("inf")) -> float | None:
-        """The policy steps of ``out`` (or its regime's mean), a mesh's scaled down where it holds more than
-        ``max_states`` (the planned cap): its build would stop there."""
-        runs = [self.exact[out]] if out in self.exact else self.pooled.get(_seedless(out))
-        if not runs:
+        recs = [self.exact[out]] if out in self.exact else self.pooled.get(_seedless(out))
+        if not recs:
             return None
-        return float(np.mean([st * (min(1.0, max_states / n) if n else 1.0) for st, n in runs]))
+        priced = []
+        for r in recs:
+            n = r.get("n_states")
+            if n and r.get("complete") is False and max_states > n:
+                return None  # stopped at a lower cap than this run's: its cost beyond that is unknown
+            priced.append(r["steps"] * (min(1.0, max_states / n) if n else 1.0))
+        return float(np.mean(priced))
+
+    def monte_carlo(self, out: str) -> dict | None:
+        return self.exact.get(out)
 
 
 def _seedless(out: str) -> str:
@@ -243,11 +254,19 @@ def job_cost(sub: str, o: dict[str, str], bound: float = BOUND,
         return "mesh", steps, JOB_OVERHEAD_S["mesh"] + steps / (bound * EFFICIENCY["mesh"])
     if sub == "montecarlo":  # with --push-set too: the same rollouts, pushes from a fixed set
         strength, cap, rollouts = float(o.get("strength", 1)), int(o["cap"]), int(o["rollouts"])
-        steps = known(o.get("out", ""))
-        if steps is not None:  # what the published run simulated (a skipped push-set run records none)
-            return sub, steps, JOB_OVERHEAD_S[sub] + steps / (bound * EFFICIENCY[sub])
-        apexes = capped_apexes(strength, cap, _group(o))
         most = int(o.get("max-rollouts") or rollouts)  # a second stage: up to most rollouts, rollouts x cap apexes,
+
+        def same(r: dict | None) -> bool:  # a published run of these settings (its rollouts: the first stage's or more)
+            return bool(r) and r.get("status") == "ok" and r.get("cap") == cap and rollouts <= (r.get("n") or 0) <= most
+
+        if published is not None:
+            fresh = published.monte_carlo(o["unless-censored"]) if "unless-censored" in o else None
+            if same(fresh) and fresh.get("censored"):  # the fresh run it stands beside is censored: it is skipped
+                return sub, 0.0, LIGHT_JOB_S
+            own = published.monte_carlo(o.get("out", ""))
+            if same(own):
+                return sub, own["steps"], JOB_OVERHEAD_S[sub] + own["steps"] / (bound * EFFICIENCY[sub])
+        apexes = capped_apexes(strength, cap, _group(o))
         total = min(most, rollouts * cap / apexes)  # and only where it at least doubles the rollouts
         steps = (total if total >= 2 * rollouts else rollouts) * apexes * STEPS_PER_HOP
         if "unless-censored" in o:  # skipped where the fresh one beside it (the same cap; these rollouts stand for its) was censored

@@ -353,7 +353,8 @@ def final_returns(metrics: dict[str, dict[str, str]]) -> dict[str, dict[str, flo
             for r, seeds in metrics.items()}
 
 
-def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float) -> list[str]:
+def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float,
+                    capped: dict | None = None) -> list[str]:
     """Sentences on evaluation return against mesh size at ``box`` (per: {(regime, box): {seed: n}}):
     Spearman's rho over every agent that has both, and where each regime's smallest-mesh seed ranks by return."""
     at_box = {r: sizes for (r, b), sizes in per.items() if b == box and r in returns}
@@ -378,13 +379,15 @@ def return_findings(per: dict, returns: dict[str, dict[str, float]], box: float)
             continue
         k, nxt = sorted(sizes, key=lambda s: (sizes[s], s))[:2]
         order = sorted((s for s in sizes if s in returns[r]), key=lambda s: -returns[r][s])
+        bound = "≥ " if nxt in (capped or {}).get((r, box), set()) else ""  # a capped runner-up: its size a bound
+        margin = f"×{bound}{sizes[nxt] / sizes[k]:.2f}" if sizes[k] else "n/a"
         if k in order:
-            ranks.append(f"{r.replace('_', ' ')} s{k} ({sizes[k]:g} states, the next s{nxt} {sizes[nxt]:g}: "
-                         f"×{sizes[nxt] / sizes[k]:.2f}; return {returns[r][k]:.0f}, {order.index(k) + 1} of {len(order)})")
+            ranks.append(f"{r.replace('_', ' ')} s{k} ({sizes[k]:g} states, the next s{nxt} {bound}{sizes[nxt]:g}: "
+                         f"{margin}; return {returns[r][k]:.0f}, {order.index(k) + 1} of {len(order)})")
     if ranks:
-        out.append(f"- Each regime's smallest mesh at box {box:g} (its best agent), the runner-up's and how much larger "
-                   "it is (a best agent chosen by a margin of a few states is a near tie, not a typical agent), its "
-                   "seed's return and rank by return (1: highest): " + "; ".join(ranks) + ".")
+        out.append(f"- Each regime's smallest mesh at box {box:g}, the runner-up's and how much larger it is (the best "
+                   "agents, chosen so in each agent's own scale, are near ties where the margin is a few states, not "
+                   "typical agents), its seed's return and rank by return (1: highest): " + "; ".join(ranks) + ".")
     return out
 
 
@@ -462,7 +465,7 @@ def table_one_findings(df: pd.DataFrame, tests: list[dict], alpha: float = 0.05,
                    f"the smallest p that {n} pairs allow ({p_min:.3g})"
                    + (f": no paired test of {n} seeds can pass {alpha:g}" if p_min >= alpha else "") + ".")
     if returns and per is not None:
-        out += return_findings(per, returns, float(df.box.min()))
+        out += return_findings(per, returns, float(df.box.min()), capped)
     return findings.block("Findings (computed from this table):\n\n" + "\n".join(out))
 
 
@@ -876,8 +879,9 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
                if len(kept) else "") + f". Where none or all fell ({findings.rows(len(ends))}), the mesh "
             f"agrees in {len(agree)}" + (f" (not in {'; '.join(differ)})" if differ else "")
             + (f"; {len(unsafe)} FALSE-SAFE row{'s' if len(unsafe) > 1 else ''} whose rollouts fell only after k ("
-               + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe) + ") lie inside at k and are not "
-               "counted as agreeing" if unsafe else "")
+               + ", ".join(f"{r['agent']} x{r['strength']:g}" for r in unsafe)
+               + (") lie inside at k and are not" if len(unsafe) > 1 else ") lies inside at k and is not")
+               + " counted as agreeing" if unsafe else "")
             + ": a 0 or a 1 asks little of a chain, and a mesh that never fails where nothing falls is "
             "no evidence of safety. The verdicts compare the chain's point: with more rollouts the "
             "interval narrows, so a chain can only lose 'inside' verdicts, and 'optimistic' says where the point lies, "
@@ -1179,7 +1183,7 @@ SMALL_MESH = 20  # a sweep mesh of fewer states: its 'never fails' speaks of the
 def small_mesh_findings(df: pd.DataFrame) -> list[str]:
     """Where the sweep's paper mesh holds fewer than ``SMALL_MESH`` states and never fails: a sentence naming them,
     since a mesh that small cannot see the failures of the gait's spread at this box."""
-    small = df[df.n_states.notna() & (df.n_states < SMALL_MESH) & (df.failure_fraction.fillna(0) == 0)]
+    small = df[(df.n_states > 0) & (df.n_states < SMALL_MESH) & (df.failure_fraction == 0)]  # NaN compares False
     if small.empty:
         return []
     parts = []
@@ -1237,8 +1241,10 @@ def baselines(spec: dict) -> tuple[pd.DataFrame, str]:
         runs = [{**m, "summary": atomic.read_json(m["path"])} for m in a.get("montecarlo", [])]
         row["rollouts"], first = rollouts_cell(runs)
         if ok and r.get("mfpt_exact_seeds") is None and r.get("never_fail"):  # an ∞ the rollouts contradict, or none checks
-            (contradicted if first else unchecked if not runs else []).append(
-                f"{agent} ({row['rollouts']})" if first else agent)
+            if first:
+                contradicted.append(f"{agent} ({row['rollouts']})")
+            elif row["rollouts"] == "no Monte Carlo":
+                unchecked.append(agent)
         rows.append(row)
     df = pd.DataFrame(rows)
     said = (f"- Falling under Table I's pushes (more than {FALLING:.0%} of the finest mesh's transitions fail): "
