@@ -101,16 +101,19 @@ def fall_within_cells(r: dict, mc: dict) -> dict:
     fell = mc["n"] - mc.get("censored", 0) if fell is None else fell
     p, lo, hi = share_fallen(mc["n"], mc["n"] - fell)
     fw = r.get("fall_within") or {}
-    mesh = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(k)
-    # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
-    mesh = 0.0 if mesh is not None and mesh < ROUNDING else mesh
+    curve = dict(zip(fw.get("apexes", []), fw.get("p", [])))
+
+    def chain_at(h: float | None) -> float | None:
+        # analyses written before markov.fall_within rounded carry ~1e-16 for a chain that cannot fail: that is 0
+        x = curve.get(h)
+        return 0.0 if x is not None and x < ROUNDING else x
+
+    mesh = chain_at(k)
     ci = at_horizon(fw, k) if mesh is not None else None
     cap, at_cap = (int(mc["cap"]) if mc.get("cap") else None), {}
     if cap and k != cap:  # the same comparison at the cap, where k is below it: a late fall shows there
         pc, lc, hc = share_fallen(mc["n"], int(mc.get("censored") or 0))
-        chain = dict(zip(fw.get("apexes", []), fw.get("p", []))).get(cap)
-        chain = 0.0 if chain is not None and chain < ROUNDING else chain
-        at_cap = {"p_cap_mesh": chain, "p_cap_mc": pc, "p_cap_mc_lo": lc, "p_cap_mc_hi": hc}
+        at_cap = {"p_cap_mesh": chain_at(cap), "p_cap_mc": pc, "p_cap_mc_lo": lc, "p_cap_mc_hi": hc}
     return {"p_fall_k": k, "p_fall_mesh": mesh, "p_fall_mc": p, "p_fall_mc_lo": lo, "p_fall_mc_hi": hi,
             **({"p_fall_mesh_lo": ci[0], "p_fall_mesh_hi": ci[1]} if ci else {}), **at_cap,
             FALL_WITHIN: f"{prob_with_interval(mesh, ci)} · {prob_with_interval(p, (lo, hi))}" + (f" ({k:g})" if k else "")
@@ -428,30 +431,32 @@ def push_sets_sentence(rows: list[dict], cases: list[dict]) -> str:
         mc = atomic.read_json(case["montecarlo"])
         if not case.get("other_push_sets") or not verdict.mc_finite(mc):
             continue
-        own = [(f"{case['profile']} box {r['box']:g}", r["mfpt_exact_seeds"], bool(r["complete"] and r["never_fail"]))
-               for r in rows if r["agent"] == case["agent"] and r["strength"] == float(case["strength"])
-               and r["estimator"] == "paper"]
+        # (push set and box, exact MFPT, never fails): the case's own rows, then the other push sets' analyses
+        estimates = [(f"{case['profile']} box {r['box']:g}", r["mfpt_exact_seeds"], bool(r["complete"] and r["never_fail"]))
+                     for r in rows if r["agent"] == case["agent"] and r["strength"] == float(case["strength"])
+                     and r["estimator"] == "paper"]
         for label, path in case["other_push_sets"].items():
             r = atomic.read_json(path)
             ok = r.get("status") == "ok" and r.get("complete")
-            own.append((label, _num(r.get("mfpt_exact_seeds")) if ok else None, bool(ok and r.get("never_fail"))))
-        if len(own) < 2:
+            estimates.append((label, _num(r.get("mfpt_exact_seeds")) if ok else None, bool(ok and r.get("never_fail"))))
+        if len(estimates) < 2:
             continue
         cells = [f"{x / mc['mean']:.2f} ({label})" if x else f"∞ ({label}: never fails)" if never else f"n/a ({label})"
-                 for label, x, never in own]
-        ratios = [x / mc["mean"] for _, x, _ in own if x]
+                 for label, x, never in estimates]
+        ratios = [x / mc["mean"] for _, x, _ in estimates if x]
         sides = {r > 1 for r in ratios if abs(math.log(r)) > math.log(1 + verdict.WITHIN_MC)}
-        spread = (max(ratios) / min(ratios) > 1 + verdict.WITHIN_MC if ratios else False) or any(n for *_, n in own)
-        parts.append((f"{case['agent']} x{float(case['strength']):g}: " + ", ".join(cells)
+        spread = (max(ratios) / min(ratios) > 1 + verdict.WITHIN_MC if ratios else False) or any(n for *_, n in estimates)
+        name = f"{case['agent']} x{float(case['strength']):g}"
+        parts.append((name, f"{name}: " + ", ".join(cells)
                       + (f"; from {min(ratios):.2g}x to {max(ratios):.2g}x" if len(ratios) > 1 else "")
                       + (", on both sides of Monte Carlo" if len(sides) == 2 else ""), spread))
     if not parts:
         return ""
-    moved = [p for p, spread in parts if spread]
+    moved = [name for name, _, spread in parts if spread]
     return ("- **paper**, on every push set of this page for the same agent and strength (the case's own at each box, "
             "the robustness sweep's, the convergence cases'; one distribution, other finite sets), estimate ÷ this Monte "
-            "Carlo: " + "; ".join(p for p, _ in parts) + "."
-            + (" Where these spread beyond 15 % of each other (" + "; ".join(p.split(":")[0] for p in moved) + "), the "
+            "Carlo: " + "; ".join(text for _, text, _ in parts) + "."
+            + (" Where these spread beyond 15 % of each other (" + "; ".join(moved) + "), the "
                "size, and where it changes side the sign, of the paper estimator's error follow the push set drawn (and "
                "the box): read one push set's ratio as that draw's, not the estimator's." if moved else ""))
 

@@ -855,7 +855,7 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     pt = mfpt_tables.prob_text
 
     def side(r: dict) -> str:
-        return "optimistic" if r[col] < r["p_fall_mc_lo"] else "pessimistic" if r[col] > r["p_fall_mc_hi"] else "inside"
+        return _side(r[col], r["p_fall_mc_lo"], r["p_fall_mc_hi"])
 
     mid = both[(both.p_fall_mc > 0) & (both.p_fall_mc < 1)]
     ends = both[~both.index.isin(mid.index)]
@@ -888,6 +888,12 @@ def fall_within_findings(df: pd.DataFrame, est: str = "") -> list[str]:
             "not that its posterior misses" + (" (its interval says that)." if len(kept) else ".")] + cap_findings(df, est)
 
 
+def _side(p: float, lo: float, hi: float) -> str:
+    """Where a mesh's chance of a fall lies against the rollouts' interval [lo, hi]: below it a chain falls later than
+    the robot (optimistic), above it sooner (pessimistic)."""
+    return "optimistic" if p < lo else "pessimistic" if p > hi else "inside"
+
+
 def cap_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     """The chance of a fall within the Monte Carlo's cap, mesh against rollouts, over the rows whose k is below the
     cap and where some rollout fell by the cap: a fall after k (hidden at k) shows here. Rows not inside named."""
@@ -898,8 +904,7 @@ def cap_findings(df: pd.DataFrame, est: str = "") -> list[str]:
     if not rows:
         return []
     pt = mfpt_tables.prob_text
-    side = ["optimistic" if r[col] < r["p_cap_mc_lo"] else "pessimistic" if r[col] > r["p_cap_mc_hi"] else "inside"
-            for r in rows]
+    side = [_side(r[col], r["p_cap_mc_lo"], r["p_cap_mc_hi"]) for r in rows]
     out = [f"{r['agent']} x{r['strength']:g}: {who} {pt(r[col])}, rollouts {pt(r['p_cap_mc'])} "
            f"[{pt(r['p_cap_mc_lo'])}, {pt(r['p_cap_mc_hi'])}] ({int(r['mc_cap'])}), {sd}"
            for r, sd in zip(rows, side) if sd != "inside"]
